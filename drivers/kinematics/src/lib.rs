@@ -1,1 +1,38 @@
-//! arm-kinematics
+//! `arm-kinematics`: the shared kinematics of the cell's 6-axis arms, for the simulator, the real
+//! arm driver and the planner.
+//!
+//! - [`ArmModel`]: a revolute serial chain built from URDF-style joint data ([`JointSpec`]), with
+//!   a flange → tool transform ([`ToolStack`]); [`ArmModel::vs060`] is the Denso VS060.
+//! - Forward kinematics ([`ArmModel::flange_pose`], [`ArmModel::tool_pose`],
+//!   [`ArmModel::joint_frames`]) and the geometric Jacobian ([`ArmModel::jacobian`]).
+//! - Inverse kinematics by damped least squares ([`ArmModel::inverse_kinematics`]).
+//! - Yoshikawa manipulability and the paper's Dubey joint-limit penalty ([`index`]).
+//! - Joint-space limit checks and a limited step ([`step_toward`]).
+//!
+//! Units: metres, radians, seconds. Poses are `nalgebra::Isometry3<f64>` in the arm's base
+//! frame. Jacobians are 6×6, linear rows first, in the base frame. See `docs/kinematics.md`.
+
+pub mod dh;
+mod fk;
+mod ik;
+pub mod index;
+mod joint_space;
+mod model;
+
+pub use fk::{JointFrames, jacobian_from_frames};
+pub use ik::{IkError, IkParams, IkSolution, pose_error};
+pub use index::{dubey_penalty, exponential_penalty, manipulability, modified_manipulability};
+pub use joint_space::{LimitError, step_joint, step_toward};
+pub use model::{
+    ArmModel, JointLimits, JointSpec, ModelError, Origin, ToolSegment, ToolStack, Vs060Limits,
+    vs060_joints,
+};
+
+/// Number of joints.
+pub const DOF: usize = 6;
+/// Joint values (rad), velocities (rad/s) or accelerations (rad/s²).
+pub type JointVector = nalgebra::Vector6<f64>;
+/// A 6×6 geometric Jacobian: rows 0–2 linear, rows 3–5 angular, base frame.
+pub type Jacobian = nalgebra::Matrix6<f64>;
+/// A rigid pose; the same type as `driver_api::Pose`.
+pub type Pose = nalgebra::Isometry3<f64>;

@@ -1,0 +1,344 @@
+//! Inverse kinematics by damped least squares with adaptive damping and joint-limit clamping.
+
+use nalgebra::Vector6;
+
+use crate::fk::jacobian_from_frames;
+use crate::{ArmModel, DOF, JointVector, Pose};
+
+/// Parameters of [`ArmModel::inverse_kinematics`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IkParams {
+    /// Converged when the tool-point position error is below this (m).
+    pub position_tolerance: f64,
+    /// ... and the orientation error (angle of `R_target·Rᵀ`) is below this (rad).
+    pub orientation_tolerance: f64,
+    /// Iterations per attempt.
+    pub max_iterations: u32,
+    /// Extra attempts from deterministic restart seeds after the first (from the caller's seed).
+    pub restarts: u32,
+    /// Adaptive damping: the damping is zero while the smallest singular value of J is above
+    /// `singular_threshold`, and rises to `max_damping` as it falls to zero:
+    /// `λ² = (1 − (σ_min/ε)²)·λ_max²` (Nakamura & Hanafusa; Chiaverini's σ_min form).
+    pub singular_threshold: f64,
+    /// `λ_max` of the adaptive damping.
+    pub max_damping: f64,
+    /// Largest change of any joint per iteration (rad); the step is scaled down to it.
+    pub max_step: f64,
+    /// Clamp the iterate into the joint limits after every step.
+    pub respect_limits: bool,
+}
+
+impl Default for IkParams {
+    fn default() -> Self {
+        IkParams {
+            position_tolerance: 1e-6,
+            orientation_tolerance: 1e-6,
+            max_iterations: 100,
+            restarts: 8,
+            singular_threshold: 0.05,
+            max_damping: 0.05,
+            max_step: 0.5,
+            respect_limits: true,
+        }
+    }
+}
+
+/// A converged IK solution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IkSolution {
+    /// Joint values, within the limits.
+    pub q: JointVector,
+    /// Iterations used, over all attempts.
+    pub iterations: u32,
+    /// Attempts used (1 = converged from the caller's seed).
+    pub attempts: u32,
+    /// Final position error (m).
+    pub position_residual: f64,
+    /// Final orientation error (rad).
+    pub orientation_residual: f64,
+}
+
+/// Why a pose could not be reached.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum IkError {
+    /// The target contains NaN or infinity.
+    #[error("target pose is not finite")]
+    NonFiniteTarget,
+    /// The tool point is farther from the shoulder than the arm can reach.
+    #[error(
+        "target out of reach: the tool point is {distance:.4} m from the shoulder, the arm reaches at most {max_reach:.4} m"
+    )]
+    OutOfReach {
+        /// Distance from the shoulder point to the target tool point (m).
+        distance: f64,
+        /// The model's reach bound (m).
+        max_reach: f64,
+    },
+    /// A solution exists (the unconstrained solver converged) but only outside the joint limits,
+    /// even after shifting revolute joints by multiples of 2π.
+    #[error(
+        "target reachable only outside the joint limits: joint {index} (`{name}`) would be at {value:.4} rad, limits [{lower:.4}, {upper:.4}]"
+    )]
+    WouldViolateLimits {
+        /// 0-based joint index.
+        index: usize,
+        /// Joint name.
+        name: String,
+        /// The joint value of the unconstrained solution.
+        value: f64,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
+    /// No attempt converged.
+    #[error(
+        "IK did not converge in {iterations} iterations over {attempts} attempts: best residual {position_residual:.3e} m, {orientation_residual:.3e} rad (tolerance {position_tolerance:.1e} m, {orientation_tolerance:.1e} rad)"
+    )]
+    NotConverged {
+        /// Iterations used over all attempts.
+        iterations: u32,
+        /// Attempts made.
+        attempts: u32,
+        /// Best position residual (m).
+        position_residual: f64,
+        /// Orientation residual at the best iterate (rad).
+        orientation_residual: f64,
+        /// Position tolerance asked for (m).
+        position_tolerance: f64,
+        /// Orientation tolerance asked for (rad).
+        orientation_tolerance: f64,
+        /// The best iterate (within the limits).
+        best: JointVector,
+    },
+}
+
+/// The 6-vector pose error `[p_t − p; θ·u]`, `θ·u` the rotation vector of `R_t·Rᵀ` (base frame).
+pub fn pose_error(target: &Pose, current: &Pose) -> Vector6<f64> {
+    let dp = target.translation.vector - current.translation.vector;
+    let dr = (target.rotation * current.rotation.inverse()).scaled_axis();
+    Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z)
+}
+
+struct Attempt {
+    q: JointVector,
+    iterations: u32,
+    pos: f64,
+    rot: f64,
+    converged: bool,
+}
+
+/// Radical-inverse (van der Corput) of `i` in `base`: a deterministic low-discrepancy number in [0, 1).
+fn radical_inverse(mut i: u32, base: u32) -> f64 {
+    let inv = 1.0 / base as f64;
+    let mut f = inv;
+    let mut r = 0.0;
+    while i > 0 {
+        r += f * (i % base) as f64;
+        i /= base;
+        f *= inv;
+    }
+    r
+}
+
+impl ArmModel {
+    /// Solves for joint values putting the tool point at `target`, starting from `seed`.
+    ///
+    /// Attempt 1 starts from `seed` (clamped into the limits). Attempt 2 starts from the seed's
+    /// wrist-flipped twin `(q4 + π, −q5, q6 + π)` (wrapped into the limits), which has the same
+    /// flange pose on a spherical wrist; later attempts start from a Halton sequence over the
+    /// joint ranges (J4 and J6 limited to ±π). Every attempt is deterministic.
+    pub fn inverse_kinematics(
+        &self,
+        target: &Pose,
+        seed: &JointVector,
+        params: &IkParams,
+    ) -> Result<IkSolution, IkError> {
+        if !target.to_homogeneous().iter().all(|x| x.is_finite())
+            || !seed.iter().all(|x| x.is_finite())
+        {
+            return Err(IkError::NonFiniteTarget);
+        }
+        let distance = (target.translation.vector - self.reach_anchor).norm();
+        if distance > self.max_reach + params.position_tolerance {
+            return Err(IkError::OutOfReach {
+                distance,
+                max_reach: self.max_reach,
+            });
+        }
+        let mut total = 0;
+        let mut best: Option<Attempt> = None;
+        let attempts = params.restarts + 1;
+        for k in 0..attempts {
+            let q0 = self.restart_seed(seed, k);
+            let a = self.dls(target, q0, params, params.respect_limits);
+            total += a.iterations;
+            if a.converged {
+                return Ok(IkSolution {
+                    q: a.q,
+                    iterations: total,
+                    attempts: k + 1,
+                    position_residual: a.pos,
+                    orientation_residual: a.rot,
+                });
+            }
+            if best.as_ref().is_none_or(|b| a.pos + a.rot < b.pos + b.rot) {
+                best = Some(a);
+            }
+        }
+        let best = best.expect("at least one attempt");
+        if params.respect_limits {
+            // Diagnose: is there a solution outside the limits?
+            let free = self.dls(target, *seed, params, false);
+            total += free.iterations;
+            if free.converged {
+                let mut q = free.q;
+                let mut violation = None;
+                for i in 0..DOF {
+                    match self.wrap_into_limits(i, q[i], seed[i]) {
+                        Some(v) => q[i] = v,
+                        None => {
+                            violation.get_or_insert(i);
+                        }
+                    }
+                }
+                match violation {
+                    None => {
+                        return Ok(IkSolution {
+                            q,
+                            iterations: total,
+                            attempts: attempts + 1,
+                            position_residual: free.pos,
+                            orientation_residual: free.rot,
+                        });
+                    }
+                    Some(i) => {
+                        let l = &self.limits[i];
+                        return Err(IkError::WouldViolateLimits {
+                            index: i,
+                            name: self.specs[i].name.clone(),
+                            value: free.q[i],
+                            lower: l.lower,
+                            upper: l.upper,
+                        });
+                    }
+                }
+            }
+        }
+        Err(IkError::NotConverged {
+            iterations: total,
+            attempts,
+            position_residual: best.pos,
+            orientation_residual: best.rot,
+            position_tolerance: params.position_tolerance,
+            orientation_tolerance: params.orientation_tolerance,
+            best: best.q,
+        })
+    }
+
+    /// `q + 2πk` inside joint `i`'s limits, the one closest to `near`, if any.
+    fn wrap_into_limits(&self, i: usize, q: f64, near: f64) -> Option<f64> {
+        let l = &self.limits[i];
+        let tau = std::f64::consts::TAU;
+        let k0 = ((near - q) / tau).round();
+        [k0, k0 - 1.0, k0 + 1.0, k0 - 2.0, k0 + 2.0]
+            .iter()
+            .map(|k| q + k * tau)
+            .filter(|v| l.contains(*v))
+            .min_by(|a, b| (a - near).abs().total_cmp(&(b - near).abs()))
+    }
+
+    fn restart_seed(&self, seed: &JointVector, k: u32) -> JointVector {
+        let clamp = |q: JointVector| JointVector::from_fn(|i, _| self.limits[i].clamp(q[i]));
+        match k {
+            0 => clamp(*seed),
+            1 => {
+                let pi = std::f64::consts::PI;
+                let mut q = *seed;
+                q[3] += pi;
+                q[4] = -q[4];
+                q[5] += pi;
+                for i in [3, 5] {
+                    q[i] = self
+                        .wrap_into_limits(i, q[i], seed[i])
+                        .unwrap_or(self.limits[i].clamp(q[i]));
+                }
+                clamp(q)
+            }
+            _ => {
+                const PRIMES: [u32; DOF] = [2, 3, 5, 7, 11, 13];
+                JointVector::from_fn(|i, _| {
+                    let l = &self.limits[i];
+                    let (lo, hi) = (
+                        l.lower.max(-std::f64::consts::PI),
+                        l.upper.min(std::f64::consts::PI),
+                    );
+                    // Shrink 10 % from the limits so the restart is not pinned to one.
+                    let u = 0.05 + 0.9 * radical_inverse(k - 1, PRIMES[i]);
+                    lo + u * (hi - lo)
+                })
+            }
+        }
+    }
+
+    /// One damped-least-squares attempt. Allocation-free: fixed-size 6×6 matrices and SVD.
+    fn dls(&self, target: &Pose, mut q: JointVector, p: &IkParams, clamp: bool) -> Attempt {
+        let eps2 = p.singular_threshold * p.singular_threshold;
+        let lmax2 = p.max_damping * p.max_damping;
+        let mut it = 0;
+        loop {
+            let frames = self.joint_frames(&q);
+            let e = pose_error(target, &frames.tool);
+            let pos = e.fixed_rows::<3>(0).norm();
+            let rot = e.fixed_rows::<3>(3).norm();
+            if pos < p.position_tolerance && rot < p.orientation_tolerance {
+                return Attempt {
+                    q,
+                    iterations: it,
+                    pos,
+                    rot,
+                    converged: true,
+                };
+            }
+            if it >= p.max_iterations || !pos.is_finite() || !rot.is_finite() {
+                return Attempt {
+                    q,
+                    iterations: it,
+                    pos,
+                    rot,
+                    converged: false,
+                };
+            }
+            it += 1;
+            let j = jacobian_from_frames(&frames, &frames.tool.translation.vector);
+            let svd = j.svd(true, true);
+            let (u, vt) = (svd.u.expect("u"), svd.v_t.expect("v_t"));
+            let s = svd.singular_values;
+            let smin = s.min();
+            let lambda2 = if smin * smin < eps2 {
+                (1.0 - smin * smin / eps2) * lmax2
+            } else {
+                0.0
+            };
+            // dq = V · diag(σ / (σ² + λ²)) · Uᵀ · e
+            let ue = u.transpose() * e;
+            let mut w = Vector6::zeros();
+            for i in 0..DOF {
+                let si = s[i];
+                let d = si * si + lambda2;
+                w[i] = if d > 1e-300 { si / d * ue[i] } else { 0.0 };
+            }
+            let mut dq = vt.transpose() * w;
+            let m = dq.amax();
+            if m > p.max_step {
+                dq *= p.max_step / m;
+            }
+            q += dq;
+            if clamp {
+                for i in 0..DOF {
+                    q[i] = self.limits[i].clamp(q[i]);
+                }
+            }
+        }
+    }
+}
