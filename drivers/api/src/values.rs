@@ -67,3 +67,26 @@ impl std::ops::Sub for Wrench {
 
 /// Time as read from the one injected clock (simulated or wall), since the run started.
 pub type Timestamp = Duration;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrench_vector6_round_trip_and_arithmetic() {
+        let a = Wrench::new(Vector3::new(1.0, 2.0, 3.0), Vector3::new(0.1, 0.2, 0.3));
+        assert_eq!(Wrench::from_vector6(&a.to_vector6()), a);
+        assert_eq!(a.to_vector6()[2], 3.0);
+        assert_eq!(a.to_vector6()[5], 0.3);
+        assert_eq!(a - a, Wrench::ZERO);
+        assert_eq!((a + a).force.y, 4.0);
+    }
+
+    #[test]
+    fn pose_from_rpy() {
+        let p = pose_from_xyz_rpy([0.1, 0.2, 0.3], [std::f64::consts::PI, 0.0, 0.0]);
+        assert_eq!(p.translation.vector, Vector3::new(0.1, 0.2, 0.3));
+        let z = p.rotation * Vector3::z();
+        assert!((z - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-12);
+    }
+}
