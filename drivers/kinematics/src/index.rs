@@ -4,10 +4,12 @@ use crate::{ArmModel, DOF, Jacobian, JointLimits, JointVector};
 
 /// Yoshikawa's manipulability `w = sqrt(det(J·Jᵀ))` of a Jacobian (0 at a singularity).
 ///
-/// For a square 6×6 geometric Jacobian this equals `|det J|`, and it does not depend on the
-/// reference point (moving the point multiplies `J` by a unit-determinant block matrix).
+/// For the square 6×6 Jacobian, `det(J·Jᵀ) = det(J)²`, so this computes `|det J|` (LU), which
+/// is the same number without squaring the round-off (the squared form leaves ~1e-9 at an exact
+/// singularity). It does not depend on the Jacobian's reference point: moving the point
+/// multiplies `J` by a block-triangular matrix of determinant 1.
 pub fn manipulability(j: &Jacobian) -> f64 {
-    (j * j.transpose()).determinant().max(0.0).sqrt()
+    j.determinant().abs()
 }
 
 /// The paper's joint-limit penalty, its Eq. (penalization), after Dubey et al.:

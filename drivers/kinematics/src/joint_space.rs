@@ -124,16 +124,22 @@ pub fn step_toward(
     (qn, vn)
 }
 
-/// One period `dt` of one joint. The target is first clamped into the position limits. The new
-/// velocity is the largest speed towards the target from which the joint can still stop on the
-/// target in whole periods at the acceleration limit (`v_stop = a·dt·(√(1 + 8d/(a·dt²)) − 1)/2`,
-/// `d` the remaining distance), capped at `v_max` and at `d/dt` (land exactly); the change of
-/// velocity is limited to `±a·dt`. Position integrates the new velocity (semi-implicit Euler).
+/// One period `dt` of one joint. The target is first clamped into the position limits.
 ///
-/// Guarantees, for `dt > 0`: `|v_new| ≤ max(|v|, v_max)` and `|v_new − v| ≤ a·dt`; starting at
-/// rest, the joint reaches the target exactly in finite time without overshoot, and stays there.
-/// With an initial velocity too high to stop in time it overshoots and comes back. `dt <= 0`
-/// returns the input unchanged.
+/// The new velocity is the largest speed towards the target from which the joint can still stop
+/// exactly on the target in whole periods at the acceleration limit, capped at `v_max`; its change
+/// is limited to `±a·dt`. Position integrates the new velocity (semi-implicit Euler:
+/// `q⁺ = q + v⁺·dt`). With `D = d/(a·dt²)` (`d` the remaining distance), the stopping speed is
+/// `v_stop = a·dt·(n + f)` where `n(n+1)/2 ≤ D < (n+1)(n+2)/2` and `f = (D − n(n+1)/2)/(n+1)`:
+/// the exact inverse of the discrete braking distance `dt·Σₖ max(v − k·a·dt, 0)`.
+///
+/// Guarantees, for `dt > 0`: `|v_new − v| ≤ a·dt`, and `|v_new| ≤ v_max` unless `|v|` was already
+/// above it (it then decelerates at `a`). Starting at rest (or with a feasible speed towards the
+/// target), the joint reaches the target exactly in finite time without overshoot and stays
+/// there; the time is the continuous trapezoid's within a few periods. With an initial velocity
+/// too high to stop in time it overshoots and comes back. `dt <= 0` returns the input unchanged.
+/// The position itself is not clamped: only an infeasible initial velocity can carry it past a
+/// limit.
 pub fn step_joint(q: f64, v: f64, target: f64, dt: f64, limits: &JointLimits) -> (f64, f64) {
     if dt <= 0.0 || !dt.is_finite() {
         return (q, v);
@@ -142,11 +148,20 @@ pub fn step_joint(q: f64, v: f64, target: f64, dt: f64, limits: &JointLimits) ->
     let e = target - q;
     let d = e.abs();
     let adt = limits.acceleration * dt;
-    let steps = 0.5 * ((1.0 + 8.0 * d / (adt * dt)).sqrt() - 1.0);
-    let v_des = e.signum() * limits.velocity.min(adt * steps).min(d / dt);
+    let big_d = d / (adt * dt);
+    let mut n = (0.5 * ((1.0 + 8.0 * big_d).sqrt() - 1.0)).floor().max(0.0);
+    // Guard the floor against round-off at the boundaries.
+    if n * (n + 1.0) / 2.0 > big_d {
+        n -= 1.0;
+    } else if (n + 1.0) * (n + 2.0) / 2.0 <= big_d {
+        n += 1.0;
+    }
+    let f = ((big_d - n * (n + 1.0) / 2.0) / (n + 1.0)).clamp(0.0, 1.0);
+    let v_stop = adt * (n + f);
+    let v_des = e.signum() * limits.velocity.min(v_stop);
     let v_new = v_des.clamp(v - adt, v + adt);
-    let q_new = if v_new == v_des && d / dt == v_des.abs() {
-        target // land exactly, without rounding
+    let q_new = if v_new == v_des && v_des.abs() * dt >= d * (1.0 - 1e-12) {
+        target // the last period lands on the target, without rounding
     } else {
         q + v_new * dt
     };
