@@ -17,11 +17,16 @@ pub struct IkParams {
     /// Extra attempts from deterministic restart seeds after the first (from the caller's seed).
     pub restarts: u32,
     /// Adaptive damping: the damping is zero while the smallest singular value of J is above
-    /// `singular_threshold`, and rises to `max_damping` as it falls to zero:
-    /// `λ² = (1 − (σ_min/ε)²)·λ_max²` (Nakamura & Hanafusa; Chiaverini's σ_min form).
+    /// `singular_threshold` (ε), and rises to `max_damping` (λ_max) as it falls to zero, scaled
+    /// down with the residual so that the last iterations are undamped Gauss–Newton steps:
+    /// `λ² = (1 − (σ_min/ε)²)·λ_max²·min(1, ‖e‖/e₀)` for `σ_min < ε`, else 0
+    /// (Nakamura & Hanafusa's singularity-robust inverse, Chiaverini's σ_min form).
     pub singular_threshold: f64,
     /// `λ_max` of the adaptive damping.
     pub max_damping: f64,
+    /// `e₀`: the residual norm (m and rad combined, `‖[Δp; Δθ]‖`) below which the damping is
+    /// scaled down in proportion.
+    pub damping_residual_scale: f64,
     /// Largest change of any joint per iteration (rad); the step is scaled down to it.
     pub max_step: f64,
     /// Clamp the iterate into the joint limits after every step.
@@ -37,6 +42,7 @@ impl Default for IkParams {
             restarts: 8,
             singular_threshold: 0.05,
             max_damping: 0.05,
+            damping_residual_scale: 0.01,
             max_step: 0.5,
             respect_limits: true,
         }
@@ -316,7 +322,8 @@ impl ArmModel {
             let s = svd.singular_values;
             let smin = s.min();
             let lambda2 = if smin * smin < eps2 {
-                (1.0 - smin * smin / eps2) * lmax2
+                let scale = (e.norm() / p.damping_residual_scale).min(1.0);
+                (1.0 - smin * smin / eps2) * lmax2 * scale
             } else {
                 0.0
             };

@@ -322,6 +322,8 @@ impl ArmModel {
 }
 
 /// The VS060 joint data (URDF origins and axes; limits from the MoveIt config, or the lab's).
+// The limits are the published figures (6.283185, 6.283), kept as written, not 2π.
+#[allow(clippy::approx_constant)]
 pub fn vs060_joints(limits: Vs060Limits) -> [JointSpec; DOF] {
     let (j5, j6) = match limits {
         Vs060Limits::Urdf => (2.094395, 6.283185),
