@@ -30,6 +30,18 @@ fn main() {
     }
 
     println!("VS060 + lab tool stack, {n} random reachable poses, seed {seed}");
+    let t0 = Instant::now();
+    let mut acc = 0.0;
+    for (q, _, _) in &samples {
+        acc += model.tool_pose(q).translation.x;
+    }
+    let fk = t0.elapsed().as_secs_f64() * 1e9 / n as f64;
+    let t0 = Instant::now();
+    for (q, _, _) in &samples {
+        acc += model.jacobian(q)[(0, 0)];
+    }
+    let jac = t0.elapsed().as_secs_f64() * 1e9 / n as f64;
+    println!("tool_pose {fk:.0} ns, jacobian {jac:.0} ns per call (checksum {acc:.3})");
     println!(
         "{:<34} {:>9} {:>9} {:>9} {:>9} {:>9}",
         "seed strategy", "success", "mean µs", "p99 µs", "iters", "attempts"

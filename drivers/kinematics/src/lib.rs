@@ -11,6 +11,18 @@
 //!
 //! Units: metres, radians, seconds. Poses are `nalgebra::Isometry3<f64>` in the arm's base
 //! frame. Jacobians are 6×6, linear rows first, in the base frame. See `docs/kinematics.md`.
+//!
+//! ```
+//! use arm_kinematics::{ArmModel, IkParams, JointVector, ToolStack};
+//!
+//! let arm = ArmModel::vs060().with_tool_stack(&ToolStack::lab_default());
+//! let q = JointVector::new(0.1, 0.4, 1.3, 0.2, -0.9, 0.3);
+//! let target = arm.tool_pose(&q);
+//! let seed = q.add_scalar(0.2);
+//! let sol = arm.inverse_kinematics(&target, &seed, &IkParams::default()).unwrap();
+//! assert!((arm.tool_pose(&sol.q).translation.vector - target.translation.vector).norm() < 1e-6);
+//! assert!(arm.manipulability(&sol.q) > 0.0);
+//! ```
 
 pub mod dh;
 mod fk;
