@@ -52,7 +52,7 @@ impl Default for IkParams {
 /// A converged IK solution.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IkSolution {
-    /// Joint values, within the limits.
+    /// Joint values (within the limits unless `respect_limits` was false).
     pub q: JointVector,
     /// Iterations used, over all attempts.
     pub iterations: u32,
