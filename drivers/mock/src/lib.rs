@@ -23,3 +23,8 @@ pub use ft::{
 };
 pub use gripper::{GripperCommand, GripperMockFault, MockGripper};
 pub use tracker::{MockTracker, TrackerFault};
+
+/// Runs the code examples of `docs/drivers.md` as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../../../docs/drivers.md")]
+pub struct DriversMdDoctests;
