@@ -613,12 +613,12 @@ fn check_stops(
 ) -> Option<StopReason> {
     let s = run.task.stop;
     let elapsed = run.state.elapsed;
-    if let Some(limit) = s.force_limit {
-        if unfiltered_force > limit {
-            return Some(StopReason::ForceLimit {
-                force: unfiltered_force,
-            });
-        }
+    if let Some(limit) = s.force_limit
+        && unfiltered_force > limit
+    {
+        return Some(StopReason::ForceLimit {
+            force: unfiltered_force,
+        });
     }
     if let Some(fr) = s.force_reached {
         let within = run.state.in_contact
@@ -674,10 +674,10 @@ fn check_stops(
             });
         }
     }
-    if let Some(t) = s.timeout {
-        if elapsed >= t {
-            return Some(StopReason::Timeout);
-        }
+    if let Some(t) = s.timeout
+        && elapsed >= t
+    {
+        return Some(StopReason::Timeout);
     }
     None
 }

@@ -448,7 +448,7 @@ impl ForceTask {
 impl ControllerConfig {
     pub(crate) fn validate(&self) -> Result<f64, ConfigError> {
         let dt = self.period.as_secs_f64();
-        if !(dt > 0.0) {
+        if dt <= 0.0 {
             return Err(ConfigError::BadPeriod(dt));
         }
         non_negative("derivative_time_constant", self.derivative_time_constant)?;

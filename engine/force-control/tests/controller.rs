@@ -197,7 +197,7 @@ fn over_range_and_clock_faults() {
 #[test]
 fn hybrid_selection_in_a_tilted_task_frame() {
     // Task frame tilted 30° about x; force on its z, position elsewhere.
-    let frame = pose_from_xyz_rpy([0.0; 3], [0.5236, 0.0, 0.0]);
+    let frame = pose_from_xyz_rpy([0.0; 3], [std::f64::consts::FRAC_PI_6, 0.0, 0.0]);
     let mut c = controller();
     c.configure(ForceTask::force_along_z(frame, -5.0)).unwrap();
     let r = pose_from_xyz_rpy([0.3, 0.1, 0.2], [3.0, 0.1, 0.0]);
@@ -457,8 +457,10 @@ fn admittance_settles_to_f_over_k() {
 #[test]
 fn perturbation_limit_holds_and_flags() {
     let mut c = controller();
-    let mut limits = Limits::default();
-    limits.max_translation = 0.001;
+    let limits = Limits {
+        max_translation: 0.001,
+        ..Default::default()
+    };
     c.configure(ForceTask::force_along_z(Pose::identity(), -5.0).with_limits(limits))
         .unwrap();
     let r = Pose::identity();

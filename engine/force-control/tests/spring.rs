@@ -85,4 +85,19 @@ fn spring_table() {
             );
         }
     }
+    // The impact trade-off: a slower approach on the stiffest wall.
+    for v in [0.0005, 0.001] {
+        let f = run_contact_with(1e6, 0.010, HEIGHT, 6.0, 1, |t| {
+            let mut l = t.limits;
+            l.approach_speed[2] = v;
+            t.with_limits(l)
+        });
+        println!(
+            "approach {:.1} mm/s, k=1e6, lag 10 ms: touch {:.3} s, settled {:.3} s after touch, peak {:.2} N",
+            v * 1e3,
+            f.touch,
+            f.settled - f.touch,
+            f.peak
+        );
+    }
 }
