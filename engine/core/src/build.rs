@@ -1,0 +1,1199 @@
+//! From definitions to a flat, type-checked [`Tree`].
+//!
+//! Every user mistake found here is a [`BuildError`] naming the node's path and its source, and
+//! saying what would be valid. The build collects as many errors as it can in one pass.
+
+use crate::blackboard::{Blackboard, SlotId};
+use crate::def::{GuardKind, NodeDef, SourceRef, TreeDef, TreeLibrary};
+use crate::expr::{self, Condition, Operand, RawOperand};
+use crate::leaf::LeafConfig;
+use crate::ports::{
+    PortBinding, PortDefault, PortDirection, PortSpec, is_valid_key, parse_key_ref,
+};
+use crate::registry::{Builtin, KindImpl, NodeCategory, NodeKind, RESERVED_FIELDS, Registry};
+use crate::status::Status;
+use crate::tree::{Guards, Node, NodeId, NodeInfo, NodeState, Tree};
+use crate::value::{Literal, Value, ValueType};
+use std::collections::HashMap;
+use std::sync::Arc;
+use std::time::Duration;
+
+/// A mistake in a tree definition.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BuildError {
+    /// The node (or tree) definition the error is about.
+    pub source: SourceRef,
+    /// The port or field of that node, when the error is about one.
+    pub field: Option<String>,
+    /// The node's path in the tree being built (empty for tree-level errors).
+    pub path: String,
+    pub message: String,
+    /// What would be valid, or "did you mean".
+    pub help: Option<String>,
+}
+
+impl std::fmt::Display for BuildError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if !self.path.is_empty() {
+            write!(f, "{}: ", self.path)?;
+        }
+        f.write_str(&self.message)?;
+        if let Some(h) = &self.help {
+            write!(f, " ({h})")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for BuildError {}
+
+/// A built tree plus the things worth telling the author that are not errors.
+#[derive(Debug)]
+pub struct BuildOutput {
+    pub tree: Tree,
+    pub warnings: Vec<BuildError>,
+}
+
+/// Suggests the closest candidate for a misspelt name.
+pub fn did_you_mean<'c>(
+    word: &str,
+    candidates: impl IntoIterator<Item = &'c str>,
+) -> Option<String> {
+    let lower = word.to_ascii_lowercase();
+    let mut best: Option<(f64, &str)> = None;
+    for c in candidates {
+        if c.to_ascii_lowercase() == lower {
+            return Some(c.to_string());
+        }
+        let score = strsim::normalized_damerau_levenshtein(&lower, &c.to_ascii_lowercase());
+        let prefix = c.to_ascii_lowercase().starts_with(&lower) && lower.len() >= 3;
+        let score = if prefix { score.max(0.75) } else { score };
+        if score >= 0.6 && best.is_none_or(|(b, _)| score > b) {
+            best = Some((score, c));
+        }
+    }
+    best.map(|(_, c)| c.to_string())
+}
+
+/// Builds the library's main tree.
+pub fn build(registry: &Registry, lib: &TreeLibrary) -> Result<BuildOutput, Vec<BuildError>> {
+    let mut b = Builder {
+        reg: registry,
+        lib,
+        tree: Tree {
+            nodes: Vec::new(),
+            child_ids: Vec::new(),
+            bindings: Vec::new(),
+            specs: Vec::new(),
+            leaves: Vec::new(),
+            guards: Vec::new(),
+            blackboard: Blackboard::default(),
+            info: Vec::new(),
+            tick_count: 0,
+            last_now: Duration::ZERO,
+        },
+        errors: Vec::new(),
+        warnings: Vec::new(),
+        scopes: vec![Scope {
+            map: HashMap::new(),
+            parent: None,
+            autoremap: false,
+            prefix: String::new(),
+        }],
+        slot_types: Vec::new(),
+        stack: Vec::new(),
+        deferred: Vec::new(),
+    };
+    let mut names: HashMap<&str, &TreeDef> = HashMap::new();
+    for t in &lib.trees {
+        if let Some(first) = names.insert(&t.name, t) {
+            b.errors.push(BuildError {
+                source: t.source,
+                field: None,
+                path: String::new(),
+                message: format!("tree `{}` is defined twice", t.name),
+                help: Some(format!(
+                    "the other definition is at {:?}; rename one",
+                    first.source
+                )),
+            });
+        }
+    }
+    let Some(main) = lib.get(&lib.main) else {
+        let help = did_you_mean(&lib.main, lib.trees.iter().map(|t| t.name.as_str()))
+            .map(|s| format!("did you mean `{s}`?"))
+            .or_else(|| Some(format!("trees: {}", tree_names(lib))));
+        return Err(vec![BuildError {
+            source: SourceRef::default(),
+            field: None,
+            path: String::new(),
+            message: format!("there is no tree named `{}` to run", lib.main),
+            help,
+        }]);
+    };
+    b.stack.push(main.name.clone());
+    let root_seg = segment(&main.root);
+    b.build_node(&main.root, 0, root_seg, None, 0);
+    b.check_deferred();
+    if b.errors.is_empty() {
+        Ok(BuildOutput {
+            tree: b.tree,
+            warnings: b.warnings,
+        })
+    } else {
+        Err(b.errors)
+    }
+}
+
+fn tree_names(lib: &TreeLibrary) -> String {
+    lib.trees
+        .iter()
+        .map(|t| t.name.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn segment(def: &NodeDef) -> String {
+    if let Some(n) = &def.name {
+        return n.clone();
+    }
+    if def.kind == "SubTree"
+        && let Some((_, Literal::Str(t))) = def.ports.iter().find(|(k, _)| k == "tree")
+    {
+        return t.clone();
+    }
+    def.kind.clone()
+}
+
+struct Scope {
+    map: HashMap<String, SlotId>,
+    parent: Option<usize>,
+    autoremap: bool,
+    prefix: String,
+}
+
+/// Checks that run once every slot has its final type.
+enum Deferred {
+    /// A literal written to an `any` output: convert it to the entry's type.
+    Literal {
+        node: NodeId,
+        binding: usize,
+        slot: SlotId,
+        raw: Literal,
+        field: String,
+    },
+    /// Switch cases: convert them to the variable's type.
+    Cases {
+        node: NodeId,
+        slot: SlotId,
+        raw: Vec<Literal>,
+    },
+    Condition {
+        node: NodeId,
+        field: String,
+        cond: Condition,
+    },
+}
+
+struct Builder<'a> {
+    reg: &'a Registry,
+    lib: &'a TreeLibrary,
+    tree: Tree,
+    errors: Vec<BuildError>,
+    warnings: Vec<BuildError>,
+    scopes: Vec<Scope>,
+    /// The first typed use of each slot: its type, and who fixed it (for conflict messages).
+    slot_types: Vec<Option<(ValueType, String)>>,
+    stack: Vec<String>,
+    deferred: Vec<Deferred>,
+}
+
+impl Builder<'_> {
+    fn err(
+        &mut self,
+        def: &NodeDef,
+        path: &str,
+        field: Option<&str>,
+        message: String,
+        help: Option<String>,
+    ) {
+        self.errors.push(BuildError {
+            source: def.source,
+            field: field.map(str::to_string),
+            path: path.to_string(),
+            message,
+            help,
+        });
+    }
+
+    fn node_err(&mut self, id: NodeId, field: Option<&str>, message: String, help: Option<String>) {
+        let info = &self.tree.info[id.index()];
+        self.errors.push(BuildError {
+            source: info.source,
+            field: field.map(str::to_string),
+            path: info.path.clone(),
+            message,
+            help,
+        });
+    }
+
+    fn new_slot(&mut self, scope: usize, key: &str, ty: ValueType) -> SlotId {
+        let s = &self.scopes[scope];
+        let name = if s.prefix.is_empty() {
+            key.to_string()
+        } else {
+            format!("{}/{key}", s.prefix)
+        };
+        let root_key = (scope == 0).then_some(key);
+        let id = self.tree.blackboard.add(name, ty, root_key);
+        self.slot_types.push(None);
+        self.scopes[scope].map.insert(key.to_string(), id);
+        id
+    }
+
+    /// The slot a key names in a scope, created on first use.
+    fn lookup(&mut self, scope: usize, key: &str) -> SlotId {
+        if let Some(&id) = self.scopes[scope].map.get(key) {
+            return id;
+        }
+        if self.scopes[scope].autoremap
+            && let Some(p) = self.scopes[scope].parent
+        {
+            let id = self.lookup(p, key);
+            self.scopes[scope].map.insert(key.to_string(), id);
+            return id;
+        }
+        self.new_slot(scope, key, ValueType::Any)
+    }
+
+    /// Fixes a slot's type, or reports who fixed it differently.
+    fn unify(&mut self, slot: SlotId, ty: ValueType, who: String) -> Result<(), String> {
+        if ty == ValueType::Any {
+            return Ok(());
+        }
+        match &self.slot_types[slot.0 as usize] {
+            None => {
+                self.slot_types[slot.0 as usize] = Some((ty, who));
+                self.tree.blackboard.set_type(slot, ty);
+                Ok(())
+            }
+            Some((t, _)) if *t == ty => Ok(()),
+            Some((t, first)) => Err(format!(
+                "`{{{}}}` is used as {ty} here, but as {t} by {first}",
+                self.tree.blackboard.entry_name(slot)
+            )),
+        }
+    }
+
+    fn build_node(
+        &mut self,
+        def: &NodeDef,
+        scope: usize,
+        path: String,
+        parent: Option<NodeId>,
+        depth: u32,
+    ) -> Option<NodeId> {
+        let Some(kind) = self.reg.get(&def.kind).cloned() else {
+            let help = did_you_mean(&def.kind, self.reg.names())
+                .map(|s| format!("did you mean `{s}`?"))
+                .or_else(|| Some("`bt-run --list-kinds` lists every node kind".into()));
+            self.err(
+                def,
+                &path,
+                None,
+                format!("unknown node kind `{}`", def.kind),
+                help,
+            );
+            return None;
+        };
+        let id = NodeId(self.tree.nodes.len() as u32);
+        let taxonomy = if def.taxonomy.is_empty() {
+            kind.meta.taxonomy.clone()
+        } else {
+            def.taxonomy.clone()
+        };
+        self.tree.info.push(NodeInfo {
+            path: path.clone(),
+            name: def.name.clone(),
+            kind: kind.name.clone(),
+            category: kind.category,
+            description: def.description.clone(),
+            taxonomy,
+            control_mode: kind.meta.control_mode.clone(),
+            source: def.source,
+            parent,
+            depth,
+            children: Vec::new(),
+            ports: Vec::new(),
+        });
+        self.tree.specs.push(kind.ports.clone());
+        self.tree.nodes.push(Node {
+            state: NodeState::AlwaysSuccess,
+            status: Status::Idle,
+            first_child: 0,
+            n_children: 0,
+            first_port: self.tree.bindings.len() as u32,
+            n_ports: kind.ports.len() as u32,
+            guards: None,
+            may_run: false,
+            ticks: 0,
+            halts: 0,
+        });
+
+        let is_subtree = matches!(kind.imp, KindImpl::Builtin(Builtin::SubTree));
+        if !is_subtree && !kind.children.accepts(def.children.len()) {
+            let (field, verb) = if kind.category == NodeCategory::Decorator {
+                ("child", "takes")
+            } else {
+                ("children", "takes")
+            };
+            self.err(
+                def,
+                &path,
+                Some(field),
+                format!(
+                    "`{}` {verb} {}, but has {}",
+                    kind.name,
+                    kind.children.describe(),
+                    def.children.len()
+                ),
+                Some(match kind.category {
+                    NodeCategory::Decorator => "write its child under `child:`".into(),
+                    NodeCategory::Control => "list them under `children:`".into(),
+                    _ => "a leaf has no children".into(),
+                }),
+            );
+        }
+
+        self.bind_ports(id, def, &kind, scope, is_subtree);
+        self.bind_guards(id, def, scope);
+
+        // Kind-specific state, and the children.
+        let mut child_ids = Vec::with_capacity(def.children.len());
+        let mut may_run;
+        match &kind.imp {
+            KindImpl::Builtin(Builtin::SubTree) => {
+                may_run = false;
+                if let Some(c) = self.instantiate_subtree(id, def, scope, &path, depth) {
+                    may_run = self.tree.nodes[c.index()].may_run;
+                    child_ids.push(c);
+                }
+                self.tree.nodes[id.index()].state = NodeState::SubTree;
+            }
+            KindImpl::Builtin(b) => {
+                self.tree.nodes[id.index()].state = self.builtin_state(id, *b, def, scope);
+                let paths = self.child_paths(def, &path);
+                for (c, p) in def.children.iter().zip(paths) {
+                    if let Some(cid) = self.build_node(c, scope, p, Some(id), depth + 1) {
+                        child_ids.push(cid);
+                    }
+                }
+                let any_child_runs = child_ids.iter().any(|c| self.tree.nodes[c.index()].may_run);
+                may_run = match b {
+                    Builtin::AlwaysSuccess
+                    | Builtin::AlwaysFailure
+                    | Builtin::SetBlackboard
+                    | Builtin::Check => false,
+                    Builtin::Sleep
+                    | Builtin::Repeat
+                    | Builtin::RetryUntilSuccessful
+                    | Builtin::KeepRunningUntilFailure
+                    | Builtin::Delay
+                    | Builtin::SequenceWithMemory => true,
+                    Builtin::Scripted => match &self.tree.nodes[id.index()].state {
+                        NodeState::Scripted { statuses, .. } => statuses.contains(&Status::Running),
+                        _ => true,
+                    },
+                    _ => any_child_runs,
+                };
+                if matches!(b, Builtin::ReactiveSequence | Builtin::ReactiveFallback) {
+                    let running: Vec<&str> = child_ids
+                        .iter()
+                        .filter(|c| self.tree.nodes[c.index()].may_run)
+                        .map(|c| self.tree.info[c.index()].path.as_str())
+                        .collect();
+                    if running.len() > 1 {
+                        self.warnings.push(BuildError {
+                            source: def.source,
+                            field: None,
+                            path: path.clone(),
+                            message: format!(
+                                "`{}` has {} children that can run ({}); each restarts the others",
+                                kind.name,
+                                running.len(),
+                                running.join(", ")
+                            ),
+                            help: Some(
+                                "put conditions first and a single action last, or use Sequence"
+                                    .into(),
+                            ),
+                        });
+                    }
+                }
+            }
+            KindImpl::Leaf(factory) => {
+                may_run = kind.category != NodeCategory::Condition;
+                let n = &self.tree.nodes[id.index()];
+                let bindings = &self.tree.bindings[n.first_port as usize..];
+                let cfg = LeafConfig {
+                    path: &path,
+                    specs: &kind.ports,
+                    bindings: &bindings[..kind.ports.len().min(bindings.len())],
+                    raw: &def.ports,
+                };
+                match factory.create(&cfg) {
+                    Ok(leaf) => {
+                        let idx = self.tree.leaves.len() as u32;
+                        self.tree.leaves.push(leaf);
+                        self.tree.nodes[id.index()].state = NodeState::Leaf { idx };
+                    }
+                    Err(e) => self.err(
+                        def,
+                        &path,
+                        None,
+                        format!("`{}` refused its configuration: {e}", kind.name),
+                        None,
+                    ),
+                }
+            }
+        }
+        let first_child = self.tree.child_ids.len() as u32;
+        self.tree.child_ids.extend(&child_ids);
+        let node = &mut self.tree.nodes[id.index()];
+        node.first_child = first_child;
+        node.n_children = child_ids.len() as u32;
+        node.may_run = may_run;
+        self.tree.info[id.index()].children = child_ids;
+        Some(id)
+    }
+
+    /// Children's paths: names (or kinds), with `#i` added where siblings would collide.
+    fn child_paths(&mut self, def: &NodeDef, path: &str) -> Vec<String> {
+        let segs: Vec<String> = def.children.iter().map(segment).collect();
+        let mut out = Vec::with_capacity(segs.len());
+        for (i, s) in segs.iter().enumerate() {
+            let dup = segs.iter().filter(|o| *o == s).count() > 1;
+            if dup && def.children[i].name.is_some() {
+                let first = segs.iter().position(|o| o == s).unwrap_or(0);
+                if first != i && def.children[first].name.is_some() {
+                    self.err(
+                        &def.children[i],
+                        &format!("{path}/{s}"),
+                        Some("name"),
+                        format!("two children of `{path}` are both named `{s}`"),
+                        Some("node names must be unique among siblings, so that paths are".into()),
+                    );
+                }
+            }
+            out.push(if dup {
+                format!("{path}/{s}#{i}")
+            } else {
+                format!("{path}/{s}")
+            });
+        }
+        out
+    }
+
+    fn bind_ports(
+        &mut self,
+        id: NodeId,
+        def: &NodeDef,
+        kind: &NodeKind,
+        scope: usize,
+        is_subtree: bool,
+    ) {
+        let path = self.tree.info[id.index()].path.clone();
+        let mut bound: Vec<Option<PortBinding>> = vec![None; kind.ports.len()];
+        let mut shown = Vec::new();
+        for (name, lit) in &def.ports {
+            let Some(i) = kind.ports.iter().position(|p| &p.name == name) else {
+                if is_subtree {
+                    continue; // a remapping, handled by instantiate_subtree
+                }
+                let names = kind.ports.iter().map(|p| p.name.as_str());
+                let help = match did_you_mean(
+                    name,
+                    names.clone().chain(RESERVED_FIELDS.iter().copied()),
+                ) {
+                    Some(s) => format!("did you mean `{s}`?"),
+                    None if kind.ports.is_empty() => format!("`{}` has no ports", kind.name),
+                    None => format!(
+                        "`{}` has ports: {}",
+                        kind.name,
+                        names.collect::<Vec<_>>().join(", ")
+                    ),
+                };
+                self.err(
+                    def,
+                    &path,
+                    Some(name),
+                    format!("`{}` has no port `{name}`", kind.name),
+                    Some(help),
+                );
+                continue;
+            };
+            let spec = &kind.ports[i];
+            shown.push((name.clone(), literal_text(lit)));
+            match self.bind_one(def, spec, lit, scope, &path) {
+                Some(b) => bound[i] = Some(b),
+                None => bound[i] = Some(PortBinding::Unset),
+            }
+        }
+        for (i, spec) in kind.ports.iter().enumerate() {
+            if bound[i].is_some() {
+                continue;
+            }
+            bound[i] = Some(match &spec.default {
+                PortDefault::Literal(l) => match Value::from_literal(l, spec.ty) {
+                    Ok(v) => PortBinding::Literal(v),
+                    Err(_) => PortBinding::Unset, // checked at registration
+                },
+                PortDefault::Key(k) => {
+                    let slot = self.lookup(scope, k);
+                    let who = format!("the default of port `{}` of `{path}`", spec.name);
+                    if let Err(m) = self.unify(slot, spec.ty, who) {
+                        self.err(def, &path, Some(&spec.name), m, None);
+                    }
+                    PortBinding::Entry(slot)
+                }
+                PortDefault::Optional => PortBinding::Unset,
+                PortDefault::Required => {
+                    let doc = if spec.doc.is_empty() {
+                        String::new()
+                    } else {
+                        format!(": {}", spec.doc)
+                    };
+                    self.err(
+                        def,
+                        &path,
+                        None,
+                        format!(
+                            "`{}` needs port `{}` ({}){doc}",
+                            kind.name, spec.name, spec.ty
+                        ),
+                        Some(format!("add `{}: <value or {{key}}>`", spec.name)),
+                    );
+                    PortBinding::Unset
+                }
+            });
+        }
+        self.tree.info[id.index()].ports = shown;
+        self.tree
+            .bindings
+            .extend(bound.into_iter().map(|b| b.unwrap_or(PortBinding::Unset)));
+    }
+
+    fn bind_one(
+        &mut self,
+        def: &NodeDef,
+        spec: &PortSpec,
+        lit: &Literal,
+        scope: usize,
+        path: &str,
+    ) -> Option<PortBinding> {
+        if let Literal::Str(s) = lit
+            && let Some(key) = parse_key_ref(s)
+        {
+            if !is_valid_key(key) {
+                self.err(
+                    def,
+                    path,
+                    Some(&spec.name),
+                    format!("`{key}` is not a valid blackboard key"),
+                    Some("keys are letters, digits, `_` and `.`, starting with a letter; `{=}` means the port's own name".into()),
+                );
+                return None;
+            }
+            let key = if key == "=" { spec.name.as_str() } else { key };
+            let slot = self.lookup(scope, key);
+            let who = format!("port `{}` of `{path}`", spec.name);
+            if let Err(m) = self.unify(slot, spec.ty, who) {
+                self.err(
+                    def,
+                    path,
+                    Some(&spec.name),
+                    m,
+                    Some("one key holds one type; use another key".into()),
+                );
+            }
+            return Some(PortBinding::Entry(slot));
+        }
+        if spec.direction == PortDirection::Output {
+            self.err(
+                def,
+                path,
+                Some(&spec.name),
+                format!(
+                    "output port `{}` needs a blackboard key, not a literal",
+                    spec.name
+                ),
+                Some(format!("write `{}: \"{{{}}}\"`", spec.name, spec.name)),
+            );
+            return None;
+        }
+        match Value::from_literal(lit, spec.ty) {
+            Ok(v) => Some(PortBinding::Literal(v)),
+            Err(e) => {
+                let doc = if spec.doc.is_empty() {
+                    String::new()
+                } else {
+                    format!("; `{}` is {}", spec.name, spec.doc)
+                };
+                self.err(
+                    def,
+                    path,
+                    Some(&spec.name),
+                    format!("port `{}` ({}): {e}", spec.name, spec.ty),
+                    Some(format!("give {} or a {{key}}{doc}", spec.ty)),
+                );
+                None
+            }
+        }
+    }
+
+    fn bind_guards(&mut self, id: NodeId, def: &NodeDef, scope: usize) {
+        if def.guards.is_empty() {
+            return;
+        }
+        let path = self.tree.info[id.index()].path.clone();
+        let mut g = Guards {
+            failure_if: None,
+            success_if: None,
+            skip_if: None,
+            while_: None,
+        };
+        for (kind, text) in &def.guards {
+            let Some(cond) = self.condition(def, &path, kind.field(), text, scope) else {
+                continue;
+            };
+            self.deferred.push(Deferred::Condition {
+                node: id,
+                field: kind.field().to_string(),
+                cond: cond.clone(),
+            });
+            let slot = match kind {
+                GuardKind::FailureIf => &mut g.failure_if,
+                GuardKind::SuccessIf => &mut g.success_if,
+                GuardKind::SkipIf => &mut g.skip_if,
+                GuardKind::While => &mut g.while_,
+            };
+            *slot = Some(cond);
+        }
+        self.tree.nodes[id.index()].guards = Some(self.tree.guards.len() as u32);
+        self.tree.guards.push(g);
+    }
+
+    fn condition(
+        &mut self,
+        def: &NodeDef,
+        path: &str,
+        field: &str,
+        text: &str,
+        scope: usize,
+    ) -> Option<Condition> {
+        let raw = match expr::parse(text) {
+            Ok(r) => r,
+            Err(e) => {
+                self.err(def, path, Some(field), e.to_string(), None);
+                return None;
+            }
+        };
+        let mut resolve = |o: RawOperand| match o {
+            RawOperand::Key(k) => Operand::Entry(self.lookup(scope, &k)),
+            RawOperand::Const(v) => Operand::Const(v),
+        };
+        let lhs = resolve(raw.lhs);
+        let rhs = raw.rhs.map(|(op, o)| (op, resolve(o)));
+        Some(Condition {
+            negate: raw.negate,
+            lhs,
+            rhs,
+            text: text.into(),
+        })
+    }
+
+    fn literal_port<'d>(&self, def: &'d NodeDef, port: &str) -> Option<&'d Literal> {
+        def.ports.iter().find(|(k, _)| k == port).map(|(_, v)| v)
+    }
+
+    fn builtin_state(&mut self, id: NodeId, b: Builtin, def: &NodeDef, scope: usize) -> NodeState {
+        let path = self.tree.info[id.index()].path.clone();
+        let first = self.tree.nodes[id.index()].first_port as usize;
+        let binding = |s: &Self, i: usize| s.tree.bindings.get(first + i).cloned();
+        let n = def.children.len() as i64;
+        let mut state = NodeState::initial(b);
+        match b {
+            Builtin::Parallel | Builtin::ParallelAll => {
+                let ports: &[&str] = if b == Builtin::Parallel {
+                    &["success_count", "failure_count"]
+                } else {
+                    &["max_failures"]
+                };
+                for (i, p) in ports.iter().enumerate() {
+                    if let Some(PortBinding::Literal(Value::Int(t))) = binding(self, i)
+                        && (t > n || t < -(n + 1))
+                    {
+                        self.err(
+                            def,
+                            &path,
+                            Some(p),
+                            format!("`{p}: {t}` cannot be reached with {n} children"),
+                            Some(format!("use a value from {} to {n}", -(n + 1))),
+                        );
+                    }
+                }
+            }
+            Builtin::Repeat
+            | Builtin::RetryUntilSuccessful
+            | Builtin::Timeout
+            | Builtin::Delay
+            | Builtin::Sleep => {
+                let (port, min) = match b {
+                    Builtin::Repeat => ("num_cycles", -1),
+                    Builtin::RetryUntilSuccessful => ("num_attempts", -1),
+                    Builtin::Timeout => ("msec", 0),
+                    Builtin::Delay => ("delay_msec", 0),
+                    _ => ("msec", 0),
+                };
+                if let Some(PortBinding::Literal(Value::Int(v))) = binding(self, 0)
+                    && v < min
+                {
+                    let what = if min == -1 {
+                        "-1 (forever) or more"
+                    } else {
+                        "0 or more"
+                    };
+                    self.err(
+                        def,
+                        &path,
+                        Some(port),
+                        format!("`{port}: {v}` is not valid"),
+                        Some(format!("use {what}")),
+                    );
+                }
+            }
+            Builtin::Scripted => {
+                if let Some(PortBinding::Literal(Value::List(items))) = binding(self, 0) {
+                    let mut statuses = Vec::new();
+                    for it in items.iter() {
+                        let s = it.as_str().unwrap_or("");
+                        match Status::parse(s) {
+                            Some(st) if st != Status::Idle => statuses.push(st),
+                            _ => {
+                                let help =
+                                    did_you_mean(s, ["running", "success", "failure", "skipped"])
+                                        .map(|d| format!("did you mean `{d}`?"))
+                                        .unwrap_or_else(|| {
+                                            "use running, success, failure or skipped".into()
+                                        });
+                                self.err(
+                                    def,
+                                    &path,
+                                    Some("statuses"),
+                                    format!("`{s}` is not a status a leaf can return"),
+                                    Some(help),
+                                );
+                            }
+                        }
+                    }
+                    if statuses.is_empty() && items.is_empty() {
+                        self.err(
+                            def,
+                            &path,
+                            Some("statuses"),
+                            "the status list is empty".into(),
+                            Some("give at least one status".into()),
+                        );
+                    }
+                    if !statuses.is_empty() {
+                        state = NodeState::Scripted {
+                            statuses: Arc::from(statuses),
+                            next: 0,
+                        };
+                    }
+                } else if let Some(PortBinding::Entry(_)) = binding(self, 0) {
+                    self.err(
+                        def,
+                        &path,
+                        Some("statuses"),
+                        "the status list must be written in the file".into(),
+                        None,
+                    );
+                }
+            }
+            Builtin::Check => match binding(self, 0) {
+                Some(PortBinding::Literal(Value::String(text))) => {
+                    if let Some(cond) = self.condition(def, &path, "expr", &text, scope) {
+                        self.deferred.push(Deferred::Condition {
+                            node: id,
+                            field: "expr".into(),
+                            cond: cond.clone(),
+                        });
+                        state = NodeState::Check { cond };
+                    }
+                }
+                Some(PortBinding::Entry(_)) => {
+                    self.err(
+                        def,
+                        &path,
+                        Some("expr"),
+                        "the condition must be written in the file, not read from a key".into(),
+                        None,
+                    );
+                }
+                _ => {}
+            },
+            Builtin::Switch => {
+                let raw = self.literal_port(def, "cases").cloned();
+                match raw {
+                    Some(Literal::List(items)) => {
+                        if def.children.len() != items.len() + 1 {
+                            self.err(
+                                def,
+                                &path,
+                                Some("children"),
+                                format!(
+                                    "`Switch` with {} cases takes {} children (one per case, then the default), but has {}",
+                                    items.len(),
+                                    items.len() + 1,
+                                    def.children.len()
+                                ),
+                                None,
+                            );
+                        }
+                        let cases: Vec<Value> = items
+                            .iter()
+                            .filter_map(|l| Value::from_literal(l, ValueType::Any).ok())
+                            .collect();
+                        if let Some(PortBinding::Entry(slot)) = binding(self, 0) {
+                            self.deferred.push(Deferred::Cases {
+                                node: id,
+                                slot,
+                                raw: items.clone(),
+                            });
+                        }
+                        state = NodeState::Switch {
+                            cases: Arc::from(cases),
+                            running: None,
+                        };
+                    }
+                    Some(other) => self.err(
+                        def,
+                        &path,
+                        Some("cases"),
+                        format!("`cases` must be a list, found {}", other.describe()),
+                        None,
+                    ),
+                    None => {}
+                }
+            }
+            Builtin::SetBlackboard => {
+                let out = binding(self, 0);
+                let val = binding(self, 1);
+                if let (Some(PortBinding::Entry(slot)), Some(PortBinding::Literal(_))) = (out, val)
+                    && let Some(raw) = self.literal_port(def, "value").cloned()
+                {
+                    self.deferred.push(Deferred::Literal {
+                        node: id,
+                        binding: first + 1,
+                        slot,
+                        raw,
+                        field: "value".into(),
+                    });
+                }
+            }
+            _ => {}
+        }
+        state
+    }
+
+    fn instantiate_subtree(
+        &mut self,
+        id: NodeId,
+        def: &NodeDef,
+        scope: usize,
+        path: &str,
+        depth: u32,
+    ) -> Option<NodeId> {
+        let name = match self.literal_port(def, "tree") {
+            Some(Literal::Str(s)) if parse_key_ref(s).is_none() => s.clone(),
+            Some(_) => {
+                self.err(
+                    def,
+                    path,
+                    Some("tree"),
+                    "`tree` must name a tree literally".into(),
+                    None,
+                );
+                return None;
+            }
+            None => return None, // reported as a missing port
+        };
+        let lib = self.lib;
+        let Some(tdef) = lib.get(&name) else {
+            let help = did_you_mean(&name, lib.trees.iter().map(|t| t.name.as_str()))
+                .map(|s| format!("did you mean `{s}`?"))
+                .unwrap_or_else(|| format!("trees: {}", tree_names(lib)));
+            self.err(
+                def,
+                path,
+                Some("tree"),
+                format!("there is no tree named `{name}`"),
+                Some(help),
+            );
+            return None;
+        };
+        if let Some(pos) = self.stack.iter().position(|t| *t == name) {
+            let mut cycle: Vec<&str> = self.stack[pos..].iter().map(String::as_str).collect();
+            cycle.push(&name);
+            self.err(
+                def,
+                path,
+                Some("tree"),
+                format!("subtree cycle: {}", cycle.join(" -> ")),
+                Some("a tree cannot contain itself".into()),
+            );
+            return None;
+        }
+        let autoremap = matches!(
+            self.literal_port(def, "autoremap"),
+            Some(Literal::Bool(true))
+        );
+        let child_scope = self.scopes.len();
+        self.scopes.push(Scope {
+            map: HashMap::new(),
+            parent: Some(scope),
+            autoremap,
+            prefix: path.to_string(),
+        });
+        let declared = tdef.ports.as_deref();
+        let mut shown = Vec::new();
+        for (port, lit) in &def.ports {
+            if port == "tree" || port == "autoremap" {
+                continue;
+            }
+            shown.push((port.clone(), literal_text(lit)));
+            let spec = match declared {
+                Some(ports) => match ports.iter().find(|p| &p.name == port) {
+                    Some(s) => Some(s.clone()),
+                    None => {
+                        let names: Vec<&str> = ports.iter().map(|p| p.name.as_str()).collect();
+                        let help =
+                            did_you_mean(port, names.iter().copied().chain(["tree", "autoremap"]))
+                                .map(|s| format!("did you mean `{s}`?"))
+                                .unwrap_or_else(|| {
+                                    format!("tree `{name}` declares ports: {}", names.join(", "))
+                                });
+                        self.err(
+                            def,
+                            path,
+                            Some(port),
+                            format!("tree `{name}` has no port `{port}`"),
+                            Some(help),
+                        );
+                        continue;
+                    }
+                },
+                None => None,
+            };
+            let ty = spec.as_ref().map_or(ValueType::Any, |s| s.ty);
+            if let Literal::Str(s) = lit
+                && let Some(key) = parse_key_ref(s)
+            {
+                let key = if key == "=" { port.as_str() } else { key };
+                if !is_valid_key(key) {
+                    self.err(
+                        def,
+                        path,
+                        Some(port),
+                        format!("`{key}` is not a valid blackboard key"),
+                        None,
+                    );
+                    continue;
+                }
+                let slot = self.lookup(scope, key);
+                if let Err(m) = self.unify(slot, ty, format!("port `{port}` of subtree `{path}`")) {
+                    self.err(def, path, Some(port), m, None);
+                }
+                self.scopes[child_scope].map.insert(port.clone(), slot);
+            } else {
+                match Value::from_literal(lit, ty) {
+                    Ok(v) => {
+                        let slot = self.new_slot(child_scope, port, ty);
+                        if ty == ValueType::Any {
+                            self.tree.blackboard.set_type(slot, v.value_type());
+                        }
+                        self.tree.blackboard.set_initial(slot, v);
+                    }
+                    Err(e) => self.err(
+                        def,
+                        path,
+                        Some(port),
+                        format!("port `{port}` ({ty}): {e}"),
+                        None,
+                    ),
+                }
+            }
+        }
+        for spec in declared.unwrap_or(&[]) {
+            if def.ports.iter().any(|(k, _)| *k == spec.name) {
+                continue;
+            }
+            match &spec.default {
+                PortDefault::Literal(l) => match Value::from_literal(l, spec.ty) {
+                    Ok(v) => {
+                        let slot = self.new_slot(child_scope, &spec.name, spec.ty);
+                        self.tree.blackboard.set_initial(slot, v);
+                    }
+                    Err(e) => self.err(
+                        def,
+                        path,
+                        Some(&spec.name),
+                        format!("the default of port `{}` of tree `{name}`: {e}", spec.name),
+                        None,
+                    ),
+                },
+                PortDefault::Key(k) => {
+                    let slot = self.lookup(scope, k);
+                    self.scopes[child_scope].map.insert(spec.name.clone(), slot);
+                }
+                PortDefault::Optional => {}
+                PortDefault::Required if autoremap => {}
+                PortDefault::Required => {
+                    let doc = if spec.doc.is_empty() {
+                        String::new()
+                    } else {
+                        format!(": {}", spec.doc)
+                    };
+                    self.err(
+                        def,
+                        path,
+                        None,
+                        format!(
+                            "tree `{name}` needs port `{}` ({}){doc}",
+                            spec.name, spec.ty
+                        ),
+                        Some(format!(
+                            "add `{}: <value or {{key}}>` to this SubTree",
+                            spec.name
+                        )),
+                    );
+                }
+            }
+        }
+        self.tree.info[id.index()].ports.extend(shown);
+        self.stack.push(name);
+        let child_path = format!("{path}/{}", segment(&tdef.root));
+        let child = self.build_node(&tdef.root, child_scope, child_path, Some(id), depth + 1);
+        self.stack.pop();
+        child
+    }
+
+    fn check_deferred(&mut self) {
+        for d in std::mem::take(&mut self.deferred) {
+            match d {
+                Deferred::Literal {
+                    node,
+                    binding,
+                    slot,
+                    raw,
+                    field,
+                } => {
+                    let ty = self.tree.blackboard.entry_type(slot);
+                    if ty == ValueType::Any {
+                        continue;
+                    }
+                    match Value::from_literal(&raw, ty) {
+                        Ok(v) => self.tree.bindings[binding] = PortBinding::Literal(v),
+                        Err(e) => {
+                            let key = self.tree.blackboard.entry_name(slot).to_string();
+                            self.node_err(
+                                node,
+                                Some(&field),
+                                format!("`{{{key}}}` holds {ty}: {e}"),
+                                None,
+                            );
+                        }
+                    }
+                }
+                Deferred::Cases { node, slot, raw } => {
+                    let ty = self.tree.blackboard.entry_type(slot);
+                    if ty == ValueType::Any {
+                        continue;
+                    }
+                    let mut cases = Vec::new();
+                    for (i, l) in raw.iter().enumerate() {
+                        match Value::from_literal(l, ty) {
+                            Ok(v) => cases.push(v),
+                            Err(e) => {
+                                self.node_err(
+                                    node,
+                                    Some("cases"),
+                                    format!("case {i}: the variable holds {ty}: {e}"),
+                                    None,
+                                );
+                            }
+                        }
+                    }
+                    if let NodeState::Switch { cases: c, .. } =
+                        &mut self.tree.nodes[node.index()].state
+                    {
+                        *c = Arc::from(cases);
+                    }
+                }
+                Deferred::Condition { node, field, cond } => {
+                    if let Some(m) = self.condition_type_error(&cond) {
+                        self.node_err(node, Some(&field), m, None);
+                    }
+                }
+            }
+        }
+    }
+
+    /// A comparison whose sides can never be compared, given the entries' final types.
+    fn condition_type_error(&self, c: &Condition) -> Option<String> {
+        let ty = |o: &Operand| match o {
+            Operand::Entry(s) => self.tree.blackboard.entry_type(*s),
+            Operand::Const(v) => v.value_type(),
+        };
+        let numeric = |t: ValueType| t == ValueType::INT || t == ValueType::FLOAT;
+        let l = ty(&c.lhs);
+        match &c.rhs {
+            None => (l != ValueType::Any && l != ValueType::BOOL)
+                .then(|| format!("`{}` is used as a bool, but the entry holds {l}", c.text)),
+            Some((_, r)) => {
+                let r = ty(r);
+                let ok = l == ValueType::Any
+                    || r == ValueType::Any
+                    || l == r
+                    || (numeric(l) && numeric(r));
+                (!ok).then(|| format!("`{}` compares {l} with {r}", c.text))
+            }
+        }
+    }
+}
+
+fn literal_text(l: &Literal) -> String {
+    match l {
+        Literal::Str(s) => s.clone(),
+        Literal::Int(i) => i.to_string(),
+        Literal::Float(f) => f.to_string(),
+        Literal::Bool(b) => b.to_string(),
+        Literal::Null => "null".into(),
+        Literal::List(items) => format!(
+            "[{}]",
+            items
+                .iter()
+                .map(literal_text)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        Literal::Map(m) => format!(
+            "{{{}}}",
+            m.iter()
+                .map(|(k, v)| format!("{k}: {}", literal_text(v)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
