@@ -4,15 +4,23 @@ use driver_api::{Pose, Wrench};
 use force_control::*;
 use nalgebra::Vector3;
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
 
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    // Count only this thread's allocations: the test harness allocates on its own threads.
+    static TRACKING: Cell<bool> = const { Cell::new(false) };
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        if TRACKING.with(Cell::get) {
+            ALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
         // SAFETY: forwarded unchanged to the system allocator.
         unsafe { System.alloc(layout) }
     }
@@ -40,6 +48,7 @@ fn update_is_allocation_free() {
     )
     .unwrap();
     let before = ALLOCS.load(Ordering::Relaxed);
+    TRACKING.with(|t| t.set(true));
     let mut z: f64 = 0.0;
     for k in 1..5000u64 {
         // A spring wall 1 mm below, k = 1e4, no lag: exercises free space, contact and estimator.
@@ -50,6 +59,7 @@ fn update_is_allocation_free() {
         let out = c.update(Duration::from_millis(k), &w, &p, &Pose::identity());
         z = out.commanded_pose.translation.vector.z;
     }
+    TRACKING.with(|t| t.set(false));
     let after = ALLOCS.load(Ordering::Relaxed);
     assert_eq!(
         after - before,
