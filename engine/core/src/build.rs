@@ -505,6 +505,8 @@ impl Builder<'_> {
         let path = self.tree.info[id.index()].path.clone();
         let mut bound: Vec<Option<PortBinding>> = vec![None; kind.ports.len()];
         let mut shown = Vec::new();
+        // Ports a misspelling was matched to: their "missing" error would only repeat it.
+        let mut suggested: Vec<String> = Vec::new();
         for (name, lit) in &def.ports {
             let Some(i) = kind.ports.iter().position(|p| &p.name == name) else {
                 if is_subtree {
@@ -515,7 +517,11 @@ impl Builder<'_> {
                     name,
                     names.clone().chain(RESERVED_FIELDS.iter().copied()),
                 ) {
-                    Some(s) => format!("did you mean `{s}`?"),
+                    Some(s) => {
+                        let h = format!("did you mean `{s}`?");
+                        suggested.push(s);
+                        h
+                    }
                     None if kind.ports.is_empty() => format!("`{}` has no ports", kind.name),
                     None => format!(
                         "`{}` has ports: {}",
@@ -557,6 +563,7 @@ impl Builder<'_> {
                     PortBinding::Entry(slot)
                 }
                 PortDefault::Optional => PortBinding::Unset,
+                PortDefault::Required if suggested.contains(&spec.name) => PortBinding::Unset,
                 PortDefault::Required => {
                     let doc = if spec.doc.is_empty() {
                         String::new()

@@ -1,1 +1,17 @@
-//! bt-yaml
+//! YAML tree files: serde types, located diagnostics, subtree includes, and schema generation.
+//!
+//! A node is written `Kind: {name: ..., <port>: ..., children: [...]}` or just `Kind`.
+//! Every error names file:line:col and the node path, and says what would be valid.
+
+pub mod diag;
+pub mod dot;
+pub mod format;
+pub mod load;
+mod locate;
+pub mod schema;
+
+pub use diag::{Diagnostic, Severity, render};
+pub use load::{
+    Loaded, SourceFile, SourceMap, literal, literal_from_str, load_file, load_str, parse_library,
+};
+pub use locate::Seg;

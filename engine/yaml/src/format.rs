@@ -1,0 +1,80 @@
+//! The tree file format, as serde types. The JSON Schema is generated from these types, plus one
+//! schema per registered node kind.
+
+use schemars::JsonSchema;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// A behaviour-tree file.
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[schemars(title = "Behaviour-tree file", rename = "TreeFile")]
+pub struct TreeFile {
+    /// The tree to run. May be left out when the file defines a single tree.
+    #[serde(default)]
+    pub main: Option<String>,
+    /// Tree files whose trees this file uses as subtrees, relative to this file.
+    #[serde(default)]
+    pub include: Vec<String>,
+    /// The trees this file defines, by name.
+    #[serde(default)]
+    pub trees: BTreeMap<String, TreeEntry>,
+}
+
+/// A named tree.
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TreeEntry {
+    /// What the tree does, for listings.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// The ports of this tree when used as a subtree. Without it, any remapping is accepted.
+    #[serde(default)]
+    pub ports: Option<BTreeMap<String, PortDecl>>,
+    /// The root node.
+    pub root: NodeValue,
+}
+
+/// A port of a subtree's interface.
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PortDecl {
+    /// bool, int, float, string, vec3, pose, wrench, list<...> or any.
+    #[serde(rename = "type")]
+    pub ty: String,
+    /// in (default), out or inout.
+    #[serde(default)]
+    pub direction: Option<String>,
+    /// The value when the SubTree does not set the port; a `{key}` string names a parent key.
+    #[serde(default)]
+    #[schemars(with = "Option<serde_json::Value>")]
+    pub default: Option<serde_yaml_ng::Value>,
+    /// One line saying what the port is for.
+    #[serde(default)]
+    pub doc: Option<String>,
+}
+
+/// A node: `Kind: {fields}` or a bare `Kind`. Checked against the registry, not by serde.
+#[derive(Debug)]
+pub struct NodeValue(pub serde_yaml_ng::Value);
+
+impl<'de> Deserialize<'de> for NodeValue {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        serde_yaml_ng::Value::deserialize(d).map(NodeValue)
+    }
+}
+
+impl JsonSchema for NodeValue {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "node".into()
+    }
+
+    // Inline the reference: the `node` definition itself is generated from the registry.
+    fn inline_schema() -> bool {
+        true
+    }
+
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        schemars::json_schema!({ "$ref": "#/definitions/node" })
+    }
+}

@@ -1,0 +1,785 @@
+//! Loading tree files: parse, follow includes, turn nodes into definitions, build, and locate
+//! every error.
+
+use crate::diag::{Diagnostic, Severity};
+use crate::format::{PortDecl, TreeFile};
+use crate::locate::{Seg, locate};
+use bt_core::{
+    BuildError, GuardKind, Literal, NodeDef, PortDefault, PortDirection, PortSpec, Registry,
+    SourceRef, Tree, TreeDef, TreeLibrary, ValueType, did_you_mean,
+};
+use petgraph::graph::{DiGraph, NodeIndex};
+use serde_yaml_ng::Value as Y;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// A file read during a load.
+#[derive(Debug, Clone)]
+pub struct SourceFile {
+    /// As the user (or the including file) named it.
+    pub display: String,
+    pub path: PathBuf,
+    pub text: String,
+}
+
+/// Maps the core's opaque [`SourceRef`]s back to a file and a path in its document.
+#[derive(Debug, Clone, Default)]
+pub struct SourceMap {
+    pub files: Vec<SourceFile>,
+    refs: Vec<(usize, Vec<Seg>)>,
+}
+
+impl SourceMap {
+    fn add(&mut self, file: usize, path: Vec<Seg>) -> SourceRef {
+        self.refs.push((file, path));
+        SourceRef(self.refs.len() as u32 - 1)
+    }
+
+    /// Builds a located diagnostic for a source reference (and optionally one of its fields).
+    pub fn diagnostic(&self, src: SourceRef, field: Option<&str>, message: String) -> Diagnostic {
+        let Some((file, path)) = self.refs.get(src.0 as usize) else {
+            let name = self.files.first().map_or("<input>", |f| f.display.as_str());
+            return Diagnostic::error(message, name);
+        };
+        let f = &self.files[*file];
+        let mut path = path.clone();
+        if let Some(field) = field {
+            // A node's fields live under its kind key.
+            if let Some(kind) = node_kind_at(&f.text, &path) {
+                path.push(Seg::Key(kind));
+            }
+            path.push(Seg::Key(field.to_string()));
+        }
+        let d = Diagnostic::error(message, &f.display);
+        match locate(&f.text, &path) {
+            Some((line, col)) => d.at(&f.text, line, col),
+            None => d,
+        }
+    }
+
+    fn build_diagnostic(&self, e: &BuildError, severity: Severity) -> Diagnostic {
+        let mut d = self
+            .diagnostic(e.source, e.field.as_deref(), e.message.clone())
+            .help(e.help.clone())
+            .node(&e.path);
+        d.severity = severity;
+        d
+    }
+}
+
+/// The kind key of the node at `path`, if that node is written as `Kind: {...}`.
+fn node_kind_at(text: &str, path: &[Seg]) -> Option<String> {
+    let doc: Y = serde_yaml_ng::from_str(text).ok()?;
+    let mut v = &doc;
+    for s in path {
+        v = match (s, v) {
+            (Seg::Key(k), Y::Mapping(m)) => m.get(k.as_str())?,
+            (Seg::Index(i), Y::Sequence(q)) => q.get(*i)?,
+            _ => return None,
+        };
+    }
+    match v {
+        Y::Mapping(m) if m.len() == 1 => m.keys().next()?.as_str().map(str::to_string),
+        _ => None,
+    }
+}
+
+/// A loaded, built tree with everything needed to report on it.
+#[derive(Debug)]
+pub struct Loaded {
+    pub tree: Tree,
+    pub library: TreeLibrary,
+    pub sources: SourceMap,
+    pub warnings: Vec<Diagnostic>,
+}
+
+/// Loads the tree file at `path` (and its includes) and builds its main tree.
+pub fn load_file(path: &Path, registry: &Registry) -> Result<Loaded, Vec<Diagnostic>> {
+    let mut l = Loader::new(registry);
+    l.load_root_file(path);
+    l.finish()
+}
+
+/// Loads a tree from text; `name` is used in diagnostics, and includes resolve against `dir`.
+pub fn load_str(text: &str, name: &str, registry: &Registry) -> Result<Loaded, Vec<Diagnostic>> {
+    let mut l = Loader::new(registry);
+    l.load_root_text(text, name, Path::new("."));
+    l.finish()
+}
+
+/// Parses a tree file and its includes into definitions, without building.
+pub fn parse_library(
+    path: &Path,
+    registry: &Registry,
+) -> Result<(TreeLibrary, SourceMap), Vec<Diagnostic>> {
+    let mut l = Loader::new(registry);
+    l.load_root_file(path);
+    if l.diags.iter().any(Diagnostic::is_error) {
+        return Err(l.diags);
+    }
+    Ok((l.library, l.sources))
+}
+
+struct Loader<'r> {
+    registry: &'r Registry,
+    sources: SourceMap,
+    library: TreeLibrary,
+    diags: Vec<Diagnostic>,
+    /// Files and their includes, for cycle detection.
+    files: DiGraph<usize, SourceRef>,
+    file_index: HashMap<PathBuf, NodeIndex>,
+    /// Where each tree was first defined, for duplicate reports.
+    tree_sources: HashMap<String, SourceRef>,
+}
+
+impl<'r> Loader<'r> {
+    fn new(registry: &'r Registry) -> Self {
+        Self {
+            registry,
+            sources: SourceMap::default(),
+            library: TreeLibrary::default(),
+            diags: Vec::new(),
+            files: DiGraph::new(),
+            file_index: HashMap::new(),
+            tree_sources: HashMap::new(),
+        }
+    }
+
+    fn load_root_file(&mut self, path: &Path) {
+        match std::fs::read_to_string(path) {
+            Ok(text) => {
+                let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+                let key = path.canonicalize().unwrap_or(path.to_path_buf());
+                self.load_text(text, &path.display().to_string(), key, &dir, true);
+            }
+            Err(e) => self.diags.push(Diagnostic::error(
+                format!("cannot read tree file: {e}"),
+                &path.display().to_string(),
+            )),
+        }
+    }
+
+    fn load_root_text(&mut self, text: &str, name: &str, dir: &Path) {
+        self.load_text(text.to_string(), name, PathBuf::from(name), dir, true);
+    }
+
+    /// Parses one file's text, registers its trees, and follows its includes.
+    fn load_text(
+        &mut self,
+        text: String,
+        display: &str,
+        key: PathBuf,
+        dir: &Path,
+        is_root: bool,
+    ) -> NodeIndex {
+        let file = self.sources.files.len();
+        self.sources.files.push(SourceFile {
+            display: display.to_string(),
+            path: key.clone(),
+            text,
+        });
+        let gidx = self.files.add_node(file);
+        self.file_index.insert(key, gidx);
+        let text = self.sources.files[file].text.clone();
+
+        let parsed: TreeFile = match serde_yaml_ng::from_str(&text) {
+            Ok(f) => f,
+            Err(e) => {
+                let mut d = Diagnostic::error(clean_serde_message(&e.to_string()), display);
+                if let Some(loc) = e.location() {
+                    d = d.at(&text, loc.line(), loc.column());
+                }
+                self.diags.push(d.help(Some(
+                    "a tree file has `trees:` (name -> {root: node}), and optionally `main:` and `include:`"
+                        .into(),
+                )));
+                return gidx;
+            }
+        };
+        if parsed.trees.is_empty() && is_root {
+            let src = self.sources_ref(file, vec![]);
+            let d = self
+                .sources
+                .diagnostic(src, None, "the file defines no trees".into());
+            self.diags
+                .push(d.help(Some("add `trees: {Main: {root: ...}}`".into())));
+        }
+        if is_root {
+            self.library.main = match (&parsed.main, parsed.trees.len()) {
+                (Some(m), _) => m.clone(),
+                (None, 1) => parsed.trees.keys().next().cloned().unwrap_or_default(),
+                (None, n) => {
+                    if n > 1 {
+                        let src = self.sources_ref(file, vec![Seg::Key("trees".into())]);
+                        let d = self
+                            .sources
+                            .diagnostic(
+                                src,
+                                None,
+                                format!("the file defines {n} trees; say which one runs"),
+                            )
+                            .help(Some(format!(
+                                "add `main: <name>` with one of: {}",
+                                parsed.trees.keys().cloned().collect::<Vec<_>>().join(", ")
+                            )));
+                        self.diags.push(d);
+                    }
+                    String::new()
+                }
+            };
+            if let Some(m) = &parsed.main
+                && !parsed.trees.contains_key(m)
+            {
+                // It may come from an include: checked after all files are loaded.
+                let src = self.sources_ref(file, vec![Seg::Key("main".into())]);
+                self.tree_sources.entry("\0main".into()).or_insert(src);
+            }
+        }
+
+        for (name, entry) in &parsed.trees {
+            let tpath = vec![Seg::Key("trees".into()), Seg::Key(name.clone())];
+            let tsrc = self.sources_ref(file, tpath.clone());
+            if let Some(first) = self.tree_sources.get(name).copied() {
+                let other = self.sources.diagnostic(first, None, String::new());
+                self.diags.push(
+                    self.sources
+                        .diagnostic(tsrc, None, format!("tree `{name}` is defined twice"))
+                        .help(Some(format!(
+                            "it is also defined at {}; rename one",
+                            other.location()
+                        ))),
+                );
+                continue;
+            }
+            self.tree_sources.insert(name.clone(), tsrc);
+            let ports = entry
+                .ports
+                .as_ref()
+                .map(|ps| self.port_decls(file, &tpath, ps));
+            let mut rpath = tpath.clone();
+            rpath.push(Seg::Key("root".into()));
+            let Some(root) = self.node(file, &entry.root.0, &mut rpath) else {
+                continue;
+            };
+            self.library.trees.push(TreeDef {
+                name: name.clone(),
+                ports,
+                root,
+                source: tsrc,
+            });
+        }
+
+        for (i, inc) in parsed.include.iter().enumerate() {
+            let isrc = self.sources_ref(file, vec![Seg::Key("include".into()), Seg::Index(i)]);
+            let p = dir.join(inc);
+            let key = p.canonicalize().unwrap_or(p.clone());
+            if let Some(&existing) = self.file_index.get(&key) {
+                self.files.add_edge(gidx, existing, isrc);
+                continue;
+            }
+            match std::fs::read_to_string(&p) {
+                Ok(t) => {
+                    let idir = p.parent().unwrap_or(Path::new(".")).to_path_buf();
+                    let child = self.load_text(t, &p.display().to_string(), key, &idir, false);
+                    self.files.add_edge(gidx, child, isrc);
+                }
+                Err(e) => self.diags.push(
+                    self.sources
+                        .diagnostic(
+                            isrc,
+                            None,
+                            format!("cannot read included file `{}`: {e}", p.display()),
+                        )
+                        .help(Some(
+                            "include paths are relative to the including file".into(),
+                        )),
+                ),
+            }
+        }
+        gidx
+    }
+
+    fn sources_ref(&mut self, file: usize, path: Vec<Seg>) -> SourceRef {
+        self.sources.add(file, path)
+    }
+
+    fn port_decls(
+        &mut self,
+        file: usize,
+        tpath: &[Seg],
+        ps: &std::collections::BTreeMap<String, PortDecl>,
+    ) -> Vec<PortSpec> {
+        let mut out = Vec::new();
+        for (name, d) in ps {
+            let mut p = tpath.to_vec();
+            p.extend([Seg::Key("ports".into()), Seg::Key(name.clone())]);
+            let src = self.sources_ref(file, p.clone());
+            let Some(ty) = ValueType::parse(&d.ty) else {
+                let names = ValueType::all_names();
+                let help = did_you_mean(&d.ty, names.iter().map(String::as_str))
+                    .map(|s| format!("did you mean `{s}`?"))
+                    .unwrap_or_else(|| format!("types: {}", names.join(", ")));
+                self.diags.push(
+                    self.sources
+                        .diagnostic(
+                            src,
+                            Some("type"),
+                            format!("port `{name}`: unknown type `{}`", d.ty),
+                        )
+                        .help(Some(help)),
+                );
+                continue;
+            };
+            let direction = match d.direction.as_deref() {
+                None => PortDirection::Input,
+                Some(s) => match PortDirection::parse(s) {
+                    Some(dir) => dir,
+                    None => {
+                        self.diags.push(
+                            self.sources
+                                .diagnostic(
+                                    src,
+                                    Some("direction"),
+                                    format!("port `{name}`: unknown direction `{s}`"),
+                                )
+                                .help(Some("use in, out or inout".into())),
+                        );
+                        PortDirection::Input
+                    }
+                },
+            };
+            let default = match &d.default {
+                None if direction == PortDirection::Input => PortDefault::Required,
+                None => PortDefault::Optional,
+                Some(v) => match literal(v) {
+                    Ok(Literal::Str(s)) if bt_core::ports::parse_key_ref(&s).is_some() => {
+                        PortDefault::Key(
+                            bt_core::ports::parse_key_ref(&s)
+                                .unwrap_or_default()
+                                .to_string(),
+                        )
+                    }
+                    Ok(l) => {
+                        if let Err(e) = bt_core::Value::from_literal(&l, ty) {
+                            self.diags.push(self.sources.diagnostic(
+                                src,
+                                Some("default"),
+                                format!("port `{name}`: the default is not {ty}: {e}"),
+                            ));
+                        }
+                        PortDefault::Literal(l)
+                    }
+                    Err(m) => {
+                        self.diags
+                            .push(self.sources.diagnostic(src, Some("default"), m));
+                        PortDefault::Optional
+                    }
+                },
+            };
+            out.push(PortSpec {
+                name: name.clone(),
+                ty,
+                direction,
+                default,
+                doc: d.doc.clone().unwrap_or_default(),
+            });
+        }
+        out
+    }
+
+    fn error_at(&mut self, file: usize, path: &[Seg], message: String, help: Option<String>) {
+        let src = self.sources_ref(file, path.to_vec());
+        self.diags
+            .push(self.sources.diagnostic(src, None, message).help(help));
+    }
+
+    /// Turns a YAML node into a definition; `path` is its document path (restored on return).
+    fn node(&mut self, file: usize, v: &Y, path: &mut Vec<Seg>) -> Option<NodeDef> {
+        let (kind, fields) = match v {
+            Y::String(s) => (s.clone(), None),
+            Y::Mapping(m) if m.len() == 1 => {
+                let (k, f) = m.iter().next()?;
+                let Some(k) = k.as_str() else {
+                    self.error_at(file, path, "a node kind must be a name".into(), None);
+                    return None;
+                };
+                match f {
+                    Y::Null => (k.to_string(), None),
+                    Y::Mapping(fm) => (k.to_string(), Some(fm)),
+                    other => {
+                        path.push(Seg::Key(k.to_string()));
+                        self.error_at(
+                            file,
+                            path,
+                            format!(
+                                "the fields of `{k}` must be a mapping, found {}",
+                                describe(other)
+                            ),
+                            Some(format!(
+                                "write `{k}: {{name: ..., <port>: ...}}`, or just `{k}`"
+                            )),
+                        );
+                        path.pop();
+                        return None;
+                    }
+                }
+            }
+            Y::Mapping(m) => {
+                let keys: Vec<String> = m
+                    .keys()
+                    .filter_map(|k| k.as_str().map(str::to_string))
+                    .collect();
+                let known: Vec<&String> = keys
+                    .iter()
+                    .filter(|k| self.registry.get(k).is_some())
+                    .collect();
+                let help = match known.as_slice() {
+                    [k] => format!("`{k}` is the kind; indent its fields under it: `{k}: {{...}}`"),
+                    _ => "a node is `Kind: {fields}`, with one key".into(),
+                };
+                self.error_at(
+                    file,
+                    path,
+                    format!(
+                        "a node must have exactly one key, its kind; found {} keys ({})",
+                        m.len(),
+                        keys.join(", ")
+                    ),
+                    Some(help),
+                );
+                return None;
+            }
+            other => {
+                self.error_at(
+                    file,
+                    path,
+                    format!("expected a node, found {}", describe(other)),
+                    Some("a node is `Kind: {fields}` or a bare `Kind`".into()),
+                );
+                return None;
+            }
+        };
+        let mut def = NodeDef::new(&kind);
+        def.source = self.sources_ref(file, path.clone());
+        let Some(fields) = fields else {
+            return Some(def);
+        };
+        path.push(Seg::Key(kind.clone()));
+        let mut has_child = false;
+        let mut has_children = false;
+        for (k, fv) in fields {
+            let Some(k) = k.as_str() else {
+                self.error_at(file, path, "field names must be strings".into(), None);
+                continue;
+            };
+            path.push(Seg::Key(k.to_string()));
+            match k {
+                "name" | "description" => match fv {
+                    Y::String(s) => {
+                        if k == "name" {
+                            if s.is_empty() || s.contains('/') {
+                                self.error_at(
+                                    file,
+                                    path,
+                                    format!("node name `{s}` is not valid"),
+                                    Some("a name is non-empty and has no `/`".into()),
+                                );
+                            }
+                            def.name = Some(s.clone());
+                        } else {
+                            def.description = Some(s.clone());
+                        }
+                    }
+                    other => self.error_at(
+                        file,
+                        path,
+                        format!("`{k}` must be a string, found {}", describe(other)),
+                        None,
+                    ),
+                },
+                "taxonomy" => match fv {
+                    Y::Number(n) if n.as_u64().is_some() => {
+                        def.taxonomy = vec![n.as_u64().unwrap_or(0) as u32]
+                    }
+                    Y::Sequence(items) if items.iter().all(|i| i.as_u64().is_some()) => {
+                        def.taxonomy = items
+                            .iter()
+                            .filter_map(Y::as_u64)
+                            .map(|n| n as u32)
+                            .collect();
+                    }
+                    other => self.error_at(
+                        file,
+                        path,
+                        format!(
+                            "`taxonomy` must be a number or a list of numbers, found {}",
+                            describe(other)
+                        ),
+                        Some("the paper's primitive numbers, e.g. `taxonomy: 16`".into()),
+                    ),
+                },
+                "children" => {
+                    has_children = true;
+                    match fv {
+                        Y::Sequence(items) => {
+                            for (i, item) in items.iter().enumerate() {
+                                path.push(Seg::Index(i));
+                                if let Some(c) = self.node(file, item, path) {
+                                    def.children.push(c);
+                                }
+                                path.pop();
+                            }
+                        }
+                        Y::Null => {}
+                        other => self.error_at(
+                            file,
+                            path,
+                            format!(
+                                "`children` must be a list of nodes, found {}",
+                                describe(other)
+                            ),
+                            Some("write `children:` followed by `- Kind: {...}` items".into()),
+                        ),
+                    }
+                }
+                "child" => {
+                    has_child = true;
+                    if let Y::Sequence(_) = fv {
+                        self.error_at(
+                            file,
+                            path,
+                            "`child` takes one node, not a list".into(),
+                            Some("use `children:` for a list".into()),
+                        );
+                    } else if let Some(c) = self.node(file, fv, path) {
+                        def.children.push(c);
+                    }
+                }
+                _ => {
+                    let guard = GuardKind::ALL.into_iter().find(|g| g.field() == k);
+                    match (guard, fv) {
+                        (Some(g), Y::String(s)) => def.guards.push((g, s.clone())),
+                        (Some(g), Y::Bool(b)) => def.guards.push((g, b.to_string())),
+                        (Some(_), other) => self.error_at(
+                            file,
+                            path,
+                            format!("`{k}` takes a condition string, found {}", describe(other)),
+                            Some("for example `\"{done} == true\"`".into()),
+                        ),
+                        (None, _) => match literal(fv) {
+                            Ok(l) => def.ports.push((k.to_string(), l)),
+                            Err(m) => self.error_at(file, path, m, None),
+                        },
+                    }
+                }
+            }
+            path.pop();
+        }
+        if has_child && has_children {
+            self.error_at(
+                file,
+                path,
+                "a node has `child` or `children`, not both".into(),
+                None,
+            );
+        }
+        path.pop();
+        Some(def)
+    }
+
+    /// Checks tree-level references with petgraph, then builds.
+    fn finish(mut self) -> Result<Loaded, Vec<Diagnostic>> {
+        self.check_include_cycles();
+        if let Some(src) = self.tree_sources.get("\0main").copied()
+            && self.library.get(&self.library.main).is_none()
+        {
+            let names: Vec<&str> = self.library.trees.iter().map(|t| t.name.as_str()).collect();
+            let help = did_you_mean(&self.library.main, names.iter().copied())
+                .map(|s| format!("did you mean `{s}`?"))
+                .unwrap_or_else(|| format!("trees: {}", names.join(", ")));
+            self.diags.push(
+                self.sources
+                    .diagnostic(
+                        src,
+                        None,
+                        format!(
+                            "`main` names tree `{}`, which is not defined",
+                            self.library.main
+                        ),
+                    )
+                    .help(Some(help)),
+            );
+        }
+        let cycles = self.check_subtree_cycles();
+        if cycles || self.diags.iter().any(Diagnostic::is_error) {
+            return Err(self.diags);
+        }
+        match bt_core::build(self.registry, &self.library) {
+            Ok(out) => {
+                let mut warnings = self.diags;
+                warnings.extend(
+                    out.warnings
+                        .iter()
+                        .map(|w| self.sources.build_diagnostic(w, Severity::Warning)),
+                );
+                Ok(Loaded {
+                    tree: out.tree,
+                    library: self.library,
+                    sources: self.sources,
+                    warnings,
+                })
+            }
+            Err(errors) => {
+                let mut diags = self.diags;
+                diags.extend(
+                    errors
+                        .iter()
+                        .map(|e| self.sources.build_diagnostic(e, Severity::Error)),
+                );
+                Err(diags)
+            }
+        }
+    }
+
+    fn check_include_cycles(&mut self) {
+        for scc in petgraph::algo::tarjan_scc(&self.files) {
+            let cyclic = scc.len() > 1 || self.files.contains_edge(scc[0], scc[0]);
+            if !cyclic {
+                continue;
+            }
+            let names: Vec<String> = scc
+                .iter()
+                .rev()
+                .map(|n| self.sources.files[self.files[*n]].display.clone())
+                .collect();
+            // Point at an include entry inside the cycle.
+            let edge = self
+                .files
+                .edge_indices()
+                .find(|e| {
+                    let (a, b) = self.files.edge_endpoints(*e).unwrap_or((scc[0], scc[0]));
+                    scc.contains(&a) && scc.contains(&b)
+                })
+                .map(|e| self.files[e]);
+            let msg = format!("include cycle: {} -> {}", names.join(" -> "), names[0]);
+            let d = match edge {
+                Some(src) => self.sources.diagnostic(src, None, msg),
+                None => Diagnostic::error(msg, &names[0]),
+            };
+            self.diags.push(d.help(Some(
+                "a file cannot include itself, directly or through others".into(),
+            )));
+        }
+    }
+
+    /// Finds subtree cycles (A uses B uses A) with petgraph, before the build would recurse.
+    fn check_subtree_cycles(&mut self) -> bool {
+        let mut g: DiGraph<&str, SourceRef> = DiGraph::new();
+        let idx: HashMap<&str, NodeIndex> = self
+            .library
+            .trees
+            .iter()
+            .map(|t| (t.name.as_str(), g.add_node(t.name.as_str())))
+            .collect();
+        for t in &self.library.trees {
+            let mut refs = Vec::new();
+            subtree_refs(&t.root, &mut refs);
+            for (name, src) in refs {
+                if let Some(&to) = idx.get(name.as_str()) {
+                    g.add_edge(idx[t.name.as_str()], to, src);
+                }
+            }
+        }
+        let mut found = false;
+        for scc in petgraph::algo::tarjan_scc(&g) {
+            if scc.len() == 1 && !g.contains_edge(scc[0], scc[0]) {
+                continue;
+            }
+            found = true;
+            let names: Vec<&str> = scc.iter().rev().map(|n| g[*n]).collect();
+            let src = g
+                .edge_indices()
+                .find(|e| {
+                    g.edge_endpoints(*e)
+                        .is_some_and(|(a, b)| scc.contains(&a) && scc.contains(&b))
+                })
+                .map(|e| g[e]);
+            let msg = format!("subtree cycle: {} -> {}", names.join(" -> "), names[0]);
+            let d = match src {
+                Some(s) => self.sources.diagnostic(s, Some("tree"), msg),
+                None => Diagnostic::error(msg, "<trees>"),
+            };
+            self.diags.push(d.help(Some(
+                "a tree cannot contain itself, directly or through other trees".into(),
+            )));
+        }
+        found
+    }
+}
+
+fn subtree_refs(n: &NodeDef, out: &mut Vec<(String, SourceRef)>) {
+    if n.kind == "SubTree"
+        && let Some((_, Literal::Str(t))) = n.ports.iter().find(|(k, _)| k == "tree")
+    {
+        out.push((t.clone(), n.source));
+    }
+    for c in &n.children {
+        subtree_refs(c, out);
+    }
+}
+
+fn describe(v: &Y) -> String {
+    match v {
+        Y::Null => "nothing".into(),
+        Y::Bool(b) => format!("the bool `{b}`"),
+        Y::Number(n) => format!("the number `{n}`"),
+        Y::String(s) => format!("the string \"{s}\""),
+        Y::Sequence(s) => format!("a list of {} items", s.len()),
+        Y::Mapping(_) => "a mapping".into(),
+        Y::Tagged(t) => format!("a value tagged `{}`", t.tag),
+    }
+}
+
+/// Converts a YAML value into a core literal.
+pub fn literal(v: &Y) -> Result<Literal, String> {
+    Ok(match v {
+        Y::Null => Literal::Null,
+        Y::Bool(b) => Literal::Bool(*b),
+        Y::Number(n) => {
+            if let Some(i) = n.as_i64() {
+                Literal::Int(i)
+            } else if let Some(f) = n.as_f64() {
+                Literal::Float(f)
+            } else {
+                return Err(format!("the number `{n}` is out of range"));
+            }
+        }
+        Y::String(s) => Literal::Str(s.clone()),
+        Y::Sequence(items) => Literal::List(items.iter().map(literal).collect::<Result<_, _>>()?),
+        Y::Mapping(m) => {
+            let mut out = Vec::with_capacity(m.len());
+            for (k, v) in m {
+                let k = k.as_str().ok_or("mapping keys must be strings")?;
+                out.push((k.to_string(), literal(v)?));
+            }
+            Literal::Map(out)
+        }
+        Y::Tagged(t) => return Err(format!("YAML tags like `{}` are not supported", t.tag)),
+    })
+}
+
+/// Parses a command-line value (`--set key=value`) as YAML: `5`, `true`, `[1, 2, 3]`, `left`.
+pub fn literal_from_str(text: &str) -> Result<Literal, String> {
+    let v: Y =
+        serde_yaml_ng::from_str(text).map_err(|e| format!("`{text}` is not a valid value: {e}"))?;
+    literal(&v)
+}
+
+/// Makes serde's messages read as tree-file messages.
+fn clean_serde_message(m: &str) -> String {
+    // serde_yaml_ng appends " at line L column C"; the diagnostic shows the location itself.
+    match m.rfind(" at line ") {
+        Some(i) => m[..i].to_string(),
+        None => m.to_string(),
+    }
+}

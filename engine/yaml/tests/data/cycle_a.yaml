@@ -1,0 +1,4 @@
+include: [cycle_b.yaml]
+trees:
+  A:
+    root: AlwaysSuccess

@@ -1,0 +1,5 @@
+include:
+  - cycle_a.yaml
+trees:
+  B:
+    root: AlwaysSuccess

@@ -1,0 +1,5 @@
+include:
+  - not_there.yaml
+trees:
+  A:
+    root: AlwaysSuccess

@@ -1,0 +1,6 @@
+trees:
+  Greet:
+    ports:
+      who: {type: string, doc: "whom to greet"}
+    root:
+      Check: {name: say, expr: "{who} == world"}

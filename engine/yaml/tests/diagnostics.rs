@@ -1,0 +1,210 @@
+//! Every user mistake gives a located, helpful error.
+
+use bt_core::Registry;
+use bt_yaml::{Diagnostic, load_file, load_str};
+use std::path::Path;
+
+fn errors(text: &str) -> Vec<Diagnostic> {
+    match load_str(text, "t.yaml", &Registry::with_builtins()) {
+        Ok(_) => panic!("expected errors for:\n{text}"),
+        Err(d) => d,
+    }
+}
+
+fn one(text: &str) -> Diagnostic {
+    let d = errors(text);
+    assert_eq!(d.len(), 1, "{}", bt_yaml::render(&d));
+    d.into_iter().next().unwrap()
+}
+
+#[test]
+fn misspelt_kind_says_did_you_mean_and_where() {
+    let d = one(
+        "trees:\n  Main:\n    root:\n      Sequence:\n        children:\n          - AlwaysSuccess\n          - Sequnce: {children: [AlwaysSuccess]}\n",
+    );
+    // The second child is the misspelt control.
+    assert_eq!(d.message, "unknown node kind `Sequnce`");
+    assert_eq!((d.line, d.col), (7, 13));
+    assert_eq!(d.help.as_deref(), Some("did you mean `Sequence`?"));
+}
+
+#[test]
+fn misspelt_leaf_kind_is_found_too() {
+    let d = errors(
+        "trees:\n  Main:\n    root:\n      Sequence:\n        children:\n          - AlwaysSucces\n",
+    );
+    assert_eq!(d[0].message, "unknown node kind `AlwaysSucces`");
+    assert_eq!((d[0].line, d[0].col), (6, 13));
+    assert_eq!(d[0].help.as_deref(), Some("did you mean `AlwaysSuccess`?"));
+}
+
+#[test]
+fn wrong_port_type_points_at_the_value() {
+    let d = one("trees:\n  Main:\n    root:\n      Sleep: {msec: fast}\n");
+    assert!(
+        d.message
+            .contains("port `msec` (int): expected an int, found a string \"fast\""),
+        "{d}"
+    );
+    assert_eq!((d.line, d.col), (4, 21));
+    assert_eq!(d.node_path.as_deref(), Some("Sleep"));
+}
+
+#[test]
+fn misspelt_port_says_did_you_mean() {
+    let d = one(
+        "trees:\n  Main:\n    root:\n      Timeout:\n        msecs: 100\n        child: AlwaysSuccess\n",
+    );
+    assert!(d.message.contains("has no port `msecs`"), "{d}");
+    assert_eq!(d.help.as_deref(), Some("did you mean `msec`?"));
+    assert_eq!(d.line, 5);
+}
+
+#[test]
+fn missing_port_names_type_and_doc() {
+    let d = one("trees:\n  Main:\n    root:\n      Repeat: {child: AlwaysSuccess}\n");
+    assert!(d.message.contains("needs port `num_cycles` (int)"), "{d}");
+    assert_eq!(d.line, 4);
+}
+
+#[test]
+fn wrong_child_count() {
+    let d = one(
+        "trees:\n  Main:\n    root:\n      Inverter:\n        children: [AlwaysSuccess, AlwaysFailure]\n",
+    );
+    assert!(
+        d.message.contains("takes exactly one child, but has 2"),
+        "{d}"
+    );
+}
+
+#[test]
+fn type_conflict_between_two_ports_names_both() {
+    let d = one(
+        "trees:\n  Main:\n    root:\n      Sequence:\n        children:\n          - Sleep: {msec: \"{t}\"}\n          - RunOnce: {then_skip: \"{t}\", child: AlwaysSuccess}\n",
+    );
+    assert!(
+        d.message
+            .contains("as bool here, but as int by port `msec`"),
+        "{d}"
+    );
+    assert_eq!(d.line, 7);
+}
+
+#[test]
+fn duplicate_sibling_names() {
+    let d = one(
+        "trees:\n  Main:\n    root:\n      Sequence:\n        children:\n          - AlwaysSuccess: {name: a}\n          - AlwaysFailure: {name: a}\n",
+    );
+    assert!(d.message.contains("both named `a`"), "{d}");
+    assert_eq!(d.line, 7);
+}
+
+#[test]
+fn unknown_subtree_and_cycle() {
+    let d = one(
+        "main: A\ntrees:\n  A:\n    root: {SubTree: {tree: Grsap}}\n  Grasp:\n    root: {SubTree: {tree: A}}\n",
+    );
+    assert!(d.message.contains("no tree named `Grsap`"), "{d}");
+    assert_eq!(d.help.as_deref(), Some("did you mean `Grasp`?"));
+    let d = one(
+        "main: A\ntrees:\n  A:\n    root: {SubTree: {tree: B}}\n  B:\n    root: {Sequence: {children: [{SubTree: {tree: A}}]}}\n",
+    );
+    assert!(d.message.starts_with("subtree cycle:"), "{d}");
+    assert!(d.line > 0);
+}
+
+#[test]
+fn structural_errors_from_serde_are_located() {
+    let d = one("trees:\n  Main:\n    rot: {AlwaysSuccess: {}}\n");
+    assert!(d.message.contains("unknown field `rot`"), "{d}");
+    assert_eq!(d.line, 3);
+    let d = one("trees: [1, 2]\n");
+    assert!(d.line > 0, "{d}");
+    let d = one("trees:\n  Main:\n    root:\n      Sequence: {children: [AlwaysSuccess]\n");
+    assert!(d.line > 0, "{d}");
+}
+
+#[test]
+fn node_with_two_kinds_explains_indentation() {
+    let d = one("trees:\n  Main:\n    root:\n      Sleep:\n      msec: 5\n");
+    assert!(d.message.contains("exactly one key"), "{d}");
+    assert!(d.help.as_deref().unwrap_or("").contains("indent"), "{d}");
+}
+
+#[test]
+fn bad_condition_is_located() {
+    let d = one("trees:\n  Main:\n    root:\n      AlwaysSuccess: {skip_if: \"{x} ~ 2\"}\n");
+    assert!(d.message.contains("comparison operator"), "{d}");
+    assert_eq!(d.line, 4);
+}
+
+#[test]
+fn include_cycle_and_missing_file() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let d = load_file(&dir.join("cycle_a.yaml"), &Registry::with_builtins()).unwrap_err();
+    assert!(
+        d.iter().any(|d| d.message.starts_with("include cycle:")),
+        "{}",
+        bt_yaml::render(&d)
+    );
+    let cyc = d
+        .iter()
+        .find(|d| d.message.starts_with("include cycle:"))
+        .unwrap();
+    assert!(cyc.line > 0 && cyc.file.ends_with(".yaml"), "{cyc}");
+    let d = load_file(
+        &dir.join("missing_include.yaml"),
+        &Registry::with_builtins(),
+    )
+    .unwrap_err();
+    assert!(
+        d[0].message.contains("cannot read included file"),
+        "{}",
+        d[0]
+    );
+    assert_eq!(d[0].line, 2);
+    let d = load_file(&dir.join("nope.yaml"), &Registry::with_builtins()).unwrap_err();
+    assert!(d[0].message.contains("cannot read tree file"), "{}", d[0]);
+}
+
+#[test]
+fn includes_resolve_relative_to_the_including_file() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let loaded = load_file(&dir.join("uses_sub.yaml"), &Registry::with_builtins())
+        .unwrap_or_else(|d| panic!("{}", bt_yaml::render(&d)));
+    assert!(
+        loaded.tree.find("main/Greet/say").is_some(),
+        "{:?}",
+        loaded
+            .tree
+            .nodes()
+            .map(|(_, n)| n.path.clone())
+            .collect::<Vec<_>>()
+    );
+}
+
+#[test]
+fn duplicate_tree_across_files() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let d = load_file(&dir.join("dup_tree.yaml"), &Registry::with_builtins()).unwrap_err();
+    assert!(
+        d[0].message.contains("tree `Greet` is defined twice"),
+        "{}",
+        d[0]
+    );
+    assert!(
+        d[0].help.as_deref().unwrap_or("").contains("dup_tree.yaml"),
+        "{}",
+        d[0]
+    );
+}
+
+#[test]
+fn rendering_shows_the_line_and_a_caret() {
+    let d = one("trees:\n  Main:\n    root:\n      Sleep: {msec: fast}\n");
+    let text = d.to_string();
+    assert!(text.contains("--> t.yaml:4:21"), "{text}");
+    assert!(text.contains("4 |       Sleep: {msec: fast}"), "{text}");
+    assert!(text.contains("^^^^"), "{text}");
+}
