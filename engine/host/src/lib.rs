@@ -1,0 +1,1 @@
+//! bt-host (work in progress).

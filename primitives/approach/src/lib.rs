@@ -1,0 +1,1 @@
+//! approach (work in progress).
