@@ -1,1 +1,143 @@
-fn main() {}
+//! `bt-run`: load, validate and run a YAML behaviour tree.
+//!
+//! Exit codes: 0 the root succeeded, 1 it failed, 2 invalid input (diagnostics on stderr),
+//! 3 stopped before the root finished (`--max-ticks`, or Ctrl-C).
+
+/// Prints to stdout, ignoring a closed pipe (`bt-run ... | head` must not panic).
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+macro_rules! outp {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+mod run;
+mod sinks;
+
+use anyhow::Context;
+use bt_core::Registry;
+use clap::{Parser, ValueEnum};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ClockKind {
+    /// Simulated time: advances by one tick period per tick, as fast as the CPU allows.
+    Sim,
+    /// Wall-clock time: ticks at --rate in real time.
+    Wall,
+}
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "bt-run",
+    version,
+    about = "Load, validate and run a YAML behaviour tree"
+)]
+pub struct Cli {
+    /// The tree file to run.
+    #[arg(required_unless_present_any = ["list_kinds", "schema"])]
+    pub tree: Option<PathBuf>,
+    /// Check the tree and exit: 0 if valid, 2 with diagnostics if not.
+    #[arg(long)]
+    pub validate: bool,
+    /// Write the tree as Graphviz DOT to FILE (`-` for stdout) and exit.
+    #[arg(long, value_name = "FILE")]
+    pub dot: Option<PathBuf>,
+    /// Stop (exit 3) if the root has not finished after N ticks.
+    #[arg(long, value_name = "N", default_value_t = 1_000_000)]
+    pub max_ticks: u64,
+    /// Tick rate in Hz.
+    #[arg(long, value_name = "HZ", default_value_t = 100.0)]
+    pub rate: f64,
+    /// Which clock the tree runs on.
+    #[arg(long, value_enum, default_value_t = ClockKind::Sim)]
+    pub clock: ClockKind,
+    /// Set a blackboard entry of the main tree before running (repeatable); VALUE is YAML.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Write every event as one JSON object per line (format: docs/events.md).
+    #[arg(long, value_name = "FILE.jsonl")]
+    pub events: Option<PathBuf>,
+    /// Write a Chrome trace-event file (open it in Perfetto): one span per node run.
+    #[arg(long, value_name = "FILE.json")]
+    pub trace: Option<PathBuf>,
+    /// Print only errors and the summary.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Print the final blackboard after the run.
+    #[arg(long)]
+    pub blackboard: bool,
+    /// List every node kind with its ports, and exit.
+    #[arg(long)]
+    pub list_kinds: bool,
+    /// Print the JSON Schema for tree files (with every loaded kind), and exit.
+    #[arg(long)]
+    pub schema: bool,
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_env("BT_LOG")
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    match real_main(&cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
+    let registry = Registry::with_builtins();
+    if cli.list_kinds {
+        run::print_kinds(&registry);
+        return Ok(ExitCode::SUCCESS);
+    }
+    if cli.schema {
+        outp!("{}", bt_yaml::schema::tree_schema_text(&registry));
+        return Ok(ExitCode::SUCCESS);
+    }
+    let path = cli.tree.as_ref().context("no tree file given")?;
+    let loaded = match bt_yaml::load_file(path, &registry) {
+        Ok(l) => l,
+        Err(diags) => {
+            eprint!("{}", bt_yaml::render(&diags));
+            return Ok(ExitCode::from(2));
+        }
+    };
+    if !loaded.warnings.is_empty() {
+        eprint!("{}", bt_yaml::render(&loaded.warnings));
+    }
+    if let Some(dot) = &cli.dot {
+        let text = bt_yaml::dot::tree_to_dot(&loaded.tree);
+        if dot.as_os_str() == "-" {
+            out!("{text}");
+        } else {
+            std::fs::write(dot, text).with_context(|| format!("cannot write {}", dot.display()))?;
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    if cli.validate {
+        eprintln!(
+            "{}: valid ({} nodes, main tree `{}`)",
+            path.display(),
+            loaded.tree.len(),
+            loaded.library.main
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    run::run(cli, loaded)
+}

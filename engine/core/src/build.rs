@@ -18,6 +18,9 @@ use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::Duration;
 
+/// The largest `status*N` repeat a Scripted leaf accepts (a guard against huge allocations).
+pub const MAX_SCRIPT_REPEAT: usize = 1_000_000;
+
 /// A mistake in a tree definition.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BuildError {
@@ -783,9 +786,27 @@ impl Builder<'_> {
                 if let Some(PortBinding::Literal(Value::List(items))) = binding(self, 0) {
                     let mut statuses = Vec::new();
                     for it in items.iter() {
-                        let s = it.as_str().unwrap_or("");
+                        let text = it.as_str().unwrap_or("");
+                        // `running*300` repeats a status, so long runs stay readable.
+                        let (s, times) = match text.split_once('*') {
+                            Some((s, n)) => match n.trim().parse::<usize>() {
+                                Ok(n)
+                                    if (1..=MAX_SCRIPT_REPEAT).contains(&n)
+                                        && statuses.len() + n <= MAX_SCRIPT_REPEAT =>
+                                {
+                                    (s.trim(), n)
+                                }
+                                _ => {
+                                    self.err(def, &path, Some("statuses"), format!("`{text}`: the repeat count must be a number from 1 to {MAX_SCRIPT_REPEAT}"), None);
+                                    continue;
+                                }
+                            },
+                            None => (text, 1),
+                        };
                         match Status::parse(s) {
-                            Some(st) if st != Status::Idle => statuses.push(st),
+                            Some(st) if st != Status::Idle => {
+                                statuses.extend(std::iter::repeat_n(st, times))
+                            }
                             _ => {
                                 let help =
                                     did_you_mean(s, ["running", "success", "failure", "skipped"])
@@ -802,6 +823,19 @@ impl Builder<'_> {
                                 );
                             }
                         }
+                    }
+                    if statuses.len() > MAX_SCRIPT_REPEAT {
+                        self.err(
+                            def,
+                            &path,
+                            Some("statuses"),
+                            format!(
+                                "the script has {} statuses; the limit is {MAX_SCRIPT_REPEAT}",
+                                statuses.len()
+                            ),
+                            None,
+                        );
+                        statuses.clear();
                     }
                     if statuses.is_empty() && items.is_empty() {
                         self.err(

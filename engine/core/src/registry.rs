@@ -372,7 +372,7 @@ fn builtin_kinds() -> Vec<NodeKind> {
           ], "Succeeds when the blackboard comparison holds, fails otherwise."),
         k("Scripted", B::Scripted, N::Action, C::None, vec![
             PortSpec::input("statuses", ValueType::List(ScalarType::String))
-                .doc("statuses returned on successive ticks (running, success, failure, skipped); the last repeats"),
+                .doc("statuses returned on successive ticks (running, success, failure, skipped; `running*N` repeats one); the last repeats"),
           ], "A test leaf: returns the next scripted status each tick, and counts its ticks and halts."),
     ]
 }

@@ -1,0 +1,213 @@
+//! The run loop and the end-of-run summary.
+
+use crate::sinks::{jsonl::JsonlSink, live::LiveView, stats::StatsSink, trace::TraceSink};
+use crate::{Cli, ClockKind};
+use anyhow::{Context, bail};
+use bt_core::event::Fanout;
+use bt_core::{EventSink, Registry, Status, Value, did_you_mean};
+use bt_yaml::Loaded;
+use std::fs::File;
+use std::io::BufWriter;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+pub fn print_kinds(registry: &Registry) {
+    for k in registry.kinds() {
+        out!("{} ({}) - {}", k.name, k.category.as_str(), k.doc);
+        for p in k.ports.iter() {
+            let default = match &p.default {
+                bt_core::PortDefault::Required => "required".to_string(),
+                bt_core::PortDefault::Optional => "optional".to_string(),
+                bt_core::PortDefault::Literal(l) => format!("default {l:?}"),
+                bt_core::PortDefault::Key(k) => format!("default {{{k}}}"),
+            };
+            out!(
+                "    {:<16} {:<6} {:<14} {:<22} {}",
+                p.name,
+                p.direction.as_str(),
+                p.ty.name(),
+                default,
+                p.doc
+            );
+        }
+    }
+}
+
+/// Applies `--set key=value` to the root blackboard.
+fn apply_sets(cli: &Cli, loaded: &mut Loaded) -> anyhow::Result<()> {
+    for s in &cli.set {
+        let Some((key, text)) = s.split_once('=') else {
+            bail!("--set `{s}`: expected KEY=VALUE");
+        };
+        let key = key.trim();
+        let lit =
+            bt_yaml::literal_from_str(text).map_err(|e| anyhow::anyhow!("--set {key}: {e}"))?;
+        let bb = loaded.tree.blackboard_mut();
+        let ty = bb.root_slot(key).map(|s| bb.entry_type(s));
+        if ty.is_none() {
+            let keys = bb.root_keys();
+            let hint = did_you_mean(key, keys.iter().copied())
+                .map(|s| format!("; did you mean `{s}`?"))
+                .unwrap_or_default();
+            eprintln!("warning: --set {key}: no node of the main tree uses this key{hint}");
+        }
+        let value = Value::from_literal(&lit, ty.unwrap_or(bt_core::ValueType::Any))
+            .map_err(|e| anyhow::anyhow!("--set {key}: {e}"))?;
+        bb.set_root(key, value)
+            .map_err(|e| anyhow::anyhow!("--set {key}: {e}"))?;
+    }
+    Ok(())
+}
+
+pub fn run(cli: &Cli, mut loaded: Loaded) -> anyhow::Result<ExitCode> {
+    if !(cli.rate.is_finite() && cli.rate > 0.0) {
+        bail!(
+            "--rate must be a positive number of ticks per second, not {}",
+            cli.rate
+        );
+    }
+    if let Err(e) = apply_sets(cli, &mut loaded) {
+        eprintln!("error: {e:#}");
+        return Ok(ExitCode::from(2));
+    }
+    let period = Duration::from_secs_f64(1.0 / cli.rate);
+    let mut events = match &cli.events {
+        Some(p) => Some(JsonlSink::new(BufWriter::new(
+            File::create(p).with_context(|| format!("cannot create {}", p.display()))?,
+        ))),
+        None => None,
+    };
+    let trace_file = match &cli.trace {
+        Some(p) => Some(File::create(p).with_context(|| format!("cannot create {}", p.display()))?),
+        None => None,
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        // Without a handler Ctrl-C would kill the process without halting the tree.
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
+    }
+
+    let tree = &mut loaded.tree;
+    let mut live = LiveView::new(tree, cli.quiet);
+    let mut stats = StatsSink::new(tree);
+    let mut trace = cli.trace.as_ref().map(|_| TraceSink::new(tree));
+    let wall_start = Instant::now();
+    let mut now = Duration::ZERO;
+    let mut outcome: Option<Status> = None;
+    let mut stopped_by = None;
+    let mut ticks = 0u64;
+    while ticks < cli.max_ticks {
+        if stop.load(Ordering::SeqCst) {
+            stopped_by = Some("Ctrl-C");
+            break;
+        }
+        now = match cli.clock {
+            ClockKind::Sim => period * ticks as u32,
+            ClockKind::Wall => {
+                let due = period * ticks as u32;
+                let elapsed = wall_start.elapsed();
+                if due > elapsed {
+                    std::thread::sleep(due - elapsed);
+                }
+                wall_start.elapsed()
+            }
+        };
+        let status = {
+            let mut sinks: Vec<&mut dyn EventSink> = vec![&mut live, &mut stats];
+            if let Some(e) = events.as_mut() {
+                sinks.push(e);
+            }
+            if let Some(t) = trace.as_mut() {
+                sinks.push(t);
+            }
+            tree.tick(now, &mut Fanout(sinks))
+        };
+        ticks += 1;
+        live.draw();
+        if status != Status::Running {
+            outcome = Some(status);
+            break;
+        }
+    }
+    if outcome.is_none() {
+        stopped_by.get_or_insert("--max-ticks");
+        let mut sinks: Vec<&mut dyn EventSink> = vec![&mut live, &mut stats];
+        if let Some(e) = events.as_mut() {
+            sinks.push(e);
+        }
+        if let Some(t) = trace.as_mut() {
+            sinks.push(t);
+        }
+        tree.halt(now, &mut Fanout(sinks));
+    }
+    live.finish();
+    let wall = wall_start.elapsed();
+
+    if let Some(e) = events {
+        e.finish().context("writing the events file")?;
+    }
+    if let (Some(t), Some(f)) = (trace, trace_file) {
+        serde_json::to_writer(BufWriter::new(f), &t.into_json())
+            .context("writing the trace file")?;
+    }
+
+    // The summary.
+    let label = match (outcome, stopped_by) {
+        (Some(s), _) => s.as_str().to_string(),
+        (None, Some(why)) => format!("stopped by {why} before the root finished"),
+        (None, None) => "stopped".into(),
+    };
+    out!();
+    out!("outcome    {label}");
+    out!("ticks      {ticks} at {} Hz", cli.rate);
+    out!("sim time   {:.3} s", now.as_secs_f64());
+    let rtf = if wall.as_secs_f64() > 0.0 {
+        now.as_secs_f64() / wall.as_secs_f64()
+    } else {
+        f64::INFINITY
+    };
+    out!(
+        "wall time  {:.3} s ({rtf:.0}x real time)",
+        wall.as_secs_f64()
+    );
+    let (by_run, by_cpu) = stats.slowest(tree, 5);
+    if !by_run.is_empty() {
+        out!("longest-running leaves (clock time):");
+        for (p, d, runs) in by_run {
+            out!(
+                "  {:>9.3} s  {p} ({runs} run{})",
+                d.as_secs_f64(),
+                if runs == 1 { "" } else { "s" }
+            );
+        }
+    }
+    if !by_cpu.is_empty() {
+        out!("most wall time per tick:");
+        for (p, d, n) in by_cpu {
+            out!("  {:>9.2} µs  {p} ({n} ticks)", d.as_secs_f64() * 1e6);
+        }
+    }
+    if !stats.errors.is_empty() {
+        out!("errors:");
+        for (p, m) in &stats.errors {
+            out!("  {p}: {m}");
+        }
+    }
+    if cli.blackboard {
+        out!("blackboard:");
+        for (name, ty, v) in tree.blackboard().entries() {
+            match v {
+                Some(v) => out!("  {name} ({ty}) = {v}"),
+                None => out!("  {name} ({ty}) unset"),
+            }
+        }
+    }
+    Ok(match outcome {
+        Some(Status::Success) => ExitCode::SUCCESS,
+        Some(_) => ExitCode::from(1),
+        None => ExitCode::from(3),
+    })
+}
