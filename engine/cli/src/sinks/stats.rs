@@ -16,6 +16,9 @@ pub struct NodeStats {
     enter_wall: Option<Instant>,
 }
 
+/// A leaf's path, a duration, and a count (runs or ticks).
+pub type Ranked = (String, Duration, u64);
+
 pub struct StatsSink {
     pub nodes: Vec<NodeStats>,
     pub errors: Vec<(String, String)>,
@@ -38,11 +41,7 @@ impl StatsSink {
     }
 
     /// The `k` leaves that ran longest on the clock, and the `k` with the most wall time per tick.
-    pub fn slowest(
-        &self,
-        tree: &Tree,
-        k: usize,
-    ) -> (Vec<(String, Duration, u64)>, Vec<(String, Duration, u64)>) {
+    pub fn slowest(&self, tree: &Tree, k: usize) -> (Vec<Ranked>, Vec<Ranked>) {
         let leaves = || {
             tree.nodes()
                 .filter(|(_, i)| {

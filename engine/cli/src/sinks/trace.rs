@@ -75,10 +75,8 @@ impl EventSink for TraceSink {
     fn on_event(&mut self, e: &Event<'_>) {
         self.last_time = e.time;
         match e.kind {
-            EventKind::Enter => {
-                if self.start[e.node.index()].is_none() {
-                    self.start[e.node.index()] = Some(e.time);
-                }
+            EventKind::Enter if self.start[e.node.index()].is_none() => {
+                self.start[e.node.index()] = Some(e.time);
             }
             EventKind::Tick(s) if s != Status::Running => {
                 self.close(e.node, e.path, e.time, s.as_str())
