@@ -135,6 +135,7 @@ pub fn build(registry: &Registry, lib: &TreeLibrary) -> Result<BuildOutput, Vec<
         }]);
     };
     b.stack.push(main.name.clone());
+    b.main_tree_ports(main);
     let root_seg = segment(&main.root);
     b.build_node(&main.root, 0, root_seg, None, 0);
     b.check_deferred();
@@ -285,6 +286,24 @@ impl Builder<'_> {
                 "`{{{}}}` is used as {ty} here, but as {t} by {first}",
                 self.tree.blackboard.entry_name(slot)
             )),
+        }
+    }
+
+    /// The main tree's declared ports are its inputs: a literal default initialises the root
+    /// entry (`--set` overrides it), and the declared type fixes the entry's type.
+    fn main_tree_ports(&mut self, main: &TreeDef) {
+        for spec in main.ports.as_deref().unwrap_or(&[]) {
+            let slot = self.new_slot(0, &spec.name, spec.ty);
+            let who = format!(
+                "the declaration of port `{}` of tree `{}`",
+                spec.name, main.name
+            );
+            let _ = self.unify(slot, spec.ty, who);
+            if let PortDefault::Literal(l) = &spec.default
+                && let Ok(v) = Value::from_literal(l, spec.ty)
+            {
+                self.tree.blackboard.set_initial(slot, v);
+            }
         }
     }
 
@@ -543,7 +562,14 @@ impl Builder<'_> {
             };
             let spec = &kind.ports[i];
             shown.push((name.clone(), literal_text(lit)));
-            match self.bind_one(def, spec, lit, scope, &path) {
+            match self.bind_one(
+                matches!(kind.imp, KindImpl::Builtin(Builtin::Check)),
+                def,
+                spec,
+                lit,
+                scope,
+                &path,
+            ) {
                 Some(b) => bound[i] = Some(b),
                 None => bound[i] = Some(PortBinding::Unset),
             }
@@ -593,15 +619,20 @@ impl Builder<'_> {
             .extend(bound.into_iter().map(|b| b.unwrap_or(PortBinding::Unset)));
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn bind_one(
         &mut self,
+        kind_is_check: bool,
         def: &NodeDef,
         spec: &PortSpec,
         lit: &Literal,
         scope: usize,
         path: &str,
     ) -> Option<PortBinding> {
+        // A Check's `expr` is a condition text: `{done}` there is a condition, not a binding.
+        let condition_text = kind_is_check && spec.name == "expr";
         if let Literal::Str(s) = lit
+            && !condition_text
             && let Some(key) = parse_key_ref(s)
         {
             if !is_valid_key(key) {

@@ -1,7 +1,7 @@
 //! `--events FILE.jsonl`: one JSON object per event. The format is stable; see docs/events.md.
 
 use bt_core::{Event, EventKind, EventMask, EventSink};
-use serde_json::json;
+use serde::Serialize;
 use std::io::Write;
 
 pub struct JsonlSink<W: Write> {
@@ -23,38 +23,57 @@ impl<W: Write> JsonlSink<W> {
     }
 }
 
-/// The JSON object of one event (also used by tests to check the format).
-pub fn event_json(e: &Event<'_>) -> serde_json::Value {
-    let mut v = json!({
-        "tick": e.tick,
-        "time": e.time.as_secs_f64(),
-        "node": e.path,
-    });
-    let obj = v.as_object_mut().expect("object literal");
+/// One line of the events file. Field order is part of the stable format (docs/events.md).
+#[derive(Serialize)]
+struct Line<'a> {
+    tick: u64,
+    time: f64,
+    node: &'a str,
+    event: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    status: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    from: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    level: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    message: Option<&'a str>,
+}
+
+/// The JSON text of one event.
+pub fn event_line(e: &Event<'_>) -> String {
+    let mut l = Line {
+        tick: e.tick,
+        time: e.time.as_secs_f64(),
+        node: e.path,
+        event: "enter",
+        status: None,
+        from: None,
+        level: None,
+        message: None,
+    };
     match e.kind {
-        EventKind::Enter => {
-            obj.insert("event".into(), "enter".into());
-        }
+        EventKind::Enter => {}
         EventKind::Tick(s) => {
-            obj.insert("event".into(), "tick".into());
-            obj.insert("status".into(), s.as_str().into());
+            l.event = "tick";
+            l.status = Some(s.as_str());
         }
         EventKind::Status { from, to } => {
-            obj.insert("event".into(), "status".into());
-            obj.insert("status".into(), to.as_str().into());
-            obj.insert("from".into(), from.as_str().into());
+            l.event = "status";
+            l.status = Some(to.as_str());
+            l.from = Some(from.as_str());
         }
         EventKind::Halt => {
-            obj.insert("event".into(), "halt".into());
-            obj.insert("status".into(), "idle".into());
+            l.event = "halt";
+            l.status = Some("idle");
         }
         EventKind::Log { level, message } => {
-            obj.insert("event".into(), "log".into());
-            obj.insert("level".into(), level.as_str().into());
-            obj.insert("message".into(), message.into());
+            l.event = "log";
+            l.level = Some(level.as_str());
+            l.message = Some(message);
         }
     }
-    v
+    serde_json::to_string(&l).unwrap_or_default()
 }
 
 impl<W: Write> EventSink for JsonlSink<W> {
@@ -62,7 +81,7 @@ impl<W: Write> EventSink for JsonlSink<W> {
         if self.error.is_some() || matches!(e.kind, EventKind::Enter) {
             return;
         }
-        let line = event_json(e).to_string();
+        let line = event_line(e);
         if let Err(err) = writeln!(self.out, "{line}") {
             self.error = Some(err);
         }

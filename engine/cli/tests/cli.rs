@@ -1,0 +1,215 @@
+//! `bt-run` end to end: exit codes, diagnostics, and the files it writes.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn bt_run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bt-run"))
+        .current_dir(root())
+        .args(args)
+        .output()
+        .expect("bt-run runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("bt-run-tests-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp dir");
+    dir.join(name)
+}
+
+fn write_tree(name: &str, text: &str) -> PathBuf {
+    let p = tmp(name);
+    std::fs::write(&p, text).expect("write tree");
+    p
+}
+
+#[test]
+fn pin_insertion_stand_in_succeeds_with_a_summary() {
+    let out = bt_run(&["trees/pin_insertion.yaml"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("outcome    success"), "{stdout}");
+    assert!(stdout.contains("sim time   83.000 s"), "{stdout}");
+    assert!(stdout.contains("longest-running leaves"), "{stdout}");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("start    pin_insertion/compliant_grasp/grasp/approach_pregrasp [2]"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn exit_codes() {
+    let fail = write_tree("fail.yaml", "trees: {M: {root: AlwaysFailure}}\n");
+    assert_eq!(bt_run(&[fail.to_str().unwrap()]).status.code(), Some(1));
+    let forever = write_tree(
+        "forever.yaml",
+        "trees: {M: {root: {Scripted: {statuses: [running]}}}}\n",
+    );
+    let out = bt_run(&[forever.to_str().unwrap(), "--max-ticks", "50"]);
+    assert_eq!(out.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("stopped by --max-ticks"));
+    assert_eq!(bt_run(&["does/not/exist.yaml"]).status.code(), Some(2));
+    assert_eq!(
+        bt_run(&["trees/pin_insertion.yaml", "--validate"])
+            .status
+            .code(),
+        Some(0)
+    );
+    assert_eq!(
+        bt_run(&["trees/pin_insertion.yaml", "--rate", "0"])
+            .status
+            .code(),
+        Some(2)
+    );
+}
+
+#[test]
+fn misspelt_kind_wrong_type_and_include_cycle_exit_2_with_located_help() {
+    let t = write_tree(
+        "typo.yaml",
+        "trees:\n  M:\n    root:\n      Sequnce:\n        children: [AlwaysSuccess]\n",
+    );
+    let out = bt_run(&[t.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("unknown node kind `Sequnce`")
+            && err.contains("typo.yaml:4:7")
+            && err.contains("did you mean `Sequence`?"),
+        "{err}"
+    );
+
+    let t = write_tree(
+        "type.yaml",
+        "trees:\n  M:\n    root:\n      Timeout: {msec: 1.5s, child: AlwaysSuccess}\n",
+    );
+    let out = bt_run(&[t.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("port `msec` (int): expected an int") && err.contains("type.yaml:4:23"),
+        "{err}"
+    );
+
+    let a = write_tree(
+        "cyc_a.yaml",
+        "include: [cyc_b.yaml]\ntrees: {A: {root: AlwaysSuccess}}\n",
+    );
+    write_tree(
+        "cyc_b.yaml",
+        "include: [cyc_a.yaml]\ntrees: {B: {root: AlwaysSuccess}}\n",
+    );
+    let out = bt_run(&[a.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("include cycle:") && err.contains(".yaml:1:11"),
+        "{err}"
+    );
+}
+
+#[test]
+fn events_file_is_one_json_object_per_event() {
+    let ev = tmp("events.jsonl");
+    let out = bt_run(&[
+        "trees/examples/try_catch.yaml",
+        "--events",
+        ev.to_str().unwrap(),
+        "-q",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let text = std::fs::read_to_string(&ev).expect("events written");
+    let mut kinds = std::collections::BTreeSet::new();
+    for line in text.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).expect("each line is JSON");
+        for field in ["tick", "time", "node", "event"] {
+            assert!(v.get(field).is_some(), "missing {field}: {line}");
+        }
+        let kind = v["event"].as_str().unwrap().to_string();
+        if kind != "log" {
+            assert!(v["status"].is_string(), "{line}");
+        }
+        kinds.insert(kind);
+    }
+    assert!(
+        kinds.contains("tick") && kinds.contains("status"),
+        "{kinds:?}"
+    );
+    // The catch child runs in the tick where `insert` failed.
+    assert!(
+        text.contains(r#""node":"insert_or_retreat/retreat","event":"tick","status":"running""#),
+        "{text}"
+    );
+}
+
+#[test]
+fn trace_file_is_chrome_trace_json() {
+    let tr = tmp("trace.json");
+    let out = bt_run(&[
+        "trees/pin_insertion.yaml",
+        "--trace",
+        tr.to_str().unwrap(),
+        "-q",
+    ]);
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&tr).unwrap()).expect("trace is JSON");
+    let events = v["traceEvents"].as_array().expect("traceEvents");
+    let spans: Vec<&serde_json::Value> = events.iter().filter(|e| e["ph"] == "X").collect();
+    assert!(spans.len() >= 20, "{} spans", spans.len());
+    let approach = spans
+        .iter()
+        .find(|e| e["name"] == "approach_pregrasp")
+        .expect("approach span");
+    assert_eq!(approach["ts"].as_f64(), Some(0.0));
+    assert_eq!(approach["dur"].as_f64(), Some(9.0e6));
+    for s in spans {
+        assert!(
+            s["ts"].is_number()
+                && s["dur"].as_f64().unwrap() >= 0.0
+                && s["pid"].is_number()
+                && s["tid"].is_number()
+        );
+    }
+}
+
+#[test]
+fn set_overrides_tree_inputs_and_rejects_wrong_types() {
+    let out = bt_run(&[
+        "trees/examples/reactive_guard.yaml",
+        "--set",
+        "path_clear=false",
+        "-q",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let out = bt_run(&[
+        "trees/examples/reactive_guard.yaml",
+        "--set",
+        "path_clear=maybe",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("expected a bool"));
+}
+
+#[test]
+fn dot_output_is_a_digraph() {
+    let out = bt_run(&["trees/pin_insertion.yaml", "--dot", "-"]);
+    assert_eq!(out.status.code(), Some(0));
+    let dot = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        dot.starts_with("digraph tree {")
+            && dot.contains("approach_pregrasp")
+            && dot.contains("->"),
+        "{dot}"
+    );
+}

@@ -1,0 +1,129 @@
+//! Every tree under `trees/` opts into the schema, validates against it, and loads; and the
+//! committed schema is what the code generates (regenerate with `UPDATE_SCHEMAS=1`).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn bt_run() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_bt-run"))
+}
+
+fn tree_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).expect("trees/ exists") {
+        let p = e.expect("dir entry").path();
+        if p.is_dir() {
+            tree_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "yaml") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn committed_schema_matches_the_code() {
+    let out = bt_run().arg("--schema").output().expect("bt-run runs");
+    assert!(out.status.success());
+    let generated = String::from_utf8(out.stdout).expect("utf-8");
+    let path = root().join("schemas/tree.schema.json");
+    if std::env::var_os("UPDATE_SCHEMAS").is_some() {
+        std::fs::write(&path, &generated).expect("write schema");
+    }
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        committed == generated,
+        "schemas/tree.schema.json is out of date: run `UPDATE_SCHEMAS=1 cargo test -p bt-run --test trees`"
+    );
+}
+
+#[test]
+fn every_tree_has_the_modeline_validates_and_loads() {
+    let schema: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("schemas/tree.schema.json")).expect("schema file"),
+    )
+    .expect("schema is JSON");
+    let validator = jsonschema::draft7::new(&schema).expect("schema compiles");
+    let mut files = Vec::new();
+    tree_files(&root().join("trees"), &mut files);
+    assert!(files.len() >= 6, "found only {files:?}");
+    for f in files {
+        let text = std::fs::read_to_string(&f).expect("read tree");
+        let first = text.lines().next().unwrap_or("");
+        let depth = f
+            .strip_prefix(root().join("trees"))
+            .expect("under trees")
+            .components()
+            .count();
+        let expected = format!(
+            "# yaml-language-server: $schema={}schemas/tree.schema.json",
+            "../".repeat(depth)
+        );
+        assert_eq!(
+            first,
+            expected,
+            "{}: first line must be the modeline",
+            f.display()
+        );
+        let doc: serde_json::Value = serde_yaml_ng::from_str(&text).expect("tree is YAML");
+        let errors: Vec<String> = validator
+            .iter_errors(&doc)
+            .map(|e| format!("{} at {}", e, e.instance_path()))
+            .collect();
+        assert!(
+            errors.is_empty(),
+            "{} does not match the schema:\n{}",
+            f.display(),
+            errors.join("\n")
+        );
+        let out = bt_run()
+            .arg("--validate")
+            .arg(&f)
+            .output()
+            .expect("bt-run runs");
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            f.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
+
+#[test]
+fn the_schema_rejects_what_the_loader_rejects() {
+    let schema: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("schemas/tree.schema.json")).expect("schema file"),
+    )
+    .expect("schema is JSON");
+    let validator = jsonschema::draft7::new(&schema).expect("schema compiles");
+    let check = |yaml: &str| {
+        let doc: serde_json::Value = serde_yaml_ng::from_str(yaml).expect("yaml");
+        validator.is_valid(&doc)
+    };
+    assert!(check("trees: {M: {root: {Sleep: {msec: 5}}}}"));
+    assert!(check("trees: {M: {root: {Sleep: {msec: \"{t}\"}}}}"));
+    assert!(check("trees: {M: {root: AlwaysSuccess}}"));
+    assert!(
+        !check("trees: {M: {root: {Sequnce: {children: []}}}}"),
+        "misspelt kind"
+    );
+    assert!(
+        !check("trees: {M: {root: {Sleep: {msec: fast}}}}"),
+        "wrong port type"
+    );
+    assert!(
+        !check("trees: {M: {root: {Sleep: {msecs: 5}}}}"),
+        "misspelt port"
+    );
+    assert!(
+        !check("trees: {M: {root: {Sleep: {}}}}"),
+        "missing required port"
+    );
+    assert!(
+        !check("trees: {M: {rot: AlwaysSuccess}}"),
+        "misspelt tree field"
+    );
+}
