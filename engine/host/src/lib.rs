@@ -1,1 +1,28 @@
-//! bt-host (work in progress).
+//! `bt-host`: plugin discovery and loading, the cell (devices by role, one force controller per
+//! arm, the safety layer), and the deterministic runner.
+//!
+//! - [`PluginSearch`] / [`PluginSet`]: find and load plugin libraries (`--plugin-path`,
+//!   `BT_PLUGIN_PATH`, the executable's directory; other paths only explicitly), check their
+//!   manifests, and register them into a `bt_core::Registry` ([`PluginSet::register_into`]).
+//! - [`Cell`]: the only code that touches devices. Every limit is enforced here.
+//! - [`run`]: steps a [`World`] in control periods, steps the cell, ticks the tree.
+//! - [`testing::TestHost`]: in-process primitive tests against `driver-mock`.
+//!
+//! See `docs/plugins.md`.
+
+pub mod cell;
+mod convert;
+pub mod leaf;
+pub mod loader;
+pub mod runner;
+pub mod testing;
+
+pub use cell::{
+    Cell, ForceSnapshot, HostError, HostResult, SafetyLimits, SharedCell, StopInfo, Workspace,
+    lock_cell,
+};
+pub use loader::{
+    LoadError, PluginSearch, PluginSet, PortInfo, PrimitiveInfo, crate_name_of, is_library,
+    leaf_decl,
+};
+pub use runner::{EndReason, RunConfig, RunOutcome, World, run};

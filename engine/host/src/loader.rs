@@ -1,0 +1,561 @@
+//! Plugin discovery, loading, manifest checking and registration into bt-core's `Registry`.
+//!
+//! **Libraries are never unloaded.** A loaded library is leaked (`&'static Library`): its plugin
+//! table, manifests and function pointers point into it, live leaf instances and their vtables
+//! live in it, and a Rust cdylib's thread-locals and statics cannot be torn down safely. The
+//! memory cost is one mapping per plugin for the life of the process.
+
+use crate::cell::SharedCell;
+use crate::convert::{port_to_value, port_type};
+use crate::leaf::PluginFactory;
+use bt_core::{
+    KindMeta, LeafKindDecl, NodeCategory, PortDefault, PortDirection, PortSpec, Registry,
+    RegistryError,
+};
+use bt_plugin_api::abi::*;
+use bt_plugin_api::{PortType, PortValue};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Why plugins could not be loaded or registered.
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    #[error("plugin file `{0}` does not exist")]
+    MissingFile(PathBuf),
+    #[error("plugin directory `{0}` does not exist")]
+    MissingDir(PathBuf),
+    #[error("cannot load plugin library `{path}`: {message}")]
+    LoadFailed { path: PathBuf, message: String },
+    #[error("`{path}` is not a bt plugin: it exports none of {tried:?}")]
+    MissingSymbol { path: PathBuf, tried: Vec<String> },
+    #[error(
+        "`{path}` was built for plugin ABI v{found} (symbol `{symbol}`), but this host speaks v{expected}; rebuild the plugin against this bt-plugin-api"
+    )]
+    MisversionedSymbol {
+        path: PathBuf,
+        symbol: String,
+        found: u32,
+        expected: u32,
+    },
+    #[error(
+        "`{path}`: its plugin table says ABI v{found} (table size {size}), but this host speaks v{expected}"
+    )]
+    AbiMismatch {
+        path: PathBuf,
+        found: u32,
+        size: usize,
+        expected: u32,
+    },
+    #[error("`{path}`: the plugin's entry point failed (it returned no table)")]
+    EntryFailed { path: PathBuf },
+    #[error("`{path}`: bad manifest{}: {message}", primitive.as_ref().map(|p| format!(" of `{p}`")).unwrap_or_default())]
+    BadManifest {
+        path: PathBuf,
+        primitive: Option<String>,
+        message: String,
+    },
+    #[error("primitive `{name}` is defined twice: by `{first}` and by `{second}`")]
+    DuplicatePrimitive {
+        name: String,
+        first: PathBuf,
+        second: PathBuf,
+    },
+    #[error("cannot register primitive `{name}` from `{path}`: {source}")]
+    Register {
+        name: String,
+        path: PathBuf,
+        source: RegistryError,
+    },
+}
+
+/// A port as a manifest declares it, in owned form.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PortInfo {
+    pub name: String,
+    pub ty: PortType,
+    pub direction: PortDirection,
+    pub default: bt_plugin_api::PortDefault,
+    pub doc: String,
+}
+
+/// One primitive, as `bt-run --list-primitives` shows it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PrimitiveInfo {
+    pub name: String,
+    pub doc: String,
+    pub taxonomy: Vec<u32>,
+    /// `position`, `compliant`, `impedance`.
+    pub control_mode: Option<&'static str>,
+    pub category: NodeCategory,
+    pub ports: Vec<PortInfo>,
+    /// The library file, or `in-process:<crate>` for an rlib.
+    pub provider: PathBuf,
+}
+
+impl PrimitiveInfo {
+    /// The port's default as text, for listings.
+    pub fn default_text(p: &PortInfo) -> String {
+        match &p.default {
+            bt_plugin_api::PortDefault::Required => "required".into(),
+            bt_plugin_api::PortDefault::Optional => "optional".into(),
+            bt_plugin_api::PortDefault::Key(k) => format!("{{{k}}}"),
+            bt_plugin_api::PortDefault::Value(v) => {
+                bt_plugin_api::json::value_to_json(v).to_string()
+            }
+        }
+    }
+}
+
+/// The loaded primitives, ready to register.
+#[derive(Default)]
+pub struct PluginSet {
+    entries: Vec<(PrimitiveInfo, LeafVTable)>,
+}
+
+impl std::fmt::Debug for PluginSet {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list()
+            .entries(self.entries.iter().map(|(i, _)| (&i.name, &i.provider)))
+            .finish()
+    }
+}
+
+/// Where to look for plugins, in order: `--plugin-path` dirs, then `BT_PLUGIN_PATH`
+/// (colon-separated), then the running executable's directory. Files outside those take
+/// [`PluginSearch::file`].
+#[derive(Debug, Clone, Default)]
+pub struct PluginSearch {
+    pub plugin_paths: Vec<PathBuf>,
+    pub env_paths: Vec<PathBuf>,
+    pub exe_dir: Option<PathBuf>,
+    pub files: Vec<PathBuf>,
+}
+
+impl PluginSearch {
+    /// The standard search: the given dirs, `BT_PLUGIN_PATH`, and `current_exe()`'s directory.
+    pub fn standard(plugin_paths: &[PathBuf]) -> Self {
+        let env_paths = std::env::var_os("BT_PLUGIN_PATH")
+            .map(|v| {
+                std::env::split_paths(&v)
+                    .filter(|p| !p.as_os_str().is_empty())
+                    .collect()
+            })
+            .unwrap_or_default();
+        let exe_dir = std::env::current_exe()
+            .ok()
+            .and_then(|p| p.parent().map(Path::to_path_buf));
+        Self {
+            plugin_paths: plugin_paths.to_vec(),
+            env_paths,
+            exe_dir,
+            files: Vec::new(),
+        }
+    }
+
+    /// Only these dirs (no environment, no executable dir): for tests.
+    pub fn only(dirs: &[PathBuf]) -> Self {
+        Self {
+            plugin_paths: dirs.to_vec(),
+            ..Self::default()
+        }
+    }
+
+    /// Also loads this file, wherever it is (the explicit opt-in).
+    pub fn file(mut self, path: impl Into<PathBuf>) -> Self {
+        self.files.push(path.into());
+        self
+    }
+
+    /// The directories searched, in order, without duplicates.
+    pub fn dirs(&self) -> Vec<PathBuf> {
+        let mut out: Vec<PathBuf> = Vec::new();
+        for d in self
+            .plugin_paths
+            .iter()
+            .chain(&self.env_paths)
+            .chain(self.exe_dir.iter())
+        {
+            let c = d.canonicalize().unwrap_or_else(|_| d.clone());
+            if !out.contains(&c) {
+                out.push(c);
+            }
+        }
+        out
+    }
+
+    /// Loads every plugin in the dirs, then the explicit files. Missing `--plugin-path` dirs are
+    /// an error; a missing env or exe dir is skipped. A library without an entry symbol in a
+    /// searched dir is skipped (dirs may hold other libraries); an explicit file must be a plugin.
+    pub fn load(&self) -> Result<PluginSet, LoadError> {
+        for d in &self.plugin_paths {
+            if !d.is_dir() {
+                return Err(LoadError::MissingDir(d.clone()));
+            }
+        }
+        let mut set = PluginSet::default();
+        let mut seen: Vec<PathBuf> = Vec::new();
+        for dir in self.dirs() {
+            let Ok(rd) = std::fs::read_dir(&dir) else {
+                continue;
+            };
+            let mut files: Vec<PathBuf> = rd
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| is_library(p))
+                .collect();
+            files.sort();
+            for f in files {
+                let c = f.canonicalize().unwrap_or(f);
+                if seen.contains(&c) {
+                    continue;
+                }
+                seen.push(c.clone());
+                match set.load_file(&c) {
+                    Ok(()) | Err(LoadError::MissingSymbol { .. }) => {}
+                    Err(e) => return Err(e),
+                }
+            }
+        }
+        for f in &self.files {
+            if !f.is_file() {
+                return Err(LoadError::MissingFile(f.clone()));
+            }
+            let c = f.canonicalize().unwrap_or_else(|_| f.clone());
+            if !seen.contains(&c) {
+                seen.push(c.clone());
+                set.load_file(&c)?;
+            }
+        }
+        Ok(set)
+    }
+}
+
+/// Whether a path looks like a shared library of this platform.
+pub fn is_library(p: &Path) -> bool {
+    p.is_file()
+        && p.extension()
+            .is_some_and(|e| e == std::env::consts::DLL_EXTENSION)
+}
+
+/// The crate name a library file was built from: `libprimitive_approach.so` → `primitive_approach`.
+pub fn crate_name_of(path: &Path) -> String {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let stem = stem
+        .strip_prefix(std::env::consts::DLL_PREFIX)
+        .unwrap_or(&stem);
+    stem.replace('-', "_")
+}
+
+fn str_of(s: &BtStr) -> Result<String, String> {
+    if s.ptr.is_null() && s.len > 0 {
+        return Err("null string with a length".into());
+    }
+    if s.ptr.is_null() {
+        return Ok(String::new());
+    }
+    // SAFETY: the table's strings live in the never-unloaded library.
+    let bytes = unsafe { std::slice::from_raw_parts(s.ptr, s.len) };
+    String::from_utf8(bytes.to_vec()).map_err(|_| "a string is not UTF-8".into())
+}
+
+impl PluginSet {
+    /// Loads one library file (any path: this is the explicit API).
+    pub fn load_file(&mut self, path: &Path) -> Result<(), LoadError> {
+        if !path.is_file() {
+            return Err(LoadError::MissingFile(path.to_path_buf()));
+        }
+        // SAFETY: loading a library runs its initialisers; loading plugins is the point, and only
+        // files from the configured search path or named explicitly are loaded.
+        let lib = unsafe { libloading::Library::new(path) }.map_err(|e| LoadError::LoadFailed {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        // Never unloaded; see the module docs.
+        let lib: &'static libloading::Library = Box::leak(Box::new(lib));
+        let krate = crate_name_of(path);
+        let tried = vec![
+            entry_symbol_for(ABI_VERSION, &krate),
+            entry_symbol_for(ABI_VERSION, ""),
+        ];
+        let mut entry = None;
+        for name in &tried {
+            // SAFETY: the symbol's type is the ABI's entry signature by the naming contract.
+            if let Ok(sym) = unsafe { lib.get::<BtPluginEntry>(name.as_bytes()) } {
+                entry = Some(*sym);
+                break;
+            }
+        }
+        let Some(entry) = entry else {
+            for v in (0..=9).filter(|v| *v != ABI_VERSION) {
+                for name in [entry_symbol_for(v, &krate), entry_symbol_for(v, "")] {
+                    // SAFETY: only probing for presence; never called.
+                    if unsafe { lib.get::<*const u8>(name.as_bytes()) }.is_ok() {
+                        return Err(LoadError::MisversionedSymbol {
+                            path: path.to_path_buf(),
+                            symbol: name,
+                            found: v,
+                            expected: ABI_VERSION,
+                        });
+                    }
+                }
+            }
+            return Err(LoadError::MissingSymbol {
+                path: path.to_path_buf(),
+                tried,
+            });
+        };
+        // SAFETY: calling the entry point of ABI v1; it catches its own panics.
+        let table = unsafe { entry() };
+        if table.is_null() {
+            return Err(LoadError::EntryFailed {
+                path: path.to_path_buf(),
+            });
+        }
+        // SAFETY: non-null, points into the library's static.
+        let table: &'static BtPluginTable = unsafe { &*table };
+        self.add_table(table, path.to_path_buf())
+    }
+
+    /// Adds an in-process plugin table (a primitive linked as an rlib).
+    pub fn add_static(
+        &mut self,
+        table: &'static BtPluginTable,
+        provider: &str,
+    ) -> Result<(), LoadError> {
+        self.add_table(table, PathBuf::from(format!("in-process:{provider}")))
+    }
+
+    fn add_table(&mut self, table: &'static BtPluginTable, path: PathBuf) -> Result<(), LoadError> {
+        if table.abi_version != ABI_VERSION || table.size != std::mem::size_of::<BtPluginTable>() {
+            return Err(LoadError::AbiMismatch {
+                path,
+                found: table.abi_version,
+                size: table.size,
+                expected: ABI_VERSION,
+            });
+        }
+        let bad = |primitive: Option<String>, message: String| LoadError::BadManifest {
+            path: path.clone(),
+            primitive,
+            message,
+        };
+        if table.primitives.is_null() && table.primitives_len > 0 {
+            return Err(bad(None, "null primitive list".into()));
+        }
+        let vts: &[LeafVTable] = if table.primitives_len == 0 {
+            &[]
+        } else {
+            // SAFETY: checked non-null; the list lives in the library.
+            unsafe { std::slice::from_raw_parts(table.primitives, table.primitives_len) }
+        };
+        let mut new = Vec::new();
+        for vt in vts {
+            let info = manifest_info(&vt.manifest, &path).map_err(|(p, m)| bad(p, m))?;
+            if let Some((first, _)) = self
+                .entries
+                .iter()
+                .chain(new.iter())
+                .find(|(i, _): &&(PrimitiveInfo, LeafVTable)| i.name == info.name)
+            {
+                return Err(LoadError::DuplicatePrimitive {
+                    name: info.name,
+                    first: first.provider.clone(),
+                    second: path,
+                });
+            }
+            new.push((info, *vt));
+        }
+        self.entries.extend(new);
+        Ok(())
+    }
+
+    /// Every loaded primitive, for `--list-primitives`, sorted by name.
+    pub fn list_primitives(&self) -> Vec<PrimitiveInfo> {
+        let mut v: Vec<PrimitiveInfo> = self.entries.iter().map(|(i, _)| i.clone()).collect();
+        v.sort_by(|a, b| a.name.cmp(&b.name));
+        v
+    }
+
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    /// Registers every primitive as a leaf kind; leaves reach devices through `cell` (if none,
+    /// device calls fail with `NO_CELL`).
+    pub fn register_into(
+        &self,
+        registry: &mut Registry,
+        cell: Option<SharedCell>,
+    ) -> Result<(), LoadError> {
+        for (info, vt) in &self.entries {
+            let decl = leaf_decl(info);
+            let ports = info.ports.iter().map(|p| (p.name.clone(), p.ty)).collect();
+            let factory = PluginFactory::new(
+                *vt,
+                cell.clone(),
+                info.provider.display().to_string(),
+                ports,
+            );
+            registry
+                .register_leaf(decl, Arc::new(factory))
+                .map_err(|source| LoadError::Register {
+                    name: info.name.clone(),
+                    path: info.provider.clone(),
+                    source,
+                })?;
+        }
+        Ok(())
+    }
+}
+
+/// A manifest as bt-core's leaf declaration.
+pub fn leaf_decl(info: &PrimitiveInfo) -> LeafKindDecl {
+    let ports = info
+        .ports
+        .iter()
+        .map(|p| {
+            let mut spec = PortSpec {
+                name: p.name.clone(),
+                ty: port_type(p.ty),
+                direction: p.direction,
+                default: PortDefault::Required,
+                doc: p.doc.clone(),
+            };
+            spec.default = match &p.default {
+                bt_plugin_api::PortDefault::Required => PortDefault::Required,
+                bt_plugin_api::PortDefault::Optional => PortDefault::Optional,
+                bt_plugin_api::PortDefault::Key(k) => PortDefault::Key(k.clone()),
+                bt_plugin_api::PortDefault::Value(v) => match port_to_value(v) {
+                    Some(val) => PortDefault::Literal(val.to_literal()),
+                    None => PortDefault::Required,
+                },
+            };
+            spec
+        })
+        .collect();
+    LeafKindDecl {
+        name: info.name.clone(),
+        category: info.category,
+        ports,
+        doc: info.doc.clone(),
+        meta: KindMeta {
+            taxonomy: info.taxonomy.clone(),
+            control_mode: info.control_mode.map(str::to_string),
+            provider: info.provider.display().to_string(),
+        },
+    }
+}
+
+fn manifest_info(m: &BtManifest, path: &Path) -> Result<PrimitiveInfo, (Option<String>, String)> {
+    let name = str_of(&m.name).map_err(|e| (None, e))?;
+    let err = |msg: String| (Some(name.clone()), msg);
+    if name.is_empty() {
+        return Err((None, "a primitive has an empty name".into()));
+    }
+    let doc = str_of(&m.doc).map_err(err)?;
+    let taxonomy = if m.taxonomy_len == 0 {
+        Vec::new()
+    } else if m.taxonomy.is_null() {
+        return Err(err("null taxonomy list".into()));
+    } else {
+        // SAFETY: checked non-null; lives in the library.
+        unsafe { std::slice::from_raw_parts(m.taxonomy, m.taxonomy_len) }.to_vec()
+    };
+    let control_mode = match m.control_mode {
+        BtControlMode::NONE => None,
+        BtControlMode::POSITION => Some("position"),
+        BtControlMode::COMPLIANT => Some("compliant"),
+        BtControlMode::IMPEDANCE => Some("impedance"),
+        other => return Err(err(format!("unknown control mode code {}", other.0))),
+    };
+    let category = match m.category {
+        BtCategory::ACTION => NodeCategory::Action,
+        BtCategory::CONDITION => NodeCategory::Condition,
+        other => return Err(err(format!("unknown category code {}", other.0))),
+    };
+    let decls: &[BtPortDecl] = if m.ports_len == 0 {
+        &[]
+    } else if m.ports.is_null() {
+        return Err(err("null port list".into()));
+    } else {
+        // SAFETY: checked non-null; lives in the library.
+        unsafe { std::slice::from_raw_parts(m.ports, m.ports_len) }
+    };
+    let mut ports: Vec<PortInfo> = Vec::new();
+    for d in decls {
+        let pname = str_of(&d.name).map_err(err)?;
+        let perr = |msg: String| err(format!("port `{pname}`: {msg}"));
+        if pname.is_empty() {
+            return Err(err("a port has an empty name".into()));
+        }
+        if ports.iter().any(|p| p.name == pname) {
+            return Err(perr("declared twice".into()));
+        }
+        let ty = match d.ty {
+            BtPortType::BOOL => PortType::Bool,
+            BtPortType::INT => PortType::Int,
+            BtPortType::FLOAT => PortType::Float,
+            BtPortType::STRING => PortType::String,
+            BtPortType::VEC3 => PortType::Vec3,
+            BtPortType::POSE => PortType::Pose,
+            BtPortType::WRENCH => PortType::Wrench,
+            other => return Err(perr(format!("unknown type code {}", other.0))),
+        };
+        let direction = match d.direction {
+            BtDirection::INPUT => PortDirection::Input,
+            BtDirection::OUTPUT => PortDirection::Output,
+            BtDirection::INOUT => PortDirection::InOut,
+            other => return Err(perr(format!("unknown direction code {}", other.0))),
+        };
+        let default = match d.default_kind {
+            BtDefaultKind::REQUIRED => bt_plugin_api::PortDefault::Required,
+            BtDefaultKind::OPTIONAL => bt_plugin_api::PortDefault::Optional,
+            BtDefaultKind::KEY => {
+                bt_plugin_api::PortDefault::Key(str_of(&d.default_key).map_err(perr)?)
+            }
+            BtDefaultKind::VALUE => {
+                if d.default_value.tag == BtValueTag::STRING {
+                    str_of(&d.default_value.s).map_err(perr)?;
+                }
+                // SAFETY: the string (checked above) lives in the library.
+                let v = unsafe { PortValue::from_bt(&d.default_value) }
+                    .ok_or_else(|| perr("unknown default value tag".into()))?;
+                let v = match (ty, v) {
+                    (PortType::Float, PortValue::Int(i)) => PortValue::Float(i as f64),
+                    (_, v) => v,
+                };
+                if v.port_type() != ty {
+                    return Err(perr(format!(
+                        "default is a {}, but the port is a {}",
+                        v.port_type().name(),
+                        ty.name()
+                    )));
+                }
+                bt_plugin_api::PortDefault::Value(v)
+            }
+            other => return Err(perr(format!("unknown default kind {}", other.0))),
+        };
+        ports.push(PortInfo {
+            name: pname.clone(),
+            ty,
+            direction,
+            default,
+            doc: str_of(&d.doc).map_err(perr)?,
+        });
+    }
+    Ok(PrimitiveInfo {
+        name,
+        doc,
+        taxonomy,
+        control_mode,
+        category,
+        ports,
+        provider: path.to_path_buf(),
+    })
+}

@@ -1,0 +1,116 @@
+//! The deterministic runner: steps the simulated world in control periods, steps the cell, and
+//! ticks the tree at its own rate, until the root finishes or a limit is reached.
+
+use crate::cell::{SharedCell, lock_cell};
+use bt_core::{EventSink, Status, Tree};
+use std::time::Duration;
+
+/// Something that steps a simulated world (the mock cell now, the simulator later).
+pub trait World {
+    /// The world's clock reading.
+    fn now(&self) -> Duration;
+    /// Advances the world (clock, devices, physics) by `dt`.
+    fn advance(&mut self, dt: Duration);
+}
+
+impl World for driver_mock::MockCell {
+    fn now(&self) -> Duration {
+        driver_mock::MockCell::now(self)
+    }
+
+    fn advance(&mut self, dt: Duration) {
+        driver_mock::MockCell::advance(self, dt);
+    }
+}
+
+/// Rates and limits of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunConfig {
+    /// Control period of the cell (force controllers), default 1 ms.
+    pub control_period: Duration,
+    /// Tree tick period, default 10 ms (100 Hz).
+    pub tick_period: Duration,
+    /// Stop after this many root ticks.
+    pub max_ticks: Option<u64>,
+    /// Stop when this much world time has passed since the start.
+    pub max_time: Option<Duration>,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self {
+            control_period: Duration::from_millis(1),
+            tick_period: Duration::from_millis(10),
+            max_ticks: None,
+            max_time: Some(Duration::from_secs(600)),
+        }
+    }
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EndReason {
+    /// The root returned Success or Failure.
+    Finished,
+    TickLimit,
+    TimeLimit,
+}
+
+/// What a run produced.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunOutcome {
+    /// The root's last status (Running if a limit stopped it; the tree was halted then).
+    pub status: Status,
+    pub ticks: u64,
+    /// World time at the end.
+    pub time: Duration,
+    pub reason: EndReason,
+}
+
+/// Runs `tree` to completion or a limit. Deterministic: time comes only from `world`.
+pub fn run(
+    tree: &mut Tree,
+    cell: &SharedCell,
+    world: &mut dyn World,
+    cfg: &RunConfig,
+    sink: &mut dyn EventSink,
+) -> RunOutcome {
+    let start = world.now();
+    let periods_per_tick =
+        (cfg.tick_period.as_nanos() / cfg.control_period.as_nanos().max(1)).max(1);
+    let mut ticks = 0u64;
+    loop {
+        let now = world.now();
+        let status = tree.tick(now, sink);
+        ticks += 1;
+        if status.is_completed() {
+            return RunOutcome {
+                status,
+                ticks,
+                time: now,
+                reason: EndReason::Finished,
+            };
+        }
+        let limit = if cfg.max_ticks.is_some_and(|m| ticks >= m) {
+            Some(EndReason::TickLimit)
+        } else if cfg.max_time.is_some_and(|m| now.saturating_sub(start) >= m) {
+            Some(EndReason::TimeLimit)
+        } else {
+            None
+        };
+        if let Some(reason) = limit {
+            tree.halt(now, sink);
+            return RunOutcome {
+                status,
+                ticks,
+                time: now,
+                reason,
+            };
+        }
+        for _ in 0..periods_per_tick {
+            world.advance(cfg.control_period);
+            let t = world.now();
+            lock_cell(cell).step(t);
+        }
+    }
+}
