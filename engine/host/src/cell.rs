@@ -656,15 +656,15 @@ impl Cell {
             task.contact.dwell = Duration::from_secs_f64(s.contact_dwell_s);
         }
         let secs = |x: f64| Duration::from_secs_f64(x.max(0.0));
-        task.stop.force_reached = (s.force_reached != 0).then(|| ForceReached {
+        task.stop.force_reached = (s.force_reached != 0).then_some(ForceReached {
             tolerance: s.force_reached_tolerance,
             hold: secs(s.force_reached_hold_s),
         });
-        task.stop.displacement = (s.displacement != 0).then(|| DisplacementReached {
+        task.stop.displacement = (s.displacement != 0).then_some(DisplacementReached {
             direction: crate::convert::vec3_from_bt(&s.displacement_direction),
             distance: s.displacement_distance,
         });
-        task.stop.force_drop = (s.force_drop != 0).then(|| ForceDrop {
+        task.stop.force_drop = (s.force_drop != 0).then_some(ForceDrop {
             amount: if s.force_drop_relative != 0 {
                 DropAmount::Relative(s.force_drop_amount)
             } else {
