@@ -33,7 +33,7 @@
 //! Counters are cumulative since load (`Tree::counters`). A failure names the case file, the tick
 //! and the node path. All failures are collected and reported together.
 
-use bt_core::{Recorder, RecordedKind, Registry, Status, Tree, Value};
+use bt_core::{RecordedKind, Recorder, Registry, Status, Tree, Value};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -131,7 +131,8 @@ fn set_blackboard(
         let bb = tree.blackboard_mut();
         match bb.root_slot(k) {
             Some(slot) => {
-                let v = Value::from_literal(&lit, bb.entry_type(slot)).map_err(|e| e.to_string())?;
+                let v =
+                    Value::from_literal(&lit, bb.entry_type(slot)).map_err(|e| e.to_string())?;
                 bb.write(slot, v).map_err(|e| e.to_string())?;
             }
             None => {
@@ -253,10 +254,17 @@ fn run_case(path: &Path) -> Result<usize, Vec<String>> {
             }
             if let Some(want) = &step.events {
                 let got: Vec<&String> = lines.iter().filter(|l| !l.starts_with("enter ")).collect();
-                if got.iter().map(|s| s.as_str()).ne(want.iter().map(|s| s.as_str())) {
+                if got
+                    .iter()
+                    .map(|s| s.as_str())
+                    .ne(want.iter().map(|s| s.as_str()))
+                {
                     errors.push(at(&format!(
                         "events differ; got:\n    {}",
-                        got.iter().map(|s| s.as_str()).collect::<Vec<_>>().join("\n    ")
+                        got.iter()
+                            .map(|s| s.as_str())
+                            .collect::<Vec<_>>()
+                            .join("\n    ")
                     )));
                 }
             }
@@ -294,6 +302,10 @@ fn conformance_cases() {
         failures.join("\n\n")
     );
     if filter.is_none() {
-        assert!(ran >= 60, "only {ran} conformance cases were found under {}", root.display());
+        assert!(
+            ran >= 60,
+            "only {ran} conformance cases were found under {}",
+            root.display()
+        );
     }
 }

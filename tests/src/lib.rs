@@ -16,3 +16,52 @@ pub fn event_line(e: &RecordedEvent) -> String {
         RecordedKind::Log { level, message } => format!("log {p} {}: {message}", level.as_str()),
     }
 }
+
+use bt_core::{Literal, NodeDef, Registry, TreeDef, TreeLibrary};
+
+/// A library with one tree whose root is `root`.
+pub fn library(root: NodeDef) -> TreeLibrary {
+    TreeLibrary {
+        trees: vec![TreeDef {
+            name: "Main".into(),
+            ports: None,
+            root,
+            source: Default::default(),
+        }],
+        main: "Main".into(),
+    }
+}
+
+/// Builds a tree from a root definition with the built-in registry, panicking on errors.
+pub fn build(root: NodeDef) -> bt_core::Tree {
+    match bt_core::build(&Registry::with_builtins(), &library(root)) {
+        Ok(out) => out.tree,
+        Err(e) => panic!("build failed: {e:?}"),
+    }
+}
+
+/// A `Scripted` leaf returning `statuses` (the last repeats).
+pub fn scripted(name: &str, statuses: &[&str]) -> NodeDef {
+    NodeDef::new("Scripted").named(name).port(
+        "statuses",
+        Literal::List(
+            statuses
+                .iter()
+                .map(|s| Literal::Str(s.to_string()))
+                .collect(),
+        ),
+    )
+}
+
+/// A Sequence of `n` AlwaysSuccess leaves.
+pub fn wide_sequence(n: usize) -> NodeDef {
+    NodeDef::new("Sequence")
+        .children((0..n).map(|i| NodeDef::new("AlwaysSuccess").named(&format!("s{i}"))))
+}
+
+/// A ReactiveSequence of `n - 1` AlwaysSuccess leaves and one Scripted `[running]` leaf.
+pub fn wide_reactive(n: usize) -> NodeDef {
+    NodeDef::new("ReactiveSequence")
+        .children((0..n - 1).map(|i| NodeDef::new("AlwaysSuccess").named(&format!("s{i}"))))
+        .child(scripted("run", &["running"]))
+}
