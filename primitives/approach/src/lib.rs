@@ -1,1 +1,163 @@
-//! approach (work in progress).
+//! `Approach`: position mode, taxonomy 2, 10 and 11.
+//!
+//! Moves the tool of arm `arm` (with or without a gripped object) to `offset` expressed in the
+//! frame of the tracked body `object` (empty: the arm's base frame), e.g. 50 mm above the pin,
+//! and succeeds once the motion is done and the tool is within `tolerance` / `angle_tolerance`.
+//! Fails on: a refused or unreachable target, a lost or unknown tracked body, `timeout_ms`,
+//! an arm fault. Halt stops the arm.
+
+use bt_plugin_api::prelude::*;
+use std::time::Duration;
+
+/// The approach primitive.
+#[derive(Debug, Default)]
+pub struct Approach {
+    motion: Option<Motion>,
+}
+
+#[derive(Debug)]
+struct Motion {
+    arm: String,
+    id: CommandId,
+    target: Pose,
+    deadline: Duration,
+    tolerance: f64,
+    angle_tolerance: f64,
+}
+
+impl Approach {
+    fn fail(ctx: &PrimitiveContext<'_>, msg: &str) -> Status {
+        ctx.error(&format!("approach: {msg}"));
+        Status::Failure
+    }
+
+    fn start(ctx: &mut PrimitiveContext<'_>) -> Result<Motion, String> {
+        let e = |x: ApiError| x.to_string();
+        let arm = ctx.input_str("arm").map_err(e)?;
+        let object = ctx.input_str("object").map_err(e)?;
+        let offset = ctx.input_pose("offset").map_err(e)?;
+        let speed = ctx.input_f64("speed").map_err(e)?;
+        let tolerance = ctx.input_f64("tolerance").map_err(e)?;
+        let angle_tolerance = ctx.input_f64("angle_tolerance").map_err(e)?;
+        let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
+        let target = if object.is_empty() {
+            offset
+        } else {
+            let tracked = ctx
+                .tracker()
+                .pose(&object)
+                .map_err(|x| format!("tracker: {x}"))?;
+            if !tracked.valid {
+                return Err(format!("tracker lost `{object}`"));
+            }
+            let base = ctx.arm(&arm).base_pose().map_err(e)?;
+            base.inverse() * (tracked.pose * offset)
+        };
+        let id = ctx
+            .arm(&arm)
+            .move_cartesian(&target, &CartesianProfile::speed(speed))
+            .map_err(|x| format!("target refused: {x}"))?;
+        ctx.debug(&format!(
+            "moving arm `{arm}` to ({:.4}, {:.4}, {:.4})",
+            target.position.x, target.position.y, target.position.z
+        ));
+        Ok(Motion {
+            arm,
+            id,
+            target,
+            deadline: ctx.now() + Duration::from_millis(timeout_ms.max(0) as u64),
+            tolerance,
+            angle_tolerance,
+        })
+    }
+}
+
+impl Primitive for Approach {
+    fn manifest() -> Manifest {
+        Manifest::action("Approach")
+            .doc("Moves the tool to a pose given in a tracked object's frame (position mode); succeeds within tolerance.")
+            .taxonomy(&[2, 10, 11])
+            .control_mode(ControlMode::Position)
+            .port(PortDecl::input("arm", PortType::String).default("left").doc("arm role: left or right"))
+            .port(PortDecl::input("object", PortType::String).default("").doc("tracked body whose frame `offset` is in; empty = the arm's base frame"))
+            .port(PortDecl::input("offset", PortType::Pose).default(Pose::IDENTITY).doc("target tool pose in the object's frame (e.g. 50 mm above the pin)"))
+            .port(PortDecl::input("speed", PortType::Float).default(0.05).doc("tool linear speed, m/s (refused above the arm's limit)"))
+            .port(PortDecl::input("tolerance", PortType::Float).default(0.001).doc("position tolerance, m"))
+            .port(PortDecl::input("angle_tolerance", PortType::Float).default(0.01).doc("orientation tolerance, rad"))
+            .port(PortDecl::input("timeout_ms", PortType::Int).default(10_000i64).doc("fail if not there after this long, ms"))
+            .port(PortDecl::output("reached", PortType::Pose).doc("the tool pose reached (base frame)"))
+    }
+
+    fn create(config: &Config) -> Result<Self, String> {
+        if let Some(arm) = config.literal_str("arm")
+            && arm != "left"
+            && arm != "right"
+        {
+            return Err(format!(
+                "port `arm`: expected `left` or `right`, found `{arm}`"
+            ));
+        }
+        if config.literal_f64("speed").is_some_and(|s| s <= 0.0) {
+            return Err("port `speed`: must be > 0".into());
+        }
+        Ok(Approach::default())
+    }
+
+    fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
+        let Some(m) = &self.motion else {
+            return match Self::start(ctx) {
+                Ok(m) => {
+                    self.motion = Some(m);
+                    Status::Running
+                }
+                Err(msg) => Self::fail(ctx, &msg),
+            };
+        };
+        let arm = ctx.arm(&m.arm);
+        let status = match arm.status(m.id) {
+            Ok(s) => s,
+            Err(e) => {
+                let _ = arm.stop();
+                self.motion = None;
+                return Self::fail(ctx, &format!("arm fault: {e}"));
+            }
+        };
+        let m = self.motion.take().expect("checked");
+        match status {
+            CommandStatus::Pending | CommandStatus::Running => {
+                if ctx.now() >= m.deadline {
+                    let _ = ctx.arm(&m.arm).stop();
+                    return Self::fail(ctx, "timed out before reaching the target");
+                }
+                self.motion = Some(m);
+                Status::Running
+            }
+            CommandStatus::Done => {
+                let pose = match ctx.arm(&m.arm).tool_pose() {
+                    Ok(p) => p,
+                    Err(e) => return Self::fail(ctx, &format!("arm fault: {e}")),
+                };
+                let (d, a) = (pose.distance_to(&m.target), pose.angle_to(&m.target));
+                let _ = ctx.output("reached", pose);
+                if d <= m.tolerance && a <= m.angle_tolerance {
+                    Status::Success
+                } else {
+                    Self::fail(
+                        ctx,
+                        &format!("stopped {:.2} mm / {a:.4} rad from the target", d * 1000.0),
+                    )
+                }
+            }
+            CommandStatus::Failed(e) => Self::fail(ctx, &format!("arm fault: {e}")),
+            CommandStatus::Cancelled => Self::fail(ctx, "the motion was cancelled"),
+        }
+    }
+
+    fn halt(&mut self, ctx: &mut PrimitiveContext<'_>) {
+        if let Some(m) = self.motion.take() {
+            let _ = ctx.arm(&m.arm).stop();
+        }
+    }
+}
+
+bt_plugin_api::export_primitives!(Approach);
