@@ -1,0 +1,130 @@
+//! Panics, logs and the safety layer, with in-process test primitives.
+
+use bt_core::{Literal, NodeDef, RecordedKind, Status as CoreStatus};
+use bt_host::testing::TestHost;
+use bt_plugin_api::prelude::*;
+use driver_mock::{ArmCommand, MockCell, Side};
+
+/// Starts a force task on the left arm, logs, then panics on its second tick.
+struct Panicky {
+    ticks: u32,
+}
+
+impl Primitive for Panicky {
+    fn manifest() -> Manifest {
+        Manifest::action("Panicky")
+            .taxonomy(&[99])
+            .control_mode(ControlMode::Compliant)
+    }
+    fn create(_: &Config) -> Result<Self, String> {
+        Ok(Panicky { ticks: 0 })
+    }
+    fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
+        self.ticks += 1;
+        if self.ticks == 1 {
+            ctx.info("starting force task");
+            let frame = ctx.arm("left").tool_pose().unwrap();
+            ctx.force("left")
+                .start(&ForceTask::new(frame).force(2, -5.0))
+                .unwrap();
+            return Status::Running;
+        }
+        panic!("boom");
+    }
+}
+
+/// Asks for a force setpoint beyond the sensor range.
+struct TooStrong;
+
+impl Primitive for TooStrong {
+    fn manifest() -> Manifest {
+        Manifest::action("TooStrong").port(
+            PortDecl::input("force", PortType::Float)
+                .default(-150.0)
+                .doc("N"),
+        )
+    }
+    fn create(_: &Config) -> Result<Self, String> {
+        Ok(TooStrong)
+    }
+    fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
+        let f = ctx.input_f64("force").unwrap();
+        let frame = ctx.arm("left").tool_pose().unwrap();
+        match ctx.force("left").start(&ForceTask::new(frame).force(2, f)) {
+            Ok(()) => Status::Success,
+            Err(e) => {
+                assert_eq!(e.code, BtCode::SAFETY_LIMIT);
+                ctx.error(&e.to_string());
+                Status::Failure
+            }
+        }
+    }
+}
+
+bt_plugin_api::export_primitives!(Panicky, TooStrong);
+
+fn host() -> (MockCell, TestHost) {
+    let mock = MockCell::new();
+    let h = TestHost::new(mock.clone()).with_plugin(bt_plugin_table(), "test");
+    (mock, h)
+}
+
+#[test]
+fn a_panic_is_failure_with_an_error_event_and_a_safe_cell() {
+    let (mock, mut h) = host();
+    // The tree's own failure handling carries on after the panic.
+    let node = NodeDef::new("Fallback")
+        .child(NodeDef::new("Panicky"))
+        .child(NodeDef::new("AlwaysSuccess"));
+    let (out, ev) = h.run_node(node);
+    assert_eq!(out.status, CoreStatus::Success);
+    let errs = TestHost::errors(&ev);
+    assert!(
+        errs.iter().any(|e| e.contains("panicked in tick: boom")),
+        "{errs:?}"
+    );
+    assert!(
+        errs.iter()
+            .any(|e| e.contains("cell made safe: stopped arm(s) left")),
+        "{errs:?}"
+    );
+    assert!(!bt_host::lock_cell(&h.cell).force_active("left"));
+    assert!(matches!(
+        mock.arm(Side::Left).last_command().unwrap().command,
+        ArmCommand::Stop
+    ));
+    // The plugin's log line reached the event stream.
+    assert!(ev.events.iter().any(|e| matches!(&e.kind,
+        RecordedKind::Log { message, .. } if message == "starting force task")));
+}
+
+#[test]
+fn setpoints_beyond_the_sensor_range_are_refused() {
+    let (_mock, mut h) = host();
+    let (out, ev) = h.run_node(NodeDef::new("TooStrong"));
+    assert_eq!(out.status, CoreStatus::Failure);
+    assert!(
+        TestHost::errors(&ev)
+            .iter()
+            .any(|e| e.contains("exceeds the limit"))
+    );
+    // Within range it is accepted.
+    let (out, _) = h.run_node(NodeDef::new("TooStrong").port("force", Literal::Float(-5.0)));
+    assert_eq!(out.status, CoreStatus::Success);
+}
+
+#[test]
+fn list_primitives_shows_manifests() {
+    let mut set = bt_host::PluginSet::default();
+    set.add_static(bt_plugin_table(), "test").unwrap();
+    let l = set.list_primitives();
+    assert_eq!(
+        l.iter().map(|p| p.name.as_str()).collect::<Vec<_>>(),
+        ["Panicky", "TooStrong"]
+    );
+    assert_eq!(l[0].control_mode, Some("compliant"));
+    assert_eq!(
+        bt_host::PrimitiveInfo::default_text(&l[1].ports[0]),
+        "-150.0"
+    );
+}
