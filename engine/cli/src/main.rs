@@ -68,6 +68,9 @@ pub struct Cli {
     /// Write a Chrome trace-event file (open it in Perfetto): one span per node run.
     #[arg(long, value_name = "FILE.json")]
     pub trace: Option<PathBuf>,
+    /// Draw the paper's time-line figure (one lane per arm, one box per primitive) as SVG.
+    #[arg(long, value_name = "FILE.svg")]
+    pub timeline: Option<PathBuf>,
     /// Print only errors and the summary.
     #[arg(long, short)]
     pub quiet: bool,

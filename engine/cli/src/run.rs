@@ -1,6 +1,8 @@
 //! The run loop and the end-of-run summary.
 
-use crate::sinks::{jsonl::JsonlSink, live::LiveView, stats::StatsSink, trace::TraceSink};
+use crate::sinks::{
+    jsonl::JsonlSink, live::LiveView, stats::StatsSink, timeline::TimelineSink, trace::TraceSink,
+};
 use crate::{Cli, ClockKind};
 use anyhow::{Context, bail};
 use bt_core::event::Fanout;
@@ -94,6 +96,7 @@ pub fn run(cli: &Cli, mut loaded: Loaded) -> anyhow::Result<ExitCode> {
     let mut live = LiveView::new(tree, cli.quiet);
     let mut stats = StatsSink::new(tree);
     let mut trace = cli.trace.as_ref().map(|_| TraceSink::new(tree));
+    let mut timeline = TimelineSink::new(tree);
     let wall_start = Instant::now();
     let mut now = Duration::ZERO;
     let mut outcome: Option<Status> = None;
@@ -116,7 +119,7 @@ pub fn run(cli: &Cli, mut loaded: Loaded) -> anyhow::Result<ExitCode> {
             }
         };
         let status = {
-            let mut sinks: Vec<&mut dyn EventSink> = vec![&mut live, &mut stats];
+            let mut sinks: Vec<&mut dyn EventSink> = vec![&mut live, &mut stats, &mut timeline];
             if let Some(e) = events.as_mut() {
                 sinks.push(e);
             }
@@ -134,7 +137,7 @@ pub fn run(cli: &Cli, mut loaded: Loaded) -> anyhow::Result<ExitCode> {
     }
     if outcome.is_none() {
         stopped_by.get_or_insert("--max-ticks");
-        let mut sinks: Vec<&mut dyn EventSink> = vec![&mut live, &mut stats];
+        let mut sinks: Vec<&mut dyn EventSink> = vec![&mut live, &mut stats, &mut timeline];
         if let Some(e) = events.as_mut() {
             sinks.push(e);
         }
@@ -154,7 +157,17 @@ pub fn run(cli: &Cli, mut loaded: Loaded) -> anyhow::Result<ExitCode> {
             .context("writing the trace file")?;
     }
 
+    if let Some(p) = &cli.timeline {
+        std::fs::write(p, timeline.svg())
+            .with_context(|| format!("cannot write {}", p.display()))?;
+    }
+
     // The summary.
+    if !timeline.runs.is_empty() {
+        out!();
+        out!("primitives (the paper's Table II):");
+        outp!("{}", timeline.table());
+    }
     let label = match (outcome, stopped_by) {
         (Some(s), _) => s.as_str().to_string(),
         (None, Some(why)) => format!("stopped by {why} before the root finished"),

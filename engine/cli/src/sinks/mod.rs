@@ -3,4 +3,5 @@
 pub mod jsonl;
 pub mod live;
 pub mod stats;
+pub mod timeline;
 pub mod trace;
