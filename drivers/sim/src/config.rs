@@ -1,0 +1,499 @@
+//! The simulated cell's parameters, as data a cell file can carry (serde), with validation.
+
+use arm_kinematics::ToolStack;
+use driver_api::{Pose, pose_from_xyz_rpy};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// A pose as a cell file writes it: position (m) and fixed-axis roll, pitch, yaw (rad).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseConfig {
+    pub xyz: [f64; 3],
+    #[serde(default)]
+    pub rpy: [f64; 3],
+}
+
+impl PoseConfig {
+    pub const fn new(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
+        Self { xyz, rpy }
+    }
+
+    /// The nalgebra pose.
+    pub fn pose(&self) -> Pose {
+        pose_from_xyz_rpy(self.xyz, self.rpy)
+    }
+
+    fn is_finite(&self) -> bool {
+        self.xyz.iter().chain(self.rpy.iter()).all(|v| v.is_finite())
+    }
+}
+
+/// One arm: where it stands and how its servo behaves.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmConfig {
+    /// Arm base in the world frame.
+    pub base: PoseConfig,
+    /// Initial tool pose in the arm's base frame (solved by IK at start).
+    pub home_tool: PoseConfig,
+    /// First-order servo lag time constant (s), after the velocity/acceleration-limited
+    /// trajectory.
+    pub servo_lag: f64,
+    /// Use the lab's narrower wrist limits (J5 ±95°, J6 ±185°) instead of the URDF's.
+    #[serde(default)]
+    pub lab_wrist_limits: bool,
+}
+
+/// Workspace box (world frame) the tool point must stay in; targets outside are refused.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorkspaceConfig {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+/// Series compliance of the F/T sensor and the fingers: the tool-side body that carries the
+/// fingertips and the grasped object hangs on this spring from the arm's nominal tool pose.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ComplianceConfig {
+    /// Stiffness across the tool axis (tool x, y), N/m.
+    pub lateral_stiffness: f64,
+    /// Stiffness along the tool axis (tool z), N/m.
+    pub axial_stiffness: f64,
+    /// Damping ratio of the spring with `mass`.
+    pub damping_ratio: f64,
+    /// Effective mass of the compliant body (finger pads + object), kg.
+    pub mass: f64,
+    /// Deflection beyond which the arm stops with a collision fault, m.
+    pub max_deflection: f64,
+}
+
+/// The penalty contact model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactConfig {
+    /// Normal stiffness of one contact probe, N/m.
+    pub stiffness: f64,
+    /// Damping ratio of one probe's contact with the compliant mass.
+    pub damping_ratio: f64,
+    /// Coulomb friction between a held object and the environment (steel on wood).
+    pub friction: f64,
+    /// Coulomb friction between the finger pads and the environment.
+    pub pad_friction: f64,
+    /// Regularisation velocity of the Coulomb friction, m/s.
+    pub regularization_velocity: f64,
+    /// Substep rule: ω·h ≤ this.
+    pub omega_h: f64,
+    /// Upper bound on substeps per control period.
+    pub max_substeps: u32,
+}
+
+/// The Robotiq 2F-85 as simulated.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GripperConfig {
+    /// Finger-pad width across the closing direction (tool y), m.
+    pub pad_width: f64,
+    /// Finger-pad length along the approach axis (tool z), m.
+    pub pad_length: f64,
+    /// Radius of the fingertip contact probes, m.
+    pub tip_probe_radius: f64,
+    /// Pad–object friction coefficient (grip capacity = 2·μ·force).
+    pub grasp_friction: f64,
+    /// The grasp fails if the object overlaps the pads by less than this along the approach
+    /// axis (m).
+    pub min_grasp_depth: f64,
+    /// ... or by less than this across the pad width (m).
+    pub min_grasp_overlap: f64,
+    /// Stiffness of the in-hand slip (object shifts by excess/k per period), N/m.
+    pub slip_stiffness: f64,
+    /// Width at start, m.
+    pub initial_width: f64,
+    /// Fingertip position along the approach axis at the width where it peaks, relative to
+    /// closed (m): the four-bar's overshoot (2F-85: +0.2 mm at 25 mm).
+    pub advance_peak: f64,
+    /// Width at the advance peak, m.
+    pub advance_peak_width: f64,
+}
+
+/// The ATI Gamma SI-32-2.5 as simulated (range and resolution are the device constants).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FtConfig {
+    /// Sensor origin along the flange z axis, m.
+    pub sensor_offset: f64,
+    /// Mass hanging on the sensor (gripper and couplers), kg.
+    pub end_effector_mass: f64,
+    /// Its centre of mass in the sensor frame, m.
+    pub end_effector_com: [f64; 3],
+    /// Gaussian noise σ per force axis, N.
+    pub noise_force: [f64; 3],
+    /// Gaussian noise σ per torque axis, N·m.
+    pub noise_torque: [f64; 3],
+    /// Raw offset per force axis, drawn once per trial uniformly in ±this, N.
+    pub offset_force_max: f64,
+    /// Raw offset per torque axis, drawn once per trial in ±this, N·m.
+    pub offset_torque_max: f64,
+}
+
+/// The motion-capture system.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackerConfig {
+    /// Sample rate, Hz (sample-and-hold between samples).
+    pub rate_hz: f64,
+    /// Per-axis position error bound, drawn once per trial per body, m.
+    pub position_error_max: f64,
+    /// Orientation error bound (angle about a random axis), drawn once per trial per body, rad.
+    pub orientation_error_max: f64,
+    /// Per-sample Gaussian jitter σ of the position, m.
+    pub position_jitter: f64,
+    /// Per-sample Gaussian jitter σ of the orientation, rad.
+    pub orientation_jitter: f64,
+}
+
+/// The table: a box whose top face is the plane z = `top_z` (world).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TableConfig {
+    pub top_z: f64,
+    /// x, y extent of the top, m: `[xmin, xmax, ymin, ymax]`.
+    pub extent: [f64; 4],
+}
+
+/// The pin: a cylinder with a rounded edge at both ends. Its frame has its origin at the centre
+/// of one end face and z along the axis into the pin.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PinConfig {
+    pub radius: f64,
+    pub length: f64,
+    /// Edge round (chamfer) radius, m.
+    pub edge_radius: f64,
+    pub mass: f64,
+    /// Initial pose of the pin frame in the world.
+    pub pose: PoseConfig,
+}
+
+/// One hole of the stick, at `(x, y)` on the top face (stick frame).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HoleConfig {
+    pub x: f64,
+    pub y: f64,
+}
+
+/// The wooden stick: a box with blind vertical holes in its top (+z) face. Its frame is at the
+/// box centre.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StickConfig {
+    /// Full size (x, y, z), m.
+    pub size: [f64; 3],
+    pub mass: f64,
+    pub pose: PoseConfig,
+    pub holes: Vec<HoleConfig>,
+    pub hole_diameter: f64,
+    pub hole_depth: f64,
+    /// Broken (rounded) edge of the hole mouth, m.
+    pub hole_edge_radius: f64,
+}
+
+/// Everything the simulated cell needs. [`SimConfig::paper`] is the paper's cell.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimConfig {
+    /// Control (and sensor) period, s. Physics substeps subdivide it.
+    pub control_period: f64,
+    pub left: ArmConfig,
+    pub right: ArmConfig,
+    pub workspace: WorkspaceConfig,
+    /// Flange → tool point (the closed fingertips' centre).
+    pub tool: ToolStack,
+    pub compliance: ComplianceConfig,
+    pub contact: ContactConfig,
+    pub gripper: GripperConfig,
+    pub ft: FtConfig,
+    pub tracker: TrackerConfig,
+    pub table: TableConfig,
+    pub pin: PinConfig,
+    pub stick: StickConfig,
+}
+
+/// Distance between the two arm bases (paper, Section III), m.
+pub const ARM_BASE_DISTANCE: f64 = 1.042;
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
+impl SimConfig {
+    /// The paper's cell. World frame: z up, the table top is z = 0, the arm bases stand on it at
+    /// y = ±0.521 m facing +x (left at +y). The pin lies on the table in front of the left arm,
+    /// its axis along world x; the stick lies in front of the right arm, its long side along x,
+    /// with three holes on its middle axis at x = −50, 0, +50 mm.
+    pub fn paper() -> Self {
+        let d = ARM_BASE_DISTANCE / 2.0;
+        let arm = |y: f64| ArmConfig {
+            base: PoseConfig::new([0.0, y, 0.0], [0.0; 3]),
+            home_tool: PoseConfig::new([0.35, 0.0, 0.30], [PI, 0.0, 0.0]),
+            servo_lag: 0.015,
+            lab_wrist_limits: false,
+        };
+        let r = 0.004;
+        Self {
+            control_period: 0.001,
+            left: arm(d),
+            right: arm(-d),
+            workspace: WorkspaceConfig {
+                min: [-0.3, -1.0, -0.005],
+                max: [1.0, 1.0, 1.2],
+            },
+            tool: ToolStack::lab_default(),
+            compliance: ComplianceConfig {
+                lateral_stiffness: 2.0e4,
+                axial_stiffness: 3.0e4,
+                damping_ratio: 0.7,
+                mass: 0.2,
+                max_deflection: 0.01,
+            },
+            contact: ContactConfig {
+                stiffness: 4.0e5,
+                damping_ratio: 0.3,
+                friction: 0.3,
+                pad_friction: 0.5,
+                regularization_velocity: 1.0e-5,
+                omega_h: 0.5,
+                max_substeps: 64,
+            },
+            gripper: GripperConfig {
+                pad_width: 0.022,
+                pad_length: 0.035,
+                tip_probe_radius: 0.0015,
+                grasp_friction: 0.4,
+                min_grasp_depth: 0.002,
+                min_grasp_overlap: 0.003,
+                slip_stiffness: 2.0e4,
+                initial_width: 0.085,
+                advance_peak: 0.0002,
+                advance_peak_width: 0.025,
+            },
+            ft: FtConfig {
+                sensor_offset: 0.024,
+                end_effector_mass: 0.9,
+                end_effector_com: [0.0, 0.0, 0.07],
+                noise_force: [0.01, 0.01, 0.02],
+                noise_torque: [3.0e-4, 3.0e-4, 2.0e-4],
+                offset_force_max: 0.5,
+                offset_torque_max: 0.02,
+            },
+            tracker: TrackerConfig {
+                rate_hz: 50.0,
+                position_error_max: 0.003,
+                orientation_error_max: 0.05,
+                position_jitter: 1.0e-4,
+                orientation_jitter: 5.0e-4,
+            },
+            table: TableConfig {
+                top_z: 0.0,
+                extent: [-0.3, 1.2, -1.2, 1.2],
+            },
+            pin: PinConfig {
+                radius: r,
+                length: 0.030,
+                edge_radius: 0.0004,
+                mass: 0.0118,
+                pose: PoseConfig::new([0.385, d, r], [0.0, FRAC_PI_2, 0.0]),
+            },
+            stick: StickConfig {
+                size: [0.270, 0.050, 0.020],
+                mass: 0.16,
+                pose: PoseConfig::new([0.40, -d, 0.010], [0.0; 3]),
+                holes: vec![
+                    HoleConfig { x: -0.05, y: 0.0 },
+                    HoleConfig { x: 0.0, y: 0.0 },
+                    HoleConfig { x: 0.05, y: 0.0 },
+                ],
+                hole_diameter: 0.0081,
+                hole_depth: 0.015,
+                hole_edge_radius: 0.0002,
+            },
+        }
+    }
+
+    /// Checks every figure. The first problem found is returned.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let pos = |field: &'static str, v: f64| -> Result<(), ConfigError> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(ConfigError::NotPositive { field, value: v })
+            }
+        };
+        let nonneg = |field: &'static str, v: f64| -> Result<(), ConfigError> {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(ConfigError::Negative { field, value: v })
+            }
+        };
+        pos("control_period", self.control_period)?;
+        if self.control_period > 0.01 {
+            return Err(ConfigError::Invalid {
+                field: "control_period",
+                reason: format!("{} s is longer than 10 ms", self.control_period),
+            });
+        }
+        for (name, a) in [("left", &self.left), ("right", &self.right)] {
+            if !a.base.is_finite() || !a.home_tool.is_finite() {
+                return Err(ConfigError::Invalid {
+                    field: "arm pose",
+                    reason: format!("{name}: pose is not finite"),
+                });
+            }
+            pos("servo_lag", a.servo_lag)?;
+        }
+        for i in 0..3 {
+            if !(self.workspace.min[i] < self.workspace.max[i]) {
+                return Err(ConfigError::Invalid {
+                    field: "workspace",
+                    reason: format!("min[{i}] must be below max[{i}]"),
+                });
+            }
+        }
+        let c = &self.compliance;
+        pos("compliance.lateral_stiffness", c.lateral_stiffness)?;
+        pos("compliance.axial_stiffness", c.axial_stiffness)?;
+        nonneg("compliance.damping_ratio", c.damping_ratio)?;
+        pos("compliance.mass", c.mass)?;
+        pos("compliance.max_deflection", c.max_deflection)?;
+        let k = &self.contact;
+        pos("contact.stiffness", k.stiffness)?;
+        nonneg("contact.damping_ratio", k.damping_ratio)?;
+        nonneg("contact.friction", k.friction)?;
+        nonneg("contact.pad_friction", k.pad_friction)?;
+        pos("contact.regularization_velocity", k.regularization_velocity)?;
+        pos("contact.omega_h", k.omega_h)?;
+        if k.omega_h > 1.0 {
+            return Err(ConfigError::Invalid {
+                field: "contact.omega_h",
+                reason: format!("{} > 1 is not stable for the explicit contact spring", k.omega_h),
+            });
+        }
+        if k.max_substeps == 0 {
+            return Err(ConfigError::NotPositive {
+                field: "contact.max_substeps",
+                value: 0.0,
+            });
+        }
+        let g = &self.gripper;
+        pos("gripper.pad_width", g.pad_width)?;
+        pos("gripper.pad_length", g.pad_length)?;
+        pos("gripper.tip_probe_radius", g.tip_probe_radius)?;
+        nonneg("gripper.grasp_friction", g.grasp_friction)?;
+        nonneg("gripper.min_grasp_depth", g.min_grasp_depth)?;
+        nonneg("gripper.min_grasp_overlap", g.min_grasp_overlap)?;
+        pos("gripper.slip_stiffness", g.slip_stiffness)?;
+        nonneg("gripper.initial_width", g.initial_width)?;
+        if g.initial_width > 0.085 {
+            return Err(ConfigError::Invalid {
+                field: "gripper.initial_width",
+                reason: format!("{} m is beyond the 85 mm stroke", g.initial_width),
+            });
+        }
+        pos("gripper.advance_peak_width", g.advance_peak_width)?;
+        let f = &self.ft;
+        nonneg("ft.end_effector_mass", f.end_effector_mass)?;
+        for v in f.noise_force.iter().chain(f.noise_torque.iter()) {
+            nonneg("ft.noise", *v)?;
+        }
+        nonneg("ft.offset_force_max", f.offset_force_max)?;
+        nonneg("ft.offset_torque_max", f.offset_torque_max)?;
+        let t = &self.tracker;
+        pos("tracker.rate_hz", t.rate_hz)?;
+        nonneg("tracker.position_error_max", t.position_error_max)?;
+        nonneg("tracker.orientation_error_max", t.orientation_error_max)?;
+        nonneg("tracker.position_jitter", t.position_jitter)?;
+        nonneg("tracker.orientation_jitter", t.orientation_jitter)?;
+        let p = &self.pin;
+        pos("pin.radius", p.radius)?;
+        pos("pin.length", p.length)?;
+        pos("pin.mass", p.mass)?;
+        nonneg("pin.edge_radius", p.edge_radius)?;
+        if 2.0 * p.edge_radius >= p.radius.min(p.length / 2.0) {
+            return Err(ConfigError::Invalid {
+                field: "pin.edge_radius",
+                reason: "the edge round must be smaller than half the radius".into(),
+            });
+        }
+        let s = &self.stick;
+        for v in s.size {
+            pos("stick.size", v)?;
+        }
+        pos("stick.mass", s.mass)?;
+        pos("stick.hole_diameter", s.hole_diameter)?;
+        pos("stick.hole_depth", s.hole_depth)?;
+        nonneg("stick.hole_edge_radius", s.hole_edge_radius)?;
+        if s.hole_depth >= s.size[2] {
+            return Err(ConfigError::Invalid {
+                field: "stick.hole_depth",
+                reason: format!(
+                    "{} m is not less than the stick's thickness {} m (holes are blind)",
+                    s.hole_depth, s.size[2]
+                ),
+            });
+        }
+        if s.hole_diameter <= 2.0 * p.radius {
+            return Err(ConfigError::PinDoesNotFit {
+                pin_diameter: 2.0 * p.radius,
+                hole_diameter: s.hole_diameter,
+            });
+        }
+        let rh = s.hole_diameter / 2.0 + s.hole_edge_radius;
+        for (i, h) in s.holes.iter().enumerate() {
+            if !(h.x.abs() + rh < s.size[0] / 2.0 && h.y.abs() + rh < s.size[1] / 2.0) {
+                return Err(ConfigError::HoleOutsideStick { index: i });
+            }
+            for (j, o) in s.holes.iter().enumerate().skip(i + 1) {
+                if ((h.x - o.x).powi(2) + (h.y - o.y).powi(2)).sqrt() < 2.0 * rh {
+                    return Err(ConfigError::HolesOverlap { first: i, second: j });
+                }
+            }
+        }
+        if !p.pose.is_finite() || !s.pose.is_finite() {
+            return Err(ConfigError::Invalid {
+                field: "object pose",
+                reason: "not finite".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Why a [`SimConfig`] is not usable.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    #[error("{field} must be positive and finite, got {value}")]
+    NotPositive { field: &'static str, value: f64 },
+    #[error("{field} must be non-negative and finite, got {value}")]
+    Negative { field: &'static str, value: f64 },
+    #[error("{field}: {reason}")]
+    Invalid { field: &'static str, reason: String },
+    #[error(
+        "the pin (diameter {pin_diameter} m) does not fit the holes (diameter {hole_diameter} m)"
+    )]
+    PinDoesNotFit {
+        pin_diameter: f64,
+        hole_diameter: f64,
+    },
+    #[error("stick hole {index} (0-based) does not lie inside the stick's top face")]
+    HoleOutsideStick { index: usize },
+    #[error("stick holes {first} and {second} overlap")]
+    HolesOverlap { first: usize, second: usize },
+    #[error("the {side} arm's home pose cannot be reached: {reason}")]
+    HomeUnreachable { side: &'static str, reason: String },
+}
