@@ -27,6 +27,7 @@ mod arm;
 mod config;
 mod devices;
 mod geometry;
+pub mod scenario;
 mod world;
 
 pub use config::*;
