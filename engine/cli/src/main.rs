@@ -17,11 +17,11 @@ macro_rules! outp {
     }};
 }
 
+mod plugins;
 mod run;
 mod sinks;
 
 use anyhow::Context;
-use bt_core::Registry;
 use clap::{Parser, ValueEnum};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -42,7 +42,7 @@ pub enum ClockKind {
 )]
 pub struct Cli {
     /// The tree file to run.
-    #[arg(required_unless_present_any = ["list_kinds", "schema"])]
+    #[arg(required_unless_present_any = ["list_kinds", "schema", "list_primitives"])]
     pub tree: Option<PathBuf>,
     /// Check the tree and exit: 0 if valid, 2 with diagnostics if not.
     #[arg(long)]
@@ -77,6 +77,21 @@ pub struct Cli {
     /// Print the final blackboard after the run.
     #[arg(long)]
     pub blackboard: bool,
+    /// Also search this directory for primitive plugins (repeatable; searched first).
+    #[arg(long = "plugin-path", value_name = "DIR")]
+    pub plugin_path: Vec<PathBuf>,
+    /// Load this plugin library, wherever it is (repeatable).
+    #[arg(long = "plugin", value_name = "FILE")]
+    pub plugin: Vec<PathBuf>,
+    /// Search only --plugin-path: not BT_PLUGIN_PATH, not the bt-run directory.
+    #[arg(long)]
+    pub no_plugin_discovery: bool,
+    /// Do not use the standard primitives linked into bt-run (only plugins found or named).
+    #[arg(long)]
+    pub no_standard_primitives: bool,
+    /// List every loaded primitive (taxonomy number, control mode, ports) and exit.
+    #[arg(long)]
+    pub list_primitives: bool,
     /// List every node kind with its ports, and exit.
     #[arg(long)]
     pub list_kinds: bool,
@@ -104,7 +119,13 @@ fn main() -> ExitCode {
 }
 
 fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
-    let registry = Registry::with_builtins();
+    // The cell exists before the kinds are registered: primitives reach devices through it.
+    let cell = run::Cell::new(cli)?;
+    let (registry, plugins) = plugins::registry(cli, Some(cell.shared.clone()))?;
+    if cli.list_primitives {
+        plugins::print_primitives(&plugins);
+        return Ok(ExitCode::SUCCESS);
+    }
     if cli.list_kinds {
         run::print_kinds(&registry);
         return Ok(ExitCode::SUCCESS);
@@ -142,5 +163,5 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
         );
         return Ok(ExitCode::SUCCESS);
     }
-    run::run(cli, loaded)
+    run::run(cli, loaded, cell)
 }

@@ -63,10 +63,51 @@ fn apply_sets(cli: &Cli, loaded: &mut Loaded) -> anyhow::Result<()> {
     Ok(())
 }
 
-pub fn run(cli: &Cli, mut loaded: Loaded) -> anyhow::Result<ExitCode> {
-    if !(cli.rate.is_finite() && cli.rate > 0.0) {
+/// The devices a run drives, and the world that steps them.
+pub struct Cell {
+    pub shared: bt_host::SharedCell,
+    world: Box<dyn bt_host::World>,
+    /// What the summary calls it.
+    pub label: String,
+}
+
+impl Cell {
+    pub fn new(_cli: &Cli) -> anyhow::Result<Cell> {
+        // Until the simulated cell is wired in, runs use the scripted mock cell, and say so.
+        let mock = driver_mock::MockCell::new();
+        Ok(Cell {
+            shared: std::sync::Arc::new(std::sync::Mutex::new(bt_host::Cell::from_mock(&mock))),
+            world: Box::new(mock),
+            label: "scripted mock cell (driver-mock: no physics, no simulator)".into(),
+        })
+    }
+}
+
+/// Between ticks: stop on Ctrl-C, pace wall-clock runs.
+struct Hooks {
+    stop: Arc<AtomicBool>,
+    clock: ClockKind,
+    wall_start: Instant,
+    world_start: Duration,
+}
+
+impl bt_host::RunHooks for Hooks {
+    fn after_tick(&mut self, _ticks: u64, now: Duration) -> bool {
+        if self.clock == ClockKind::Wall {
+            let due = now.saturating_sub(self.world_start);
+            let elapsed = self.wall_start.elapsed();
+            if due > elapsed {
+                std::thread::sleep(due - elapsed);
+            }
+        }
+        !self.stop.load(Ordering::SeqCst)
+    }
+}
+
+pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<ExitCode> {
+    if !(cli.rate.is_finite() && cli.rate > 0.0 && cli.rate <= 1000.0) {
         bail!(
-            "--rate must be a positive number of ticks per second, not {}",
+            "--rate must be a tick rate in Hz from 0 to 1000 (the control rate), not {}",
             cli.rate
         );
     }
@@ -91,6 +132,9 @@ pub fn run(cli: &Cli, mut loaded: Loaded) -> anyhow::Result<ExitCode> {
         // Without a handler Ctrl-C would kill the process without halting the tree.
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
     }
+    if !cli.quiet {
+        eprintln!("cell: {}", cell.label);
+    }
 
     let tree = &mut loaded.tree;
     let mut live = LiveView::new(tree, cli.quiet);
@@ -98,45 +142,19 @@ pub fn run(cli: &Cli, mut loaded: Loaded) -> anyhow::Result<ExitCode> {
     let mut trace = cli.trace.as_ref().map(|_| TraceSink::new(tree));
     let mut timeline = TimelineSink::new(tree);
     let wall_start = Instant::now();
-    let mut now = Duration::ZERO;
-    let mut outcome: Option<Status> = None;
-    let mut stopped_by = None;
-    let mut ticks = 0u64;
-    while ticks < cli.max_ticks {
-        if stop.load(Ordering::SeqCst) {
-            stopped_by = Some("Ctrl-C");
-            break;
-        }
-        now = match cli.clock {
-            ClockKind::Sim => period * ticks as u32,
-            ClockKind::Wall => {
-                let due = period * ticks as u32;
-                let elapsed = wall_start.elapsed();
-                if due > elapsed {
-                    std::thread::sleep(due - elapsed);
-                }
-                wall_start.elapsed()
-            }
-        };
-        let status = {
-            let mut sinks: Vec<&mut dyn EventSink> = vec![&mut live, &mut stats, &mut timeline];
-            if let Some(e) = events.as_mut() {
-                sinks.push(e);
-            }
-            if let Some(t) = trace.as_mut() {
-                sinks.push(t);
-            }
-            tree.tick(now, &mut Fanout(sinks))
-        };
-        ticks += 1;
-        live.draw();
-        if status != Status::Running {
-            outcome = Some(status);
-            break;
-        }
-    }
-    if outcome.is_none() {
-        stopped_by.get_or_insert("--max-ticks");
+    let config = bt_host::RunConfig {
+        control_period: Duration::from_millis(1),
+        tick_period: period,
+        max_ticks: Some(cli.max_ticks),
+        max_time: None,
+    };
+    let mut hooks = Hooks {
+        stop,
+        clock: cli.clock,
+        wall_start,
+        world_start: cell.world.now(),
+    };
+    let result = {
         let mut sinks: Vec<&mut dyn EventSink> = vec![&mut live, &mut stats, &mut timeline];
         if let Some(e) = events.as_mut() {
             sinks.push(e);
@@ -144,10 +162,26 @@ pub fn run(cli: &Cli, mut loaded: Loaded) -> anyhow::Result<ExitCode> {
         if let Some(t) = trace.as_mut() {
             sinks.push(t);
         }
-        tree.halt(now, &mut Fanout(sinks));
-    }
+        bt_host::run_with_hooks(
+            tree,
+            &cell.shared,
+            cell.world.as_mut(),
+            &config,
+            &mut Fanout(sinks),
+            &mut hooks,
+        )
+    };
     live.finish();
     let wall = wall_start.elapsed();
+    let now = result.time;
+    let ticks = result.ticks;
+    let outcome = (result.reason == bt_host::EndReason::Finished).then_some(result.status);
+    let stopped_by = match result.reason {
+        bt_host::EndReason::Finished => None,
+        bt_host::EndReason::TickLimit => Some("--max-ticks"),
+        bt_host::EndReason::TimeLimit => Some("the time limit"),
+        bt_host::EndReason::Stopped => Some("Ctrl-C"),
+    };
 
     if let Some(e) = events {
         e.finish().context("writing the events file")?;
@@ -175,6 +209,7 @@ pub fn run(cli: &Cli, mut loaded: Loaded) -> anyhow::Result<ExitCode> {
     };
     out!();
     out!("outcome    {label}");
+    out!("cell       {}", cell.label);
     out!("ticks      {ticks} at {} Hz", cli.rate);
     out!("sim time   {:.3} s", now.as_secs_f64());
     let rtf = if wall.as_secs_f64() > 0.0 {

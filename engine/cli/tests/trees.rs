@@ -25,7 +25,10 @@ fn tree_files(dir: &Path, out: &mut Vec<PathBuf>) {
 
 #[test]
 fn committed_schema_matches_the_code() {
-    let out = bt_run().arg("--schema").output().expect("bt-run runs");
+    let out = bt_run()
+        .args(["--schema", "--no-plugin-discovery"])
+        .output()
+        .expect("bt-run runs");
     assert!(out.status.success());
     let generated = String::from_utf8(out.stdout).expect("utf-8");
     let path = root().join("schemas/tree.schema.json");

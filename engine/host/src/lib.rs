@@ -25,4 +25,4 @@ pub use loader::{
     LoadError, PluginSearch, PluginSet, PortInfo, PrimitiveInfo, crate_name_of, is_library,
     leaf_decl,
 };
-pub use runner::{EndReason, RunConfig, RunOutcome, World, run};
+pub use runner::{EndReason, NoHooks, RunConfig, RunHooks, RunOutcome, World, run, run_with_hooks};

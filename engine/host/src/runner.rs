@@ -54,6 +54,8 @@ pub enum EndReason {
     Finished,
     TickLimit,
     TimeLimit,
+    /// A hook asked to stop (Ctrl-C).
+    Stopped,
 }
 
 /// What a run produced.
@@ -67,6 +69,20 @@ pub struct RunOutcome {
     pub reason: EndReason,
 }
 
+/// What a caller may do between ticks: draw a live view, pace a wall-clock run, ask to stop.
+pub trait RunHooks {
+    /// Called after every root tick; returning `false` halts the tree and ends the run.
+    fn after_tick(&mut self, _ticks: u64, _now: Duration) -> bool {
+        true
+    }
+}
+
+/// No hooks: run as fast as the CPU allows until the root finishes or a limit.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct NoHooks;
+
+impl RunHooks for NoHooks {}
+
 /// Runs `tree` to completion or a limit. Deterministic: time comes only from `world`.
 pub fn run(
     tree: &mut Tree,
@@ -74,6 +90,18 @@ pub fn run(
     world: &mut dyn World,
     cfg: &RunConfig,
     sink: &mut dyn EventSink,
+) -> RunOutcome {
+    run_with_hooks(tree, cell, world, cfg, sink, &mut NoHooks)
+}
+
+/// [`run`], with hooks called between ticks.
+pub fn run_with_hooks(
+    tree: &mut Tree,
+    cell: &SharedCell,
+    world: &mut dyn World,
+    cfg: &RunConfig,
+    sink: &mut dyn EventSink,
+    hooks: &mut dyn RunHooks,
 ) -> RunOutcome {
     let start = world.now();
     let periods_per_tick =
@@ -91,7 +119,9 @@ pub fn run(
                 reason: EndReason::Finished,
             };
         }
-        let limit = if cfg.max_ticks.is_some_and(|m| ticks >= m) {
+        let limit = if !hooks.after_tick(ticks, now) {
+            Some(EndReason::Stopped)
+        } else if cfg.max_ticks.is_some_and(|m| ticks >= m) {
             Some(EndReason::TickLimit)
         } else if cfg.max_time.is_some_and(|m| now.saturating_sub(start) >= m) {
             Some(EndReason::TimeLimit)

@@ -110,6 +110,10 @@ impl EventSink for LiveView {
     fn on_event(&mut self, e: &Event<'_>) {
         self.now = e.time;
         let i = e.node.index();
+        if i == 0 && matches!(e.kind, EventKind::Tick(_)) {
+            // The root's tick ends a tree tick: a good moment to redraw.
+            self.draw();
+        }
         match e.kind {
             EventKind::Tick(s) => {
                 let was = self.running[i];

@@ -1,0 +1,87 @@
+//! The node kinds `bt-run` knows: the built-ins, the standard primitives linked into the binary,
+//! and plugin libraries found on the search path.
+//!
+//! The standard primitives are linked in through the same C ABI adapter as a dlopen'd plugin
+//! (`PluginSet::add_static`), so `cargo run -p bt-run` works from a fresh clone. A discovered
+//! library that provides a primitive of the same name replaces the linked-in one (so an
+//! integrator can ship a fixed `Insert` without rebuilding `bt-run`); two discovered libraries
+//! with one name are an error naming both.
+
+use crate::Cli;
+use anyhow::Context;
+use bt_core::Registry;
+use bt_host::{LoadError, PluginSearch, PluginSet, SharedCell};
+use bt_plugin_api::abi::BtPluginTable;
+
+/// The standard primitives' tables, by crate name.
+fn standard_tables() -> Vec<(&'static BtPluginTable, &'static str)> {
+    vec![(primitive_approach::bt_plugin_table(), "primitive-approach")]
+}
+
+/// Loads plugins and returns the registry (with every kind) and the plugin set.
+pub fn registry(cli: &Cli, cell: Option<SharedCell>) -> anyhow::Result<(Registry, PluginSet)> {
+    let mut search = if cli.no_plugin_discovery {
+        PluginSearch::only(&cli.plugin_path)
+    } else {
+        PluginSearch::standard(&cli.plugin_path)
+    };
+    for f in &cli.plugin {
+        search = search.file(f);
+    }
+    let mut set = search.load().map_err(explain)?;
+    if !cli.no_standard_primitives {
+        for (table, name) in standard_tables() {
+            match set.add_static(table, name) {
+                // A discovered library already provides it: that one wins.
+                Ok(()) | Err(LoadError::DuplicatePrimitive { .. }) => {}
+                Err(e) => return Err(explain(e)),
+            }
+        }
+    }
+    let mut registry = Registry::with_builtins();
+    set.register_into(&mut registry, cell)
+        .map_err(explain)
+        .context("registering primitives")?;
+    Ok((registry, set))
+}
+
+fn explain(e: LoadError) -> anyhow::Error {
+    anyhow::anyhow!("{e}").context(
+        "loading plugins (search: --plugin-path, BT_PLUGIN_PATH, then the bt-run directory)",
+    )
+}
+
+pub fn print_primitives(set: &PluginSet) {
+    let list = set.list_primitives();
+    if list.is_empty() {
+        out!("no primitives loaded");
+        return;
+    }
+    for p in list {
+        let nums: Vec<String> = p.taxonomy.iter().map(u32::to_string).collect();
+        out!(
+            "{}  taxonomy {}  {} mode  ({})",
+            p.name,
+            if nums.is_empty() {
+                "-".into()
+            } else {
+                nums.join(",")
+            },
+            p.control_mode.unwrap_or("-"),
+            p.provider.display()
+        );
+        if !p.doc.is_empty() {
+            out!("    {}", p.doc);
+        }
+        for port in &p.ports {
+            out!(
+                "    {:<18} {:<6} {:<8} {:<22} {}",
+                port.name,
+                format!("{:?}", port.direction).to_lowercase(),
+                format!("{:?}", port.ty).to_lowercase(),
+                bt_host::PrimitiveInfo::default_text(port),
+                port.doc
+            );
+        }
+    }
+}
