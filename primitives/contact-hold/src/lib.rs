@@ -1,0 +1,336 @@
+//! `ContactHold`: compliant, taxonomy 5 (contact without motion) and 13 (contact without motion
+//! between two objects).
+//!
+//! Moves the tool of arm `arm` along `axis` (arm base frame, default −z: down onto the table)
+//! under explicit force control until contact (`contact_threshold`), then holds `force` along
+//! `axis` for `hold_ms`, or until halted with `hold_ms: -1`. In a `Parallel` beside a `Grasp` on
+//! the same arm this is the paper's compliant grasp: the gripper closes while the force
+//! controller holds the contact with the table.
+//!
+//! Fails on: no contact within `max_travel` or `timeout_ms`; the contact lost during the hold; an
+//! F/T sensor error, saturation or stale stream; the force rising past `force_limit`; a controller
+//! or host safety stop. Success and failure release the force control; halt releases it and
+//! stops the arm.
+
+use bt_plugin_api::abi::BtForceLimits;
+use bt_plugin_api::prelude::*;
+use std::time::Duration;
+
+/// An F/T reading older than this is a stale stream.
+const MAX_READING_AGE: Duration = Duration::from_millis(50);
+
+/// The contact-hold primitive.
+#[derive(Debug, Default)]
+pub struct ContactHold {
+    run: Option<Run>,
+}
+
+#[derive(Debug)]
+struct Run {
+    arm: String,
+    force: f64,
+    max_travel: f64,
+    hold: Option<Duration>,
+    deadline: Duration,
+    timeout_ms: i64,
+    /// Set once contact is made: when.
+    contact_at: Option<Duration>,
+}
+
+/// The task frame whose +z is `-axis`, so a setpoint `-f` on z pushes with `f` along `axis`.
+fn frame_for_axis(axis: Vec3) -> Pose {
+    let n = axis.norm();
+    let u = axis.scale(-1.0 / n);
+    let z = Vec3::new(0.0, 0.0, 1.0);
+    let c = z.dot(&u);
+    let q = if c < -1.0 + 1e-12 {
+        Quat::from_axis_angle(Vec3::new(1.0, 0.0, 0.0), std::f64::consts::PI)
+    } else {
+        Quat::from_axis_angle(z.cross(&u), c.clamp(-1.0, 1.0).acos())
+    };
+    Pose::new(Vec3::ZERO, q)
+}
+
+/// The controller's default saturations, with this approach speed and a perturbation bound
+/// large enough for `travel`.
+fn limits(approach_speed: f64, travel: f64) -> BtForceLimits {
+    BtForceLimits {
+        use_default: 0,
+        max_speed: [0.01, 0.01, 0.01, 0.1, 0.1, 0.1],
+        approach_speed: [
+            approach_speed,
+            approach_speed,
+            approach_speed,
+            0.02,
+            0.02,
+            0.02,
+        ],
+        max_translation: (travel + 0.005).max(0.02),
+        max_rotation: 0.1,
+    }
+}
+
+/// Checks the arm's F/T sensor: an error, saturation or a stale stream is a failure message.
+fn check_sensor(ctx: &PrimitiveContext<'_>, arm: &str) -> Result<(), String> {
+    let r = ctx
+        .ft(arm)
+        .read()
+        .map_err(|e| format!("F/T sensor fault: {e}"))?;
+    match r.status {
+        SensorStatus::Ok => {}
+        SensorStatus::Saturated(mask) => {
+            let names: Vec<&str> = ["fx", "fy", "fz", "tx", "ty", "tz"]
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| mask & (1 << k) != 0)
+                .map(|(_, n)| *n)
+                .collect();
+            return Err(format!(
+                "F/T sensor saturated on {} (reading at the end of its range)",
+                names.join(", ")
+            ));
+        }
+        SensorStatus::Stale => return Err("F/T sensor stream is stale".into()),
+    }
+    let age = ctx.now().saturating_sub(r.stamp);
+    if age > MAX_READING_AGE {
+        return Err(format!(
+            "F/T sensor stream is stale: the last reading is {} ms old",
+            age.as_millis()
+        ));
+    }
+    Ok(())
+}
+
+/// Why a latched force-task stop is a failure.
+fn stop_message(s: &ForceState) -> String {
+    match s.stop {
+        BtStopKind::FORCE_LIMIT => format!("force limit: the force reached {:.1} N", s.stop_value),
+        BtStopKind::CONTROLLER_FAULT => {
+            "force controller fault (a sensor reading beyond its range or a non-finite input)"
+                .into()
+        }
+        BtStopKind::HOST_SAFETY => {
+            "the host stopped the force task (a device fault or a workspace/safety limit)".into()
+        }
+        BtStopKind::TIMEOUT => "the force task timed out".into(),
+        other => format!("the force task stopped ({})", other.0),
+    }
+}
+
+fn fail(ctx: &PrimitiveContext<'_>, msg: &str) -> Status {
+    ctx.error(&format!("contact-hold: {msg}"));
+    Status::Failure
+}
+
+/// Releases the force control and stops the arm (best effort).
+fn make_safe(ctx: &PrimitiveContext<'_>, arm: &str) {
+    let _ = ctx.force(arm).release();
+    let _ = ctx.arm(arm).stop();
+}
+
+impl ContactHold {
+    fn start(ctx: &mut PrimitiveContext<'_>) -> Result<Run, String> {
+        let e = |x: ApiError| x.to_string();
+        let arm = ctx.input_str("arm").map_err(e)?;
+        let axis = ctx.input_vec3("axis").map_err(e)?;
+        let force = ctx.input_f64("force").map_err(e)?;
+        let threshold = ctx.input_f64("contact_threshold").map_err(e)?;
+        let approach_speed = ctx.input_f64("approach_speed").map_err(e)?;
+        let max_travel = ctx.input_f64("max_travel").map_err(e)?;
+        let hold_ms = ctx.input_i64("hold_ms").map_err(e)?;
+        let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
+        let force_limit = ctx.input_f64("force_limit").map_err(e)?;
+        let tare = ctx.input_bool("tare").map_err(e)?;
+        if !(axis.is_finite() && axis.norm() > 1e-9) {
+            return Err("port `axis`: must be a non-zero vector".into());
+        }
+        if !(force > threshold && threshold > 0.0) {
+            return Err(format!(
+                "port `force` ({force} N) must exceed `contact_threshold` ({threshold} N) > 0"
+            ));
+        }
+        if force_limit <= force {
+            return Err(format!(
+                "port `force_limit` ({force_limit} N) must exceed `force` ({force} N)"
+            ));
+        }
+        if !(approach_speed > 0.0 && approach_speed <= 0.01) {
+            return Err(format!(
+                "port `approach_speed`: {approach_speed} m/s is outside (0, 0.01]"
+            ));
+        }
+        if tare {
+            ctx.ft(&arm)
+                .bias()
+                .map_err(|x| format!("F/T sensor fault: cannot tare: {x}"))?;
+        }
+        let mut task = ForceTask::new(frame_for_axis(axis))
+            .force(2, -force)
+            .force_limit(force_limit)
+            .stop_on_displacement(Vec3::new(0.0, 0.0, -1.0), max_travel);
+        task.limits = limits(approach_speed, max_travel);
+        task.stop.contact_threshold_on = threshold;
+        task.stop.contact_threshold_off = threshold / 2.0;
+        ctx.force(&arm)
+            .start(&task)
+            .map_err(|x| format!("force task refused: {x}"))?;
+        ctx.debug(&format!(
+            "arm `{arm}`: moving along ({:.3}, {:.3}, {:.3}) until contact, then holding {force} N",
+            axis.x, axis.y, axis.z
+        ));
+        Ok(Run {
+            arm,
+            force,
+            max_travel,
+            hold: (hold_ms >= 0).then(|| Duration::from_millis(hold_ms as u64)),
+            deadline: ctx.now() + Duration::from_millis(timeout_ms.max(0) as u64),
+            timeout_ms,
+            contact_at: None,
+        })
+    }
+
+    fn poll(ctx: &mut PrimitiveContext<'_>, r: &mut Run) -> Result<Status, String> {
+        check_sensor(ctx, &r.arm)?;
+        let s = ctx
+            .force(&r.arm)
+            .state()
+            .map_err(|e| format!("force state: {e}"))?;
+        if !s.is_active() {
+            return Err("the force task was released by someone else".into());
+        }
+        if let Some(kind) = s.stopped() {
+            return Err(if kind == BtStopKind::DISPLACEMENT_REACHED {
+                if s.in_contact() {
+                    format!(
+                        "the surface gave way: travelled {:.1} mm",
+                        r.max_travel * 1000.0
+                    )
+                } else {
+                    format!("no contact within {:.1} mm of travel", r.max_travel * 1000.0)
+                }
+            } else {
+                stop_message(&s)
+            });
+        }
+        let now = ctx.now();
+        match r.contact_at {
+            None => {
+                if s.in_contact() {
+                    r.contact_at = Some(now);
+                    let pose = ctx
+                        .arm(&r.arm)
+                        .tool_pose()
+                        .map_err(|e| format!("arm fault: {e}"))?;
+                    let _ = ctx.output("contact_pose", pose);
+                    let _ = ctx.output("travel", -s.displacement[2]);
+                    ctx.info(&format!(
+                        "contact after {:.2} mm; holding {} N",
+                        -s.displacement[2] * 1000.0,
+                        r.force
+                    ));
+                    Ok(Status::Running)
+                } else if now >= r.deadline {
+                    Err(format!("no contact after {} ms", r.timeout_ms))
+                } else {
+                    Ok(Status::Running)
+                }
+            }
+            Some(since) => {
+                if !s.in_contact() {
+                    return Err(format!(
+                        "contact lost during the hold (force {:.2} N)",
+                        s.contact_force
+                    ));
+                }
+                let _ = ctx.output("contact_force", s.contact_force);
+                match r.hold {
+                    Some(h) if now.saturating_sub(since) >= h => Ok(Status::Success),
+                    _ => Ok(Status::Running),
+                }
+            }
+        }
+    }
+}
+
+impl Primitive for ContactHold {
+    fn manifest() -> Manifest {
+        Manifest::action("ContactHold")
+            .doc("Moves along an axis under force control until contact, then holds a set force for a set time, or until halted (compliant).")
+            .taxonomy(&[5, 13])
+            .control_mode(ControlMode::Compliant)
+            .port(PortDecl::input("arm", PortType::String).default("left").doc("arm role: left or right"))
+            .port(PortDecl::input("axis", PortType::Vec3).default(Vec3::new(0.0, 0.0, -1.0)).doc("direction of motion and push, arm base frame (default down)"))
+            .port(PortDecl::input("force", PortType::Float).default(5.0).doc("contact force to hold along `axis`, N (within the sensor range and the cell limit)"))
+            .port(PortDecl::input("contact_threshold", PortType::Float).default(1.0).doc("contact is declared above this force, N (released below half of it)"))
+            .port(PortDecl::input("approach_speed", PortType::Float).default(0.002).doc("speed in free space, m/s, at most 0.01 (it sets the impact force)"))
+            .port(PortDecl::input("max_travel", PortType::Float).default(0.02).doc("fail if no contact within this travel, m"))
+            .port(PortDecl::input("hold_ms", PortType::Int).default(1000i64).doc("hold the contact this long, ms; -1 = until halted (beside a grasp)"))
+            .port(PortDecl::input("timeout_ms", PortType::Int).default(15_000i64).doc("fail if no contact after this long, ms"))
+            .port(PortDecl::input("force_limit", PortType::Float).default(20.0).doc("fail if the force exceeds this, N (capped by the cell's limit)"))
+            .port(PortDecl::input("tare", PortType::Bool).default(true).doc("bias the F/T sensor at the start (the tool must be in free space)"))
+            .port(PortDecl::output("contact_pose", PortType::Pose).doc("tool pose at contact (base frame)"))
+            .port(PortDecl::output("travel", PortType::Float).doc("distance moved before contact, m"))
+            .port(PortDecl::output("contact_force", PortType::Float).doc("the held contact force, N (updated while holding)"))
+    }
+
+    fn create(config: &Config) -> Result<Self, String> {
+        if let Some(arm) = config.literal_str("arm")
+            && arm != "left"
+            && arm != "right"
+        {
+            return Err(format!(
+                "port `arm`: expected `left` or `right`, found `{arm}`"
+            ));
+        }
+        if config.literal_f64("force").is_some_and(|f| f <= 0.0) {
+            return Err("port `force`: must be > 0 (it is a magnitude along `axis`)".into());
+        }
+        if config.literal_i64("hold_ms").is_some_and(|h| h < -1) {
+            return Err("port `hold_ms`: expected >= 0, or -1 to hold until halted".into());
+        }
+        if config.literal_f64("max_travel").is_some_and(|d| d <= 0.0) {
+            return Err("port `max_travel`: must be > 0".into());
+        }
+        Ok(ContactHold::default())
+    }
+
+    fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
+        let Some(r) = &mut self.run else {
+            return match Self::start(ctx) {
+                Ok(r) => {
+                    self.run = Some(r);
+                    Status::Running
+                }
+                Err(msg) => {
+                    if let Ok(arm) = ctx.input_str("arm") {
+                        make_safe(ctx, &arm);
+                    }
+                    fail(ctx, &msg)
+                }
+            };
+        };
+        match Self::poll(ctx, r) {
+            Ok(Status::Running) => Status::Running,
+            Ok(st) => {
+                let _ = ctx.force(&r.arm).release();
+                self.run = None;
+                st
+            }
+            Err(msg) => {
+                make_safe(ctx, &r.arm);
+                self.run = None;
+                fail(ctx, &msg)
+            }
+        }
+    }
+
+    fn halt(&mut self, ctx: &mut PrimitiveContext<'_>) {
+        if let Some(r) = self.run.take() {
+            make_safe(ctx, &r.arm);
+            ctx.debug("halted: force control released, arm stopped");
+        }
+    }
+}
+
+bt_plugin_api::export_primitives!(ContactHold);
