@@ -156,7 +156,27 @@ impl TimelineSink {
                 width - 20.0,
                 y + lane_h
             );
-            for r in self.runs.iter().filter(|r| r.arm == *lane) {
+            // Runs that overlap on one arm (a contact held while the gripper closes) get rows.
+            let mut rows: Vec<Duration> = Vec::new();
+            let mut placed: Vec<(&PrimitiveRun, usize)> = Vec::new();
+            let mut lane_runs: Vec<&PrimitiveRun> =
+                self.runs.iter().filter(|r| r.arm == *lane).collect();
+            lane_runs.sort_by_key(|r| (r.start, std::cmp::Reverse(r.end)));
+            for r in lane_runs {
+                let row = match rows.iter().position(|end| *end <= r.start) {
+                    Some(i) => i,
+                    None => {
+                        rows.push(Duration::ZERO);
+                        rows.len() - 1
+                    }
+                };
+                rows[row] = r.end;
+                placed.push((r, row));
+            }
+            let row_h = (lane_h - 16.0) / rows.len().max(1) as f64;
+            for (r, row) in placed {
+                let y = y + row as f64 * row_h - 4.0;
+                let lane_h = row_h + 24.0 - 4.0;
                 let x = left + r.start.as_secs_f64() * scale;
                 let w = ((r.end - r.start).as_secs_f64() * scale).max(2.0);
                 let compliant = matches!(r.mode.as_str(), "compliant" | "impedance");
