@@ -207,7 +207,10 @@ impl ContactHold {
                         r.max_travel * 1000.0
                     )
                 } else {
-                    format!("no contact within {:.1} mm of travel", r.max_travel * 1000.0)
+                    format!(
+                        "no contact within {:.1} mm of travel",
+                        r.max_travel * 1000.0
+                    )
                 }
             } else {
                 stop_message(&s)
