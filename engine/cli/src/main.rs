@@ -20,6 +20,7 @@ macro_rules! outp {
 mod plugins;
 mod run;
 mod sinks;
+mod trials;
 
 use anyhow::Context;
 use clap::{Parser, ValueEnum};
@@ -77,6 +78,13 @@ pub struct Cli {
     /// Print the final blackboard after the run.
     #[arg(long)]
     pub blackboard: bool,
+    /// Run N independent trials (fresh perception errors each, seeds S..S+N-1) on every core,
+    /// and report the success rate, task times and failure reasons.
+    #[arg(long, value_name = "N")]
+    pub trials: Option<usize>,
+    /// The seed of the simulated cell (the first seed with --trials).
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    pub seed: u64,
     /// Also search this directory for primitive plugins (repeatable; searched first).
     #[arg(long = "plugin-path", value_name = "DIR")]
     pub plugin_path: Vec<PathBuf>,
@@ -162,6 +170,12 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
             loaded.library.main
         );
         return Ok(ExitCode::SUCCESS);
+    }
+    if let Some(n) = cli.trials {
+        if n == 0 {
+            anyhow::bail!("--trials must be at least 1");
+        }
+        return trials::run_trials(cli, &loaded.library, n);
     }
     run::run(cli, loaded, cell)
 }

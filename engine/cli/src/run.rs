@@ -39,6 +39,11 @@ pub fn print_kinds(registry: &Registry) {
 
 /// Applies `--set key=value` to the root blackboard.
 fn apply_sets(cli: &Cli, loaded: &mut Loaded) -> anyhow::Result<()> {
+    apply_sets_to(cli, &mut loaded.tree)
+}
+
+/// Applies `--set key=value` to a tree's root blackboard.
+pub fn apply_sets_to(cli: &Cli, tree: &mut bt_core::Tree) -> anyhow::Result<()> {
     for s in &cli.set {
         let Some((key, text)) = s.split_once('=') else {
             bail!("--set `{s}`: expected KEY=VALUE");
@@ -46,7 +51,7 @@ fn apply_sets(cli: &Cli, loaded: &mut Loaded) -> anyhow::Result<()> {
         let key = key.trim();
         let lit =
             bt_yaml::literal_from_str(text).map_err(|e| anyhow::anyhow!("--set {key}: {e}"))?;
-        let bb = loaded.tree.blackboard_mut();
+        let bb = tree.blackboard_mut();
         let ty = bb.root_slot(key).map(|s| bb.entry_type(s));
         if ty.is_none() {
             let keys = bb.root_keys();
@@ -66,20 +71,29 @@ fn apply_sets(cli: &Cli, loaded: &mut Loaded) -> anyhow::Result<()> {
 /// The devices a run drives, and the world that steps them.
 pub struct Cell {
     pub shared: bt_host::SharedCell,
-    world: Box<dyn bt_host::World>,
+    pub world: Box<dyn bt_host::World>,
     /// What the summary calls it.
     pub label: String,
 }
 
 impl Cell {
-    pub fn new(_cli: &Cli) -> anyhow::Result<Cell> {
+    pub fn new(cli: &Cli) -> anyhow::Result<Cell> {
+        Self::new_seeded(cli, cli.seed)
+    }
+
+    /// The cell of one run or trial. The seed draws the simulator's perception errors.
+    pub fn new_seeded(cli: &Cli, _seed: u64) -> anyhow::Result<Cell> {
         // Until the simulated cell is wired in, runs use the scripted mock cell, and say so.
         let mock = driver_mock::MockCell::new();
         Ok(Cell {
             shared: std::sync::Arc::new(std::sync::Mutex::new(bt_host::Cell::from_mock(&mock))),
             world: Box::new(mock),
-            label: "scripted mock cell (driver-mock: no physics, no simulator)".into(),
+            label: Self::describe(cli),
         })
+    }
+
+    pub fn describe(_cli: &Cli) -> String {
+        "scripted mock cell (driver-mock: no physics, no simulator)".into()
     }
 }
 
