@@ -242,7 +242,7 @@ pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: usize) -> anyhow::Result<
     }
     if !groups.is_empty() {
         let mut g: Vec<_> = groups.into_values().collect();
-        g.sort_by(|a, b| b.0.cmp(&a.0));
+        g.sort_by_key(|x| std::cmp::Reverse(x.0));
         out!("failure reasons (count, first seed, example):");
         for (count, seed, example) in g.iter().take(10) {
             out!("  {count:>5}  seed {seed}  {example}");
