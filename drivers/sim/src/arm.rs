@@ -112,6 +112,9 @@ pub(crate) struct ArmSim {
     pub fault: Option<DeviceError>,
     /// True when the joints changed this period (FK must be recomputed).
     pub moved: bool,
+    /// Flange and tool poses (base frame) of the actual joints, cached.
+    pub flange: Pose,
+    pub tool: Pose,
 }
 
 impl ArmSim {
@@ -144,7 +147,6 @@ impl ArmSim {
             .map_err(|e| e.to_string())?
             .q;
         Ok(Self {
-            model,
             limits,
             base: arm.base.pose(),
             ik,
@@ -161,16 +163,15 @@ impl ArmSim {
             statuses: BTreeMap::new(),
             fault: None,
             moved: true,
+            flange: model.flange_pose(&q),
+            tool: model.tool_pose(&q),
+            model,
         })
     }
 
     /// Nominal tool pose in the base frame (FK of the actual joints).
     pub fn tool_pose(&self) -> Pose {
-        self.model.tool_pose(&self.q)
-    }
-
-    pub fn flange_pose(&self) -> Pose {
-        self.model.flange_pose(&self.q)
+        self.tool
     }
 
     fn check_fault(&self) -> Result<(), DeviceError> {
@@ -403,6 +404,10 @@ impl ArmSim {
         }
         self.qd = (self.q - q_prev) / dt;
         self.moved = self.q != q_prev;
+        if self.moved {
+            self.flange = self.model.flange_pose(&self.q);
+            self.tool = self.flange * self.model.tool();
+        }
         if done && (self.q - self.q_traj).amax() < 1e-6 {
             self.finish(CommandStatus::Done);
             self.motion = Motion::Hold;

@@ -250,7 +250,7 @@ impl SimConfig {
             left: arm(d),
             right: arm(-d),
             workspace: WorkspaceConfig {
-                min: [-0.3, -1.0, -0.005],
+                min: [-0.3, -1.0, -0.02],
                 max: [1.0, 1.0, 1.2],
             },
             tool: ToolStack::lab_default(),
@@ -258,7 +258,7 @@ impl SimConfig {
                 lateral_stiffness: 2.0e4,
                 axial_stiffness: 3.0e4,
                 damping_ratio: 0.7,
-                mass: 0.2,
+                mass: 0.4,
                 max_deflection: 0.01,
             },
             contact: ContactConfig {

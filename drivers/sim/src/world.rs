@@ -167,6 +167,7 @@ pub(crate) struct World {
     period_ns: u64,
     pub periods: u64,
     rng: ChaCha8Rng,
+    gauss: Normal,
     pub arms: [ArmSim; 2],
     pub bodies: [Body; 2],
     pub grippers: [GripperSim; 2],
@@ -194,11 +195,23 @@ fn gpose(p: &driver_api::Pose) -> GPose {
     GPose::from(*p)
 }
 
-/// One standard normal draw (Box–Muller).
-fn normal(rng: &mut ChaCha8Rng) -> f64 {
-    let u1: f64 = rng.random::<f64>().max(1e-300);
-    let u2: f64 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+/// Standard normal draws (Box–Muller, both outputs used), from one seeded stream.
+struct Normal {
+    spare: Option<f64>,
+}
+
+impl Normal {
+    fn draw(&mut self, rng: &mut ChaCha8Rng) -> f64 {
+        if let Some(v) = self.spare.take() {
+            return v;
+        }
+        let u1: f64 = rng.random::<f64>().max(1e-300);
+        let u2: f64 = rng.random::<f64>();
+        let r = (-2.0 * u1.ln()).sqrt();
+        let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
+        self.spare = Some(r * s);
+        r * c
+    }
 }
 
 fn uniform(rng: &mut ChaCha8Rng, max: f64) -> f64 {
@@ -334,6 +347,7 @@ impl World {
             scratch: Vec::new(),
             substeps: 0,
             rng,
+            gauss: Normal { spare: None },
             cfg,
         };
         w.sample_tracker();
@@ -361,7 +375,7 @@ impl World {
     /// Sensor frame in the world: the flange frame shifted along its z by the sensor offset.
     pub fn sensor_pose(&self, side: usize) -> GPose {
         let a = &self.arms[side];
-        let f = gpose(&(a.base * a.flange_pose()));
+        let f = gpose(&(a.base * a.flange));
         f * GPose::translation(0.0, 0.0, self.cfg.ft.sensor_offset)
     }
 
@@ -853,33 +867,37 @@ impl World {
         }
         let active = std::mem::take(&mut self.active);
         let mut out = std::mem::take(&mut self.scratch);
+        let eye = Matrix3::<f64>::identity();
         for k in 1..=nsub {
             let f = k as f64 / nsub as f64;
-            let mut a = Matrix6::<f64>::zeros();
-            let mut rhs = Vector6::<f64>::zeros();
             let mut xn = [V3::ZERO; 2];
+            // Per body: damping matrix (spring + contacts) and explicit force; coupling block.
+            let mut dmat = [Matrix3::<f64>::zeros(); 2];
+            let mut fexp = [Vector3::<f64>::zeros(); 2];
+            let mut dcouple = Matrix3::<f64>::zeros();
             for s in 0..2 {
                 let b = &self.bodies[s];
                 xn[s] = b.xn0 + (b.xn - b.xn0) * f;
                 if dynamic[s] {
-                    let blk = Matrix3::identity() * m + cw[s] * h;
-                    a.fixed_view_mut::<3, 3>(3 * s, 3 * s).copy_from(&blk);
-                    let fe = kw[s] * n(xn[s] - b.x) + cw[s] * n(b.vn);
-                    let r = n(b.v) * m + fe * h;
-                    rhs.fixed_rows_mut::<3>(3 * s).copy_from(&r);
-                } else {
-                    a.fixed_view_mut::<3, 3>(3 * s, 3 * s)
-                        .copy_from(&Matrix3::identity());
-                    rhs.fixed_rows_mut::<3>(3 * s).copy_from(&n(b.vn));
+                    dmat[s] = cw[s];
+                    fexp[s] = kw[s] * n(xn[s] - b.x) + cw[s] * n(b.vn);
                 }
             }
+            let obst = [
+                self.obstacle_pose(Obstacle::Table),
+                self.obstacle_pose(Obstacle::Stick),
+                self.obstacle_pose(Obstacle::Pin),
+            ];
             for ap in &active {
                 let s = ap.body;
                 let (bx, bv, brot) = (self.bodies[s].x, self.bodies[s].v, self.bodies[s].rot);
                 let c = bx + brot * ap.p;
-                let (opose, other) = self.obstacle_pose(ap.obstacle);
+                let (opose, other) = obst[ap.obstacle as usize];
                 out.clear();
                 self.query(ap.obstacle, &opose, c, ap.rho, &mut out);
+                if out.is_empty() {
+                    continue;
+                }
                 let v_obs = other.map_or(V3::ZERO, |o| self.bodies[o].v);
                 let mu = if ap.on_object {
                     kc.friction
@@ -896,16 +914,15 @@ impl World {
                     let vt = vrel - lc.normal * vn;
                     let cf = mu * fnorm
                         / (vt.length_squared() + kc.regularization_velocity.powi(2)).sqrt();
+                    // D = c_f·I + (c_n − c_f)·n·nᵀ
                     let nn = n(lc.normal);
-                    let d = nn * nn.transpose() * c_contact
-                        + (Matrix3::identity() - nn * nn.transpose()) * cf;
+                    let d = eye * cf + nn * nn.transpose() * (c_contact - cf);
                     let fspring = nn * (kc.stiffness * lc.depth);
-                    // The force actually applied (lagged velocities), for the sensors.
                     let fapplied = lc.normal * fnorm - vt * cf;
+                    let wgt = fapplied.length();
                     {
                         let bm = &mut self.bodies[s];
                         bm.f_contact += fapplied;
-                        let wgt = fapplied.length();
                         bm.f_point += lc.point * wgt;
                         bm.f_weight += wgt;
                         if ap.on_object {
@@ -915,51 +932,60 @@ impl World {
                     if let Some(o) = other {
                         let bo = &mut self.bodies[o];
                         bo.f_contact -= fapplied;
-                        let wgt = fapplied.length();
                         bo.f_point += lc.point * wgt;
                         bo.f_weight += wgt;
                         bo.f_object -= fapplied;
                     }
                     if dynamic[s] {
-                        let mut blk = a.fixed_view_mut::<3, 3>(3 * s, 3 * s);
-                        blk += d * h;
-                        let mut r = rhs.fixed_rows_mut::<3>(3 * s);
-                        r += fspring * h;
+                        dmat[s] += d;
+                        fexp[s] += fspring;
                     }
                     match other {
                         Some(o) if dynamic[o] => {
-                            {
-                                let mut blk = a.fixed_view_mut::<3, 3>(3 * o, 3 * o);
-                                blk += d * h;
-                            }
-                            {
-                                let mut r = rhs.fixed_rows_mut::<3>(3 * o);
-                                r -= fspring * h;
-                            }
+                            dmat[o] += d;
+                            fexp[o] -= fspring;
                             if dynamic[s] {
-                                let mut so = a.fixed_view_mut::<3, 3>(3 * s, 3 * o);
-                                so -= d * h;
-                                let mut os = a.fixed_view_mut::<3, 3>(3 * o, 3 * s);
-                                os -= d * h;
+                                // Force on s: D·(v_o − v_s); on o: D·(v_s − v_o).
+                                dcouple += d;
                             }
                         }
                         Some(o) => {
-                            // Kinematic other body: a moving obstacle.
-                            let mut r = rhs.fixed_rows_mut::<3>(3 * s);
-                            r += d * n(self.bodies[o].v) * h;
+                            // A kinematic other body is a moving obstacle.
+                            fexp[s] += d * n(self.bodies[o].v);
                         }
                         None => {}
                     }
                 }
             }
-            let v = match a.cholesky() {
-                Some(ch) => ch.solve(&rhs),
-                None => a.lu().solve(&rhs).unwrap_or(rhs),
-            };
+            // Linearly implicit in the velocities: (m·I + h·D)·v⁺ = m·v + h·F.
+            let blk = |s: usize| eye * m + dmat[s] * h;
+            let rhs = |s: usize, bodies: &[Body; 2]| n(bodies[s].v) * m + fexp[s] * h;
+            let mut vnew = [V3::ZERO; 2];
+            if dynamic[0] && dynamic[1] && dcouple.amax() > 0.0 {
+                let mut a = Matrix6::<f64>::zeros();
+                a.fixed_view_mut::<3, 3>(0, 0).copy_from(&blk(0));
+                a.fixed_view_mut::<3, 3>(3, 3).copy_from(&blk(1));
+                a.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-dcouple * h));
+                a.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-dcouple * h));
+                let mut r = Vector6::<f64>::zeros();
+                r.fixed_rows_mut::<3>(0).copy_from(&rhs(0, &self.bodies));
+                r.fixed_rows_mut::<3>(3).copy_from(&rhs(1, &self.bodies));
+                let v = a.cholesky().map(|c| c.solve(&r)).unwrap_or(r / m);
+                vnew[0] = V3::new(v[0], v[1], v[2]);
+                vnew[1] = V3::new(v[3], v[4], v[5]);
+            } else {
+                for s in 0..2 {
+                    if dynamic[s] {
+                        let r = rhs(s, &self.bodies);
+                        let v = blk(s).cholesky().map(|c| c.solve(&r)).unwrap_or(r / m);
+                        vnew[s] = V3::new(v[0], v[1], v[2]);
+                    }
+                }
+            }
             for s in 0..2 {
                 let b = &mut self.bodies[s];
                 if dynamic[s] {
-                    b.v = V3::new(v[3 * s], v[3 * s + 1], v[3 * s + 2]);
+                    b.v = vnew[s];
                     b.x += b.v * h;
                 } else {
                     b.v = b.vn;
@@ -1046,7 +1072,7 @@ impl World {
                 } else {
                     fc.noise_torque[i - 3]
                 };
-                *v = normal(&mut self.rng) * sigma;
+                *v = self.gauss.draw(&mut self.rng) * sigma;
             }
             let sensor = &mut self.sensors[s];
             let raw = truth
@@ -1076,14 +1102,14 @@ impl World {
         for id in ObjectId::ALL {
             let truth = self.object_pose(id);
             let jt = V3::new(
-                normal(&mut self.rng),
-                normal(&mut self.rng),
-                normal(&mut self.rng),
+                self.gauss.draw(&mut self.rng),
+                self.gauss.draw(&mut self.rng),
+                self.gauss.draw(&mut self.rng),
             ) * tc.position_jitter;
             let jr = V3::new(
-                normal(&mut self.rng),
-                normal(&mut self.rng),
-                normal(&mut self.rng),
+                self.gauss.draw(&mut self.rng),
+                self.gauss.draw(&mut self.rng),
+                self.gauss.draw(&mut self.rng),
             ) * tc.orientation_jitter;
             let jitter = GPose::from_parts(jt, glamx::DQuat::from_scaled_axis(jr));
             self.tracked[id.index()] = TrackedSample {
