@@ -271,7 +271,7 @@ impl Primitive for ContactHold {
             .port(PortDecl::input("hold_ms", PortType::Int).default(1000i64).doc("hold the contact this long, ms; -1 = until halted (beside a grasp)"))
             .port(PortDecl::input("timeout_ms", PortType::Int).default(15_000i64).doc("fail if no contact after this long, ms"))
             .port(PortDecl::input("force_limit", PortType::Float).default(20.0).doc("fail if the force exceeds this, N (capped by the cell's limit)"))
-            .port(PortDecl::input("tare", PortType::Bool).default(true).doc("bias the F/T sensor at the start (the tool must be in free space)"))
+            .port(PortDecl::input("tare", PortType::Bool).default(true).doc("bias the F/T sensor at the start; the tool must be in free space (set false when starting in contact)"))
             .port(PortDecl::output("contact_pose", PortType::Pose).doc("tool pose at contact (base frame)"))
             .port(PortDecl::output("travel", PortType::Float).doc("distance moved before contact, m"))
             .port(PortDecl::output("contact_force", PortType::Float).doc("the held contact force, N (updated while holding)"))

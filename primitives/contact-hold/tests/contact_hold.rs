@@ -228,3 +228,19 @@ trees:
     }
     assert_eq!(mock.ft(Side::Left).commands().len(), 1, "tared once");
 }
+
+#[test]
+fn starting_in_contact_without_tare() {
+    let (mock, mut h) = host();
+    // The tool already 0.2 mm into the table (2 N).
+    mock.ft(Side::Left)
+        .set_spring(Spring::new(z0() + 0.0002, 1e4, WrenchFrame::Tool));
+    let (out, ev) = h.run_node(node(300).port("tare", Literal::Bool(false)));
+    assert_eq!(out.status, Status::Success, "{:?}", TestHost::errors(&ev));
+    assert!(mock.ft(Side::Left).commands().is_empty(), "no bias call");
+    let z = mock.arm(Side::Left).current_pose().translation.z;
+    assert!(
+        (z0() + 0.0002 - z - 0.0005).abs() < 0.00005,
+        "5 N held: {z}"
+    );
+}
