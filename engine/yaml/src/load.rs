@@ -26,18 +26,19 @@ pub struct SourceFile {
 #[derive(Debug, Clone, Default)]
 pub struct SourceMap {
     pub files: Vec<SourceFile>,
-    refs: Vec<(usize, Vec<Seg>)>,
+    /// File, document path, and for a node written `Kind: {...}` its kind (fields live under it).
+    refs: Vec<(usize, Vec<Seg>, Option<String>)>,
 }
 
 impl SourceMap {
-    fn add(&mut self, file: usize, path: Vec<Seg>) -> SourceRef {
-        self.refs.push((file, path));
+    fn add(&mut self, file: usize, path: Vec<Seg>, kind: Option<String>) -> SourceRef {
+        self.refs.push((file, path, kind));
         SourceRef(self.refs.len() as u32 - 1)
     }
 
     /// Builds a located diagnostic for a source reference (and optionally one of its fields).
     pub fn diagnostic(&self, src: SourceRef, field: Option<&str>, message: String) -> Diagnostic {
-        let Some((file, path)) = self.refs.get(src.0 as usize) else {
+        let Some((file, path, kind)) = self.refs.get(src.0 as usize) else {
             let name = self.files.first().map_or("<input>", |f| f.display.as_str());
             return Diagnostic::error(message, name);
         };
@@ -45,8 +46,8 @@ impl SourceMap {
         let mut path = path.clone();
         if let Some(field) = field {
             // A node's fields live under its kind key.
-            if let Some(kind) = node_kind_at(&f.text, &path) {
-                path.push(Seg::Key(kind));
+            if let Some(kind) = kind {
+                path.push(Seg::Key(kind.clone()));
             }
             path.push(Seg::Key(field.to_string()));
         }
@@ -64,23 +65,6 @@ impl SourceMap {
             .node(&e.path);
         d.severity = severity;
         d
-    }
-}
-
-/// The kind key of the node at `path`, if that node is written as `Kind: {...}`.
-fn node_kind_at(text: &str, path: &[Seg]) -> Option<String> {
-    let doc: Y = serde_yaml_ng::from_str(text).ok()?;
-    let mut v = &doc;
-    for s in path {
-        v = match (s, v) {
-            (Seg::Key(k), Y::Mapping(m)) => m.get(k.as_str())?,
-            (Seg::Index(i), Y::Sequence(q)) => q.get(*i)?,
-            _ => return None,
-        };
-    }
-    match v {
-        Y::Mapping(m) if m.len() == 1 => m.keys().next()?.as_str().map(str::to_string),
-        _ => None,
     }
 }
 
@@ -300,7 +284,7 @@ impl<'r> Loader<'r> {
     }
 
     fn sources_ref(&mut self, file: usize, path: Vec<Seg>) -> SourceRef {
-        self.sources.add(file, path)
+        self.sources.add(file, path, None)
     }
 
     fn port_decls(
@@ -460,7 +444,10 @@ impl<'r> Loader<'r> {
             }
         };
         let mut def = NodeDef::new(&kind);
-        def.source = self.sources_ref(file, path.clone());
+        let written_as_map = fields.is_some() || matches!(v, Y::Mapping(_));
+        def.source = self
+            .sources
+            .add(file, path.clone(), written_as_map.then(|| kind.clone()));
         let Some(fields) = fields else {
             return Some(def);
         };
