@@ -25,8 +25,13 @@ fn main() {
     for k in 0..10 {
         for arm in arms.iter_mut() {
             let mut p = arm.tool_pose().unwrap();
-            p.translation.vector += Vector3::new(0.0, if k % 2 == 0 { 0.15 } else { -0.15 }, 0.05 * (1.0 - 2.0 * (k % 2) as f64));
-            arm.move_cartesian(&p, &CartesianProfile::with_speed(&arm.limits(), 0.25)).unwrap();
+            p.translation.vector += Vector3::new(
+                0.0,
+                if k % 2 == 0 { 0.15 } else { -0.15 },
+                0.05 * (1.0 - 2.0 * (k % 2) as f64),
+            );
+            arm.move_cartesian(&p, &CartesianProfile::with_speed(&arm.limits(), 0.25))
+                .unwrap();
         }
         cell.advance(Duration::from_secs(2));
         sim += 2.0;
@@ -56,9 +61,16 @@ fn main() {
     println!("cost of one 1 ms period (release, one thread):");
     println!("  idle cell                        {:8.2} µs", idle * 1e6);
     println!("  both arms moving (free space)    {:8.2} µs", free * 1e6);
-    println!("  pin sliding on the stick (3 N)   {:8.2} µs  ({subs:.1} substeps/period, incl. the scenario's IK servo)", contact * 1e6);
+    println!(
+        "  pin sliding on the stick (3 N)   {:8.2} µs  ({subs:.1} substeps/period, incl. the scenario's IK servo)",
+        contact * 1e6
+    );
     println!("real-time factor:");
-    println!("  free motion {:8.0}x   contact {:8.0}x   trial-shaped (40 s motion + 40 s contact + 3 s idle) {:8.0}x",
-        1e-3 / free, 1e-3 / contact, 83.0 / (trial * 1000.0));
+    println!(
+        "  free motion {:8.0}x   contact {:8.0}x   trial-shaped (40 s motion + 40 s contact + 3 s idle) {:8.0}x",
+        1e-3 / free,
+        1e-3 / contact,
+        83.0 / (trial * 1000.0)
+    );
     let _ = arms[0].limits();
 }

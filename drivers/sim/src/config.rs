@@ -25,7 +25,10 @@ impl PoseConfig {
     }
 
     fn is_finite(&self) -> bool {
-        self.xyz.iter().chain(self.rpy.iter()).all(|v| v.is_finite())
+        self.xyz
+            .iter()
+            .chain(self.rpy.iter())
+            .all(|v| v.is_finite())
     }
 }
 
@@ -358,7 +361,9 @@ impl SimConfig {
             pos("servo_lag", a.servo_lag)?;
         }
         for i in 0..3 {
-            if !(self.workspace.min[i] < self.workspace.max[i]) {
+            if self.workspace.min[i].partial_cmp(&self.workspace.max[i])
+                != Some(std::cmp::Ordering::Less)
+            {
                 return Err(ConfigError::Invalid {
                     field: "workspace",
                     reason: format!("min[{i}] must be below max[{i}]"),
@@ -381,7 +386,10 @@ impl SimConfig {
         if k.omega_h > 1.0 {
             return Err(ConfigError::Invalid {
                 field: "contact.omega_h",
-                reason: format!("{} > 1 is not stable for the explicit contact spring", k.omega_h),
+                reason: format!(
+                    "{} > 1 is not stable for the explicit contact spring",
+                    k.omega_h
+                ),
             });
         }
         if k.max_substeps == 0 {
@@ -460,7 +468,10 @@ impl SimConfig {
             }
             for (j, o) in s.holes.iter().enumerate().skip(i + 1) {
                 if ((h.x - o.x).powi(2) + (h.y - o.y).powi(2)).sqrt() < 2.0 * rh {
-                    return Err(ConfigError::HolesOverlap { first: i, second: j });
+                    return Err(ConfigError::HolesOverlap {
+                        first: i,
+                        second: j,
+                    });
                 }
             }
         }

@@ -19,12 +19,7 @@ pub(crate) struct LocalContact {
 
 /// Sphere probe against a parry shape by point projection (what parry's ball–convex contact
 /// does). `c` in the shape's frame.
-fn sphere_vs_shape(
-    shape: &dyn PointQuery,
-    c: V3,
-    rho: f64,
-    out: &mut Vec<LocalContact>,
-) {
+fn sphere_vs_shape(shape: &dyn PointQuery, c: V3, rho: f64, out: &mut Vec<LocalContact>) {
     let proj = shape.project_local_point(c, false);
     let d = c - proj.point;
     let len = d.length();
@@ -203,11 +198,11 @@ impl PinGeom {
         V3::new(p.x, p.z - self.length / 2.0, -p.y)
     }
 
-    pub fn from_parry(&self, p: V3) -> V3 {
+    pub fn parry_to_pin(&self, p: V3) -> V3 {
         V3::new(p.x, -p.z, p.y + self.length / 2.0)
     }
 
-    fn from_parry_dir(&self, n: V3) -> V3 {
+    fn parry_dir_to_pin(&self, n: V3) -> V3 {
         V3::new(n.x, -n.z, n.y)
     }
 
@@ -221,8 +216,8 @@ impl PinGeom {
         let n0 = out.len();
         sphere_vs_shape(&self.cylinder, q, rho, out);
         for lc in &mut out[n0..] {
-            lc.normal = self.from_parry_dir(lc.normal);
-            lc.point = self.from_parry(lc.point);
+            lc.normal = self.parry_dir_to_pin(lc.normal);
+            lc.point = self.parry_to_pin(lc.point);
         }
     }
 
@@ -312,7 +307,7 @@ mod tests {
     fn pin_cylinder_frames_round_trip() {
         let p = PinGeom::new(&SimConfig::paper().pin);
         let v = V3::new(0.001, 0.002, 0.003);
-        assert!((p.from_parry(p.to_parry(v)) - v).length() < 1e-15);
+        assert!((p.parry_to_pin(p.to_parry(v)) - v).length() < 1e-15);
         let mut out = Vec::new();
         // A sphere touching the side of the pin at +x.
         p.query(V3::new(0.0055, 0.0, 0.015), 0.002, &mut out);

@@ -38,7 +38,13 @@ pub fn tool_for_tip(cell: &SimCell, tip_world: Vector3<f64>) -> Pose {
     base.inverse() * tool_world
 }
 
-fn run_to_done(cell: &SimCell, arm: &mut dyn Arm, target: &Pose, speed: f64, max: Duration) -> bool {
+fn run_to_done(
+    cell: &SimCell,
+    arm: &mut dyn Arm,
+    target: &Pose,
+    speed: f64,
+    max: Duration,
+) -> bool {
     let id = arm
         .move_cartesian(target, &CartesianProfile::with_speed(&arm.limits(), speed))
         .expect("move accepted");
@@ -78,7 +84,13 @@ pub fn plain_insertion(seed: u64, ex: f64, ey: f64) -> InsertionOutcome {
     let mut ft = cell.boxed_ft(Side::Left);
     let hole = cell.hole_position(1).expect("hole 1");
     let above = tool_for_tip(&cell, hole + Vector3::new(ex, ey, 0.005));
-    assert!(run_to_done(&cell, arm.as_mut(), &above, 0.2, Duration::from_secs(10)));
+    assert!(run_to_done(
+        &cell,
+        arm.as_mut(),
+        &above,
+        0.2,
+        Duration::from_secs(10)
+    ));
     cell.advance(Duration::from_millis(200));
     ft.bias().expect("bias");
     let down = tool_for_tip(&cell, hole + Vector3::new(ex, ey, -0.010));
@@ -131,7 +143,13 @@ impl ForceSlide {
 
     pub fn move_to_start(&mut self) {
         let target = self.setpoint;
-        assert!(run_to_done(&self.cell, self.arm.as_mut(), &target, 0.2, Duration::from_secs(10)));
+        assert!(run_to_done(
+            &self.cell,
+            self.arm.as_mut(),
+            &target,
+            0.2,
+            Duration::from_secs(10)
+        ));
         self.cell.advance(Duration::from_millis(200));
         self.ft.bias().expect("bias");
     }

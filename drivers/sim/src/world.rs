@@ -1,6 +1,9 @@
 //! The simulated world: arms, compliant tool bodies, grippers, objects, contact, sensors,
 //! tracker, stepped one control period at a time. Everything behind one mutex.
 
+// Two bodies, two arms: index loops over `0..2` read better than zipped iterators here.
+#![allow(clippy::needless_range_loop)]
+
 use crate::arm::ArmSim;
 use crate::config::{ConfigError, SimConfig};
 use crate::geometry::{LocalContact, PinGeom, StickGeom, TableGeom, fingertip_advance};
@@ -272,8 +275,16 @@ impl World {
             let f = cfg.ft.offset_force_max;
             let t = cfg.ft.offset_torque_max;
             let offset = Wrench::new(
-                Vector3::new(uniform(&mut rng, f), uniform(&mut rng, f), uniform(&mut rng, f)),
-                Vector3::new(uniform(&mut rng, t), uniform(&mut rng, t), uniform(&mut rng, t)),
+                Vector3::new(
+                    uniform(&mut rng, f),
+                    uniform(&mut rng, f),
+                    uniform(&mut rng, f),
+                ),
+                Vector3::new(
+                    uniform(&mut rng, t),
+                    uniform(&mut rng, t),
+                    uniform(&mut rng, t),
+                ),
             );
             FtSim {
                 spec,
@@ -291,7 +302,11 @@ impl World {
         let tr = cfg.tracker;
         let mut err = || {
             let p = tr.position_error_max;
-            let t = V3::new(uniform(&mut rng, p), uniform(&mut rng, p), uniform(&mut rng, p));
+            let t = V3::new(
+                uniform(&mut rng, p),
+                uniform(&mut rng, p),
+                uniform(&mut rng, p),
+            );
             let angle = uniform(&mut rng, tr.orientation_error_max);
             GPose::from_parts(t, random_rotation(&mut rng, angle))
         };
@@ -413,7 +428,7 @@ impl World {
         self.periods += 1;
         self.clock.advance_to(self.now());
         self.sample_sensors();
-        if self.periods % self.tracker_every == 0 {
+        if self.periods.is_multiple_of(self.tracker_every) {
             self.sample_tracker();
         }
     }
@@ -449,7 +464,11 @@ impl World {
         )
     }
 
-    fn object_shape_aabb(&self, id: ObjectId, in_tool: &GPose) -> parry3d_f64::bounding_volume::Aabb {
+    fn object_shape_aabb(
+        &self,
+        id: ObjectId,
+        in_tool: &GPose,
+    ) -> parry3d_f64::bounding_volume::Aabb {
         match id {
             ObjectId::Pin => {
                 // Pin frame → parry cylinder frame (y along the axis, centred).
@@ -703,13 +722,22 @@ impl World {
                 let ob = &self.objects[id.index()];
                 match ob.holder {
                     Holder::Free => (ob.pose, None),
-                    Holder::Held { side, in_body } => (self.bodies[side].pose() * in_body, Some(side)),
+                    Holder::Held { side, in_body } => {
+                        (self.bodies[side].pose() * in_body, Some(side))
+                    }
                 }
             }
         }
     }
 
-    fn query(&self, o: Obstacle, obstacle_pose: &GPose, c_world: V3, rho: f64, out: &mut Vec<LocalContact>) {
+    fn query(
+        &self,
+        o: Obstacle,
+        obstacle_pose: &GPose,
+        c_world: V3,
+        rho: f64,
+        out: &mut Vec<LocalContact>,
+    ) {
         match o {
             Obstacle::Table => self.table.query(c_world, rho, out),
             Obstacle::Stick | Obstacle::Pin => {
@@ -838,7 +866,8 @@ impl World {
         for s in 0..2 {
             if dynamic[s] {
                 let m_eff = if coupled[s] { cc.mass / 2.0 } else { cc.mass };
-                let k = cc.axial_stiffness.max(cc.lateral_stiffness) + count[s] as f64 * kc.stiffness;
+                let k =
+                    cc.axial_stiffness.max(cc.lateral_stiffness) + count[s] as f64 * kc.stiffness;
                 omega2 = omega2.max(k / m_eff);
             }
         }
@@ -1075,16 +1104,18 @@ impl World {
                 *v = self.gauss.draw(&mut self.rng) * sigma;
             }
             let sensor = &mut self.sensors[s];
-            let raw = truth
-                + sensor.offset
-                + Wrench::from_vector6(&Vector6::from_column_slice(&noise));
+            let raw =
+                truth + sensor.offset + Wrench::from_vector6(&Vector6::from_column_slice(&noise));
             let axes = saturated_axes(&raw, &sensor.spec.range);
             let status = if axes == AxisMask::NONE {
                 SensorStatus::Ok
             } else {
                 SensorStatus::Saturated(axes)
             };
-            let clipped = quantize(&clip_to_range(&raw, &sensor.spec.range), &sensor.spec.resolution);
+            let clipped = quantize(
+                &clip_to_range(&raw, &sensor.spec.range),
+                &sensor.spec.resolution,
+            );
             sensor.sample = FtSample {
                 raw: clipped,
                 status,

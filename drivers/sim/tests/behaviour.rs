@@ -5,10 +5,18 @@ use driver_sim::scenario::*;
 #[test]
 #[ignore = "slow in debug; run with --release -- --ignored"]
 fn plain_insertion_fails_above_half_a_millimetre() {
-    for (ex, ey) in [(0.0008, 0.0), (0.0, -0.0008), (0.0006, 0.0006), (0.001, 0.0)] {
+    for (ex, ey) in [
+        (0.0008, 0.0),
+        (0.0, -0.0008),
+        (0.0006, 0.0006),
+        (0.001, 0.0),
+    ] {
         let o = plain_insertion(1, ex, ey);
         assert!(!o.inserted(), "{ex} {ey}: {o:?}");
-        assert!(o.tip_below_top > -0.001, "the tip stays on the top face: {o:?}");
+        assert!(
+            o.tip_below_top > -0.001,
+            "the tip stays on the top face: {o:?}"
+        );
         assert!(o.max_force > 20.0, "the force rises: {o:?}");
     }
 }
@@ -16,7 +24,12 @@ fn plain_insertion_fails_above_half_a_millimetre() {
 #[test]
 #[ignore = "slow in debug; run with --release -- --ignored"]
 fn plain_insertion_succeeds_at_two_tenths() {
-    for (ex, ey) in [(0.0002, 0.0), (0.0, 0.0002), (-0.00014, 0.00014), (0.0, 0.0)] {
+    for (ex, ey) in [
+        (0.0002, 0.0),
+        (0.0, 0.0002),
+        (-0.00014, 0.00014),
+        (0.0, 0.0),
+    ] {
         let o = plain_insertion(1, ex, ey);
         assert!(o.inserted(), "{ex} {ey}: {o:?}");
         assert!(o.tip_below_top < -0.009, "{o:?}");

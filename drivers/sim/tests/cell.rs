@@ -30,27 +30,38 @@ fn config_round_trips_through_serde_and_validates() {
     assert_eq!(back, c);
     let mut bad = c.clone();
     bad.stick.hole_diameter = 0.0079;
-    assert!(matches!(bad.validate(), Err(ConfigError::PinDoesNotFit { .. })));
+    assert!(matches!(
+        bad.validate(),
+        Err(ConfigError::PinDoesNotFit { .. })
+    ));
     let mut bad = c.clone();
     bad.stick.holes.push(HoleConfig { x: 0.2, y: 0.0 });
-    assert_eq!(bad.validate(), Err(ConfigError::HoleOutsideStick { index: 3 }));
+    assert_eq!(
+        bad.validate(),
+        Err(ConfigError::HoleOutsideStick { index: 3 })
+    );
     let mut bad = c;
     bad.compliance.mass = -1.0;
     assert!(SimCell::new(bad, 0).is_err());
-    assert!(serde_json::from_str::<SimConfig>(&json.replace("\"control_period\"", "\"typo\"")).is_err());
+    assert!(
+        serde_json::from_str::<SimConfig>(&json.replace("\"control_period\"", "\"typo\"")).is_err()
+    );
 }
 
 #[test]
 fn arms_stand_1042_mm_apart_and_move_in_straight_lines() {
     let cell = SimCell::paper(1);
-    let d = cell.base_pose(Side::Left).translation.vector - cell.base_pose(Side::Right).translation.vector;
+    let d = cell.base_pose(Side::Left).translation.vector
+        - cell.base_pose(Side::Right).translation.vector;
     assert!((d.norm() - 1.042).abs() < 1e-12);
     let mut arm = cell.boxed_arm(Side::Left);
     let start = arm.tool_pose().unwrap();
     let mut target = start;
     target.translation.vector.x += 0.05;
     target.translation.vector.z -= 0.05;
-    let id = arm.move_cartesian(&target, &CartesianProfile::with_speed(&arm.limits(), 0.1)).unwrap();
+    let id = arm
+        .move_cartesian(&target, &CartesianProfile::with_speed(&arm.limits(), 0.1))
+        .unwrap();
     let mut worst: f64 = 0.0;
     let dir = (target.translation.vector - start.translation.vector).normalize();
     for _ in 0..200 {
@@ -61,7 +72,10 @@ fn arms_stand_1042_mm_apart_and_move_in_straight_lines() {
     assert_eq!(arm.status(id), CommandStatus::Done);
     let end = arm.tool_pose().unwrap();
     assert!((end.translation.vector - target.translation.vector).norm() < 1e-5);
-    assert!(worst < 1e-3, "path deviates {worst} m from the straight line");
+    assert!(
+        worst < 1e-3,
+        "path deviates {worst} m from the straight line"
+    );
     let js = arm.joint_state().unwrap();
     assert_eq!(js.stamp, cell.now());
 }
@@ -73,14 +87,26 @@ fn arm_refuses_targets_outside_limits_or_workspace() {
     let prof = CartesianProfile::from_limits(&arm.limits());
     let mut below = arm.tool_pose().unwrap();
     below.translation.vector.z = -0.1;
-    assert!(matches!(arm.move_cartesian(&below, &prof), Err(DeviceError::OutOfLimits { .. })));
+    assert!(matches!(
+        arm.move_cartesian(&below, &prof),
+        Err(DeviceError::OutOfLimits { .. })
+    ));
     let far = pose_from_xyz_rpy([0.95, 0.3, 0.2], [PI, 0.0, 0.0]);
-    assert!(matches!(arm.move_cartesian(&far, &prof), Err(DeviceError::Unreachable(_))));
+    assert!(matches!(
+        arm.move_cartesian(&far, &prof),
+        Err(DeviceError::Unreachable(_))
+    ));
     let mut q = arm.joint_state().unwrap().positions;
     q[2] = 3.0;
-    assert!(matches!(arm.move_joints(&q, &JointProfile::default()), Err(DeviceError::OutOfLimits { .. })));
+    assert!(matches!(
+        arm.move_joints(&q, &JointProfile::default()),
+        Err(DeviceError::OutOfLimits { .. })
+    ));
     let too_fast = CartesianProfile::with_speed(&arm.limits(), 1.0);
-    assert!(arm.move_cartesian(&arm.tool_pose().unwrap(), &too_fast).is_err());
+    assert!(
+        arm.move_cartesian(&arm.tool_pose().unwrap(), &too_fast)
+            .is_err()
+    );
 }
 
 #[test]
@@ -137,25 +163,43 @@ fn gripper_grasps_the_lying_pin_and_carries_it() {
     let centre = pin * nalgebra::Point3::new(0.0, 0.0, 0.015);
     let above = base.inverse()
         * pose_from_xyz_rpy([centre.x, centre.y, centre.z + 0.05], [PI, 0.0, FRAC_PI_2]);
-    let at = base.inverse() * pose_from_xyz_rpy([centre.x, centre.y, centre.z], [PI, 0.0, FRAC_PI_2]);
+    let at =
+        base.inverse() * pose_from_xyz_rpy([centre.x, centre.y, centre.z], [PI, 0.0, FRAC_PI_2]);
     let prof = CartesianProfile::with_speed(&arm.limits(), 0.25);
     let id = arm.move_cartesian(&above, &prof).unwrap();
-    assert_eq!(wait_done(&cell, || arm.status(id), Duration::from_secs(5)), CommandStatus::Done);
-    let id = arm.move_cartesian(&at, &CartesianProfile::with_speed(&arm.limits(), 0.05)).unwrap();
-    assert_eq!(wait_done(&cell, || arm.status(id), Duration::from_secs(5)), CommandStatus::Done);
+    assert_eq!(
+        wait_done(&cell, || arm.status(id), Duration::from_secs(5)),
+        CommandStatus::Done
+    );
+    let id = arm
+        .move_cartesian(&at, &CartesianProfile::with_speed(&arm.limits(), 0.05))
+        .unwrap();
+    assert_eq!(
+        wait_done(&cell, || arm.status(id), Duration::from_secs(5)),
+        CommandStatus::Done
+    );
     let id = g.move_to(0.0, 0.15, 40.0).unwrap();
-    assert_eq!(wait_done(&cell, || g.status(id), Duration::from_secs(2)), CommandStatus::Done);
+    assert_eq!(
+        wait_done(&cell, || g.status(id), Duration::from_secs(2)),
+        CommandStatus::Done
+    );
     let st = g.state().unwrap();
     assert_eq!(st.object, ObjectDetection::ContactWhileClosing);
     assert!((st.width - 0.008).abs() < 1e-6, "width {}", st.width);
     assert_eq!(cell.holder(ObjectId::Pin), Some(Side::Left));
     let id = arm.move_cartesian(&above, &prof).unwrap();
-    assert_eq!(wait_done(&cell, || arm.status(id), Duration::from_secs(5)), CommandStatus::Done);
+    assert_eq!(
+        wait_done(&cell, || arm.status(id), Duration::from_secs(5)),
+        CommandStatus::Done
+    );
     let lifted = cell.object_pose(ObjectId::Pin);
     assert!((lifted.translation.z - pin.translation.z - 0.05).abs() < 1e-3);
     // Opening lets go; the pin falls back onto the table.
     let id = g.move_to(0.085, 0.15, 40.0).unwrap();
-    assert_eq!(wait_done(&cell, || g.status(id), Duration::from_secs(2)), CommandStatus::Done);
+    assert_eq!(
+        wait_done(&cell, || g.status(id), Duration::from_secs(2)),
+        CommandStatus::Done
+    );
     assert_eq!(cell.holder(ObjectId::Pin), None);
     assert!((cell.object_pose(ObjectId::Pin).translation.z - 0.004).abs() < 1e-6);
 }
@@ -167,7 +211,10 @@ fn ft_sensor_sees_the_end_effector_weight_bias_and_saturation() {
     cell.advance(ms(10));
     // Tool pointing down: gravity is +z in the sensor frame.
     let w = cell.true_wrench(Side::Left);
-    assert!((w.force.z - 0.9 * 9.81).abs() < 1e-6 && w.force.xy().norm() < 1e-5, "{w:?}");
+    assert!(
+        (w.force.z - 0.9 * 9.81).abs() < 1e-6 && w.force.xy().norm() < 1e-5,
+        "{w:?}"
+    );
     let r = ft.read().unwrap();
     assert!((r.wrench.force.z - 0.9 * 9.81).abs() < 0.6);
     assert_eq!(r.stamp, cell.now());
@@ -189,10 +236,14 @@ fn ft_sensor_sees_the_end_effector_weight_bias_and_saturation() {
     let mut arm = cell.boxed_arm(Side::Left);
     let mut p = arm.tool_pose().unwrap();
     p.translation.vector.z = 0.01;
-    let id = arm.move_cartesian(&p, &CartesianProfile::from_limits(&arm.limits())).unwrap();
+    let id = arm
+        .move_cartesian(&p, &CartesianProfile::from_limits(&arm.limits()))
+        .unwrap();
     wait_done(&cell, || arm.status(id), Duration::from_secs(5));
     p.translation.vector.z = -0.004;
-    let id = arm.move_cartesian(&p, &CartesianProfile::with_speed(&arm.limits(), 0.01)).unwrap();
+    let id = arm
+        .move_cartesian(&p, &CartesianProfile::with_speed(&arm.limits(), 0.01))
+        .unwrap();
     wait_done(&cell, || arm.status(id), Duration::from_secs(5));
     cell.advance(ms(100));
     let r = ft.read().unwrap();
@@ -202,7 +253,10 @@ fn ft_sensor_sees_the_end_effector_weight_bias_and_saturation() {
     // The tool body is held up by the table: the commanded and actual poses differ.
     let nominal = cell.nominal_tool_pose(Side::Left).translation.z;
     let actual = cell.actual_tool_pose(Side::Left).translation.z;
-    assert!(actual - nominal > 0.003 && actual.abs() < 5e-5, "{nominal} {actual}");
+    assert!(
+        actual - nominal > 0.003 && actual.abs() < 5e-5,
+        "{nominal} {actual}"
+    );
 }
 
 #[test]
@@ -210,7 +264,10 @@ fn tracker_samples_at_50_hz_with_bounded_seeded_error() {
     let cell = SimCell::paper(9);
     let tr = cell.boxed_tracker();
     assert_eq!(tr.bodies(), vec!["pin".to_string(), "stick".to_string()]);
-    assert!(matches!(tr.pose("peg"), Err(DeviceError::UnknownBody { .. })));
+    assert!(matches!(
+        tr.pose("peg"),
+        Err(DeviceError::UnknownBody { .. })
+    ));
     cell.advance(ms(15));
     assert_eq!(tr.pose("pin").unwrap().stamp, Duration::ZERO);
     cell.advance(ms(10));
@@ -232,7 +289,8 @@ fn scripted_run(seed: u64) -> Vec<u64> {
     let tr = cell.boxed_tracker();
     let mut p = arm.tool_pose().unwrap();
     p.translation.vector.z -= 0.02;
-    arm.move_cartesian(&p, &CartesianProfile::with_speed(&arm.limits(), 0.1)).unwrap();
+    arm.move_cartesian(&p, &CartesianProfile::with_speed(&arm.limits(), 0.1))
+        .unwrap();
     g.move_to(0.02, 0.1, 50.0).unwrap();
     let mut out = Vec::new();
     for k in 0..400 {
@@ -244,7 +302,13 @@ fn scripted_run(seed: u64) -> Vec<u64> {
         if k % 10 == 0 {
             let m = tr.pose("stick").unwrap();
             out.extend(m.pose.to_homogeneous().iter().map(|v| v.to_bits()));
-            out.extend(arm.joint_state().unwrap().positions.iter().map(|v| v.to_bits()));
+            out.extend(
+                arm.joint_state()
+                    .unwrap()
+                    .positions
+                    .iter()
+                    .map(|v| v.to_bits()),
+            );
             out.push(g.state().unwrap().width.to_bits());
         }
     }
