@@ -1,1 +1,328 @@
-//! In progress.
+//! `Insert`: compliant, taxonomy 14 (contact or push between two objects), used for insertion.
+//!
+//! Pushes the gripped object along the hole axis `axis` (arm base frame, default −z) under
+//! explicit force control, the paper's `f = [0, 0, −f_z]`: `force` along the axis and, with
+//! `lateral_compliance`, zero force across it so the hole can centre the peg. Succeeds when the
+//! measured tool displacement along the axis reaches `depth`, and reports the depth reached.
+//!
+//! Fails with "jammed at X mm" when the force rises past `force_limit` before the depth, or when
+//! the peg makes no progress (less than 0.1 mm) for `stall_ms` (under force control a jam holds
+//! the force at the setpoint rather than raising it, so the stall is the usual sign); also on
+//! `timeout_ms`, an F/T sensor error, saturation or stale stream, and a controller or host safety
+//! stop. Success and failure release the force control; halt releases it and stops the arm.
+
+use bt_plugin_api::abi::BtForceLimits;
+use bt_plugin_api::prelude::*;
+use std::time::Duration;
+
+/// An F/T reading older than this is a stale stream.
+const MAX_READING_AGE: Duration = Duration::from_millis(50);
+/// Progress below this is no progress (m).
+const PROGRESS: f64 = 0.0001;
+
+/// The insert primitive.
+#[derive(Debug, Default)]
+pub struct Insert {
+    run: Option<Run>,
+}
+
+#[derive(Debug)]
+struct Run {
+    arm: String,
+    depth: f64,
+    force_limit: f64,
+    stall: Duration,
+    timeout_ms: i64,
+    deadline: Duration,
+    best: f64,
+    last_progress: Duration,
+}
+
+/// The task frame whose +z is `-axis`, so a setpoint `-f` on z pushes with `f` along `axis`.
+fn frame_for_axis(axis: Vec3) -> Pose {
+    let n = axis.norm();
+    let u = axis.scale(-1.0 / n);
+    let z = Vec3::new(0.0, 0.0, 1.0);
+    let c = z.dot(&u);
+    let q = if c < -1.0 + 1e-12 {
+        Quat::from_axis_angle(Vec3::new(1.0, 0.0, 0.0), std::f64::consts::PI)
+    } else {
+        Quat::from_axis_angle(z.cross(&u), c.clamp(-1.0, 1.0).acos())
+    };
+    Pose::new(Vec3::ZERO, q)
+}
+
+/// The controller's default saturations, with this approach speed and a perturbation bound
+/// large enough for `travel`.
+fn limits(approach_speed: f64, travel: f64) -> BtForceLimits {
+    BtForceLimits {
+        use_default: 0,
+        max_speed: [0.01, 0.01, 0.01, 0.1, 0.1, 0.1],
+        approach_speed: [
+            approach_speed,
+            approach_speed,
+            approach_speed,
+            0.02,
+            0.02,
+            0.02,
+        ],
+        max_translation: (travel + 0.005).max(0.02),
+        max_rotation: 0.1,
+    }
+}
+
+/// Checks the arm's F/T sensor: an error, saturation or a stale stream is a failure message.
+fn check_sensor(ctx: &PrimitiveContext<'_>, arm: &str) -> Result<(), String> {
+    let r = ctx
+        .ft(arm)
+        .read()
+        .map_err(|e| format!("F/T sensor fault: {e}"))?;
+    match r.status {
+        SensorStatus::Ok => {}
+        SensorStatus::Saturated(mask) => {
+            let names: Vec<&str> = ["fx", "fy", "fz", "tx", "ty", "tz"]
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| mask & (1 << k) != 0)
+                .map(|(_, n)| *n)
+                .collect();
+            return Err(format!(
+                "F/T sensor saturated on {} (reading at the end of its range)",
+                names.join(", ")
+            ));
+        }
+        SensorStatus::Stale => return Err("F/T sensor stream is stale".into()),
+    }
+    let age = ctx.now().saturating_sub(r.stamp);
+    if age > MAX_READING_AGE {
+        return Err(format!(
+            "F/T sensor stream is stale: the last reading is {} ms old",
+            age.as_millis()
+        ));
+    }
+    Ok(())
+}
+
+/// Why a latched force-task stop is a failure.
+fn stop_message(s: &ForceState) -> String {
+    match s.stop {
+        BtStopKind::FORCE_LIMIT => format!("force limit: the force reached {:.1} N", s.stop_value),
+        BtStopKind::CONTROLLER_FAULT => {
+            "force controller fault (a sensor reading beyond its range or a non-finite input)"
+                .into()
+        }
+        BtStopKind::HOST_SAFETY => {
+            "the host stopped the force task (a device fault or a workspace/safety limit)".into()
+        }
+        BtStopKind::TIMEOUT => "the force task timed out".into(),
+        other => format!("the force task stopped ({})", other.0),
+    }
+}
+
+fn fail(ctx: &PrimitiveContext<'_>, msg: &str) -> Status {
+    ctx.error(&format!("insert: {msg}"));
+    Status::Failure
+}
+
+/// Releases the force control and stops the arm (best effort).
+fn make_safe(ctx: &PrimitiveContext<'_>, arm: &str) {
+    let _ = ctx.force(arm).release();
+    let _ = ctx.arm(arm).stop();
+}
+
+fn mm(x: f64) -> f64 {
+    x * 1000.0
+}
+
+impl Insert {
+    fn start(ctx: &mut PrimitiveContext<'_>) -> Result<Run, String> {
+        let e = |x: ApiError| x.to_string();
+        let arm = ctx.input_str("arm").map_err(e)?;
+        let axis = ctx.input_vec3("axis").map_err(e)?;
+        let force = ctx.input_f64("force").map_err(e)?;
+        let depth = ctx.input_f64("depth").map_err(e)?;
+        let force_limit = ctx.input_f64("force_limit").map_err(e)?;
+        let stall_ms = ctx.input_i64("stall_ms").map_err(e)?;
+        let approach_speed = ctx.input_f64("approach_speed").map_err(e)?;
+        let lateral = ctx.input_bool("lateral_compliance").map_err(e)?;
+        let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
+        if !(axis.is_finite() && axis.norm() > 1e-9) {
+            return Err("port `axis`: must be a non-zero vector".into());
+        }
+        if force_limit <= force {
+            return Err(format!(
+                "port `force_limit` ({force_limit} N) must exceed `force` ({force} N)"
+            ));
+        }
+        if !(approach_speed > 0.0 && approach_speed <= 0.01) {
+            return Err(format!(
+                "port `approach_speed`: {approach_speed} m/s is outside (0, 0.01]"
+            ));
+        }
+        let mut task = ForceTask::new(frame_for_axis(axis))
+            .force(2, -force)
+            .force_limit(force_limit)
+            .stop_on_displacement(Vec3::new(0.0, 0.0, -1.0), depth);
+        if lateral {
+            task = task.force(0, 0.0).force(1, 0.0);
+        }
+        task.limits = limits(approach_speed, depth);
+        ctx.force(&arm)
+            .start(&task)
+            .map_err(|x| format!("force task refused: {x}"))?;
+        ctx.debug(&format!(
+            "arm `{arm}`: pushing {force} N along ({:.3}, {:.3}, {:.3}) to {:.1} mm",
+            axis.x,
+            axis.y,
+            axis.z,
+            mm(depth)
+        ));
+        let now = ctx.now();
+        Ok(Run {
+            arm,
+            depth,
+            force_limit,
+            stall: Duration::from_millis(stall_ms.max(0) as u64),
+            timeout_ms,
+            deadline: now + Duration::from_millis(timeout_ms.max(0) as u64),
+            best: 0.0,
+            last_progress: now,
+        })
+    }
+
+    fn poll(ctx: &mut PrimitiveContext<'_>, r: &mut Run) -> Result<Status, String> {
+        let s = ctx
+            .force(&r.arm)
+            .state()
+            .map_err(|e| format!("force state: {e}"))?;
+        let depth = -s.displacement[2];
+        let _ = ctx.output("depth_reached", depth.max(0.0));
+        check_sensor(ctx, &r.arm)?;
+        if !s.is_active() {
+            return Err("the force task was released by someone else".into());
+        }
+        match s.stopped() {
+            None => {}
+            Some(BtStopKind::DISPLACEMENT_REACHED) => {
+                if let Ok(p) = ctx.arm(&r.arm).tool_pose() {
+                    let _ = ctx.output("pose", p);
+                }
+                ctx.info(&format!(
+                    "inserted to {:.2} mm at {:.2} N",
+                    mm(depth),
+                    s.contact_force
+                ));
+                return Ok(Status::Success);
+            }
+            Some(BtStopKind::FORCE_LIMIT) => {
+                return Err(format!(
+                    "jammed at {:.1} mm of {:.1} mm: the force reached {:.1} N, over the limit {:.1} N",
+                    mm(depth),
+                    mm(r.depth),
+                    s.stop_value,
+                    r.force_limit
+                ));
+            }
+            Some(_) => return Err(stop_message(&s)),
+        }
+        let now = ctx.now();
+        if depth > r.best + PROGRESS {
+            r.best = depth;
+            r.last_progress = now;
+        } else if now.saturating_sub(r.last_progress) >= r.stall {
+            return Err(format!(
+                "jammed at {:.1} mm of {:.1} mm: no progress for {} ms at {:.1} N",
+                mm(depth),
+                mm(r.depth),
+                r.stall.as_millis(),
+                s.contact_force
+            ));
+        }
+        if now >= r.deadline {
+            return Err(format!(
+                "timed out after {} ms at {:.1} mm of {:.1} mm",
+                r.timeout_ms,
+                mm(depth),
+                mm(r.depth)
+            ));
+        }
+        Ok(Status::Running)
+    }
+}
+
+impl Primitive for Insert {
+    fn manifest() -> Manifest {
+        Manifest::action("Insert")
+            .doc("Pushes along the hole axis under force control until a depth is reached; fails if it jams first (compliant).")
+            .taxonomy(&[14])
+            .control_mode(ControlMode::Compliant)
+            .port(PortDecl::input("arm", PortType::String).default("left").doc("arm role: left or right"))
+            .port(PortDecl::input("axis", PortType::Vec3).default(Vec3::new(0.0, 0.0, -1.0)).doc("insertion direction (the hole axis, into the hole), arm base frame"))
+            .port(PortDecl::input("force", PortType::Float).default(5.0).doc("push force f_z along the axis, N"))
+            .port(PortDecl::input("depth", PortType::Float).default(0.01).doc("success when the tool has moved this far along the axis, m"))
+            .port(PortDecl::input("force_limit", PortType::Float).default(15.0).doc("jammed if the force exceeds this before the depth, N"))
+            .port(PortDecl::input("stall_ms", PortType::Int).default(1000i64).doc("jammed if the depth grows less than 0.1 mm in this long, ms"))
+            .port(PortDecl::input("approach_speed", PortType::Float).default(0.002).doc("speed while not in contact, m/s, at most 0.01"))
+            .port(PortDecl::input("lateral_compliance", PortType::Bool).default(true).doc("zero-force control across the axis, so the hole centres the peg"))
+            .port(PortDecl::input("timeout_ms", PortType::Int).default(15_000i64).doc("fail if the depth is not reached after this long, ms"))
+            .port(PortDecl::output("depth_reached", PortType::Float).doc("depth reached along the axis, m (also on failure)"))
+            .port(PortDecl::output("pose", PortType::Pose).doc("tool pose at the end of the insertion (base frame)"))
+    }
+
+    fn create(config: &Config) -> Result<Self, String> {
+        if let Some(arm) = config.literal_str("arm")
+            && arm != "left"
+            && arm != "right"
+        {
+            return Err(format!(
+                "port `arm`: expected `left` or `right`, found `{arm}`"
+            ));
+        }
+        if config.literal_f64("force").is_some_and(|f| f <= 0.0) {
+            return Err("port `force`: must be > 0 (a magnitude along `axis`)".into());
+        }
+        if config.literal_f64("depth").is_some_and(|d| d <= 0.0) {
+            return Err("port `depth`: must be > 0".into());
+        }
+        Ok(Insert::default())
+    }
+
+    fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
+        let Some(r) = &mut self.run else {
+            return match Self::start(ctx) {
+                Ok(r) => {
+                    self.run = Some(r);
+                    Status::Running
+                }
+                Err(msg) => {
+                    if let Ok(arm) = ctx.input_str("arm") {
+                        make_safe(ctx, &arm);
+                    }
+                    fail(ctx, &msg)
+                }
+            };
+        };
+        match Self::poll(ctx, r) {
+            Ok(Status::Running) => Status::Running,
+            Ok(st) => {
+                let _ = ctx.force(&r.arm).release();
+                self.run = None;
+                st
+            }
+            Err(msg) => {
+                make_safe(ctx, &r.arm);
+                self.run = None;
+                fail(ctx, &msg)
+            }
+        }
+    }
+
+    fn halt(&mut self, ctx: &mut PrimitiveContext<'_>) {
+        if let Some(r) = self.run.take() {
+            make_safe(ctx, &r.arm);
+            ctx.debug("halted: force control released, arm stopped");
+        }
+    }
+}
+
+bt_plugin_api::export_primitives!(Insert);
