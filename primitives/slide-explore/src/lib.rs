@@ -1,1 +1,463 @@
-//! In progress.
+//! `SlideExplore`: compliant, taxonomy 16 (slide in contact), used for edge detection and hole
+//! search.
+//!
+//! Presses the tool of arm `arm` onto a surface with `normal_force` (along −z of the task frame:
+//! the arm's base frame, or the frame of the tracked body `frame`), and once the contact is
+//! established slides along `direction` (in the same frame) at `speed`, until an event:
+//!
+//! - `event: edge`: the normal force drops below `edge_fraction` of the setpoint (the tool went
+//!   over an edge), or the tool drops along the normal by more than `edge_drop` (a bevel);
+//! - `event: hole`: a drop of at least `hole_depth` while the force stays low. When the force
+//!   drops the slide pauses and the force controller lets the tool sink; if the force comes back
+//!   before the depth (a scratch, not a hole) the slide resumes.
+//!
+//! Writes where the event happened (`event_pose`, `event_position`, arm base frame) and how far
+//! it slid (`distance`). Fails if it slides `max_distance` without the event, on `timeout_ms`, an
+//! F/T sensor error, saturation or stale stream, `force_limit`, or a controller or host safety
+//! stop. Success and failure release the force control; halt releases it and stops the arm.
+//!
+//! Force alone cannot tell a hole from an edge whose drop exceeds `hole_depth`; the paper's tree
+//! finds the edges first, then scratches along the middle axis between them.
+
+use bt_plugin_api::abi::BtForceLimits;
+use bt_plugin_api::prelude::*;
+use std::time::Duration;
+
+/// An F/T reading older than this is a stale stream.
+const MAX_READING_AGE: Duration = Duration::from_millis(50);
+
+/// The slide-explore primitive.
+#[derive(Debug, Default)]
+pub struct SlideExplore {
+    run: Option<Run>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Event {
+    Edge,
+    Hole,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Phase {
+    /// Pressing onto the surface, not yet sliding.
+    Contacting,
+    /// Sliding; `n0` is the normal displacement when the slide started, `s0` the position along
+    /// the direction.
+    Sliding { n0: f64, s0: f64 },
+    /// Hole search: the force dropped, the slide is paused while the tool sinks.
+    Probing { n0: f64, s0: f64 },
+}
+
+#[derive(Debug)]
+struct Run {
+    arm: String,
+    event: Event,
+    force: f64,
+    dir: Vec3,
+    twist: [f64; 6],
+    edge_fraction: f64,
+    edge_drop: f64,
+    hole_depth: f64,
+    max_distance: f64,
+    timeout_ms: i64,
+    deadline: Duration,
+    phase: Phase,
+}
+
+/// The controller's default saturations, with this approach speed and a perturbation bound
+/// large enough for `travel`.
+fn limits(approach_speed: f64, travel: f64) -> BtForceLimits {
+    BtForceLimits {
+        use_default: 0,
+        max_speed: [0.01, 0.01, 0.01, 0.1, 0.1, 0.1],
+        approach_speed: [
+            approach_speed,
+            approach_speed,
+            approach_speed,
+            0.02,
+            0.02,
+            0.02,
+        ],
+        max_translation: (travel + 0.005).max(0.02),
+        max_rotation: 0.1,
+    }
+}
+
+/// Checks the arm's F/T sensor: an error, saturation or a stale stream is a failure message.
+fn check_sensor(ctx: &PrimitiveContext<'_>, arm: &str) -> Result<(), String> {
+    let r = ctx
+        .ft(arm)
+        .read()
+        .map_err(|e| format!("F/T sensor fault: {e}"))?;
+    match r.status {
+        SensorStatus::Ok => {}
+        SensorStatus::Saturated(mask) => {
+            let names: Vec<&str> = ["fx", "fy", "fz", "tx", "ty", "tz"]
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| mask & (1 << k) != 0)
+                .map(|(_, n)| *n)
+                .collect();
+            return Err(format!(
+                "F/T sensor saturated on {} (reading at the end of its range)",
+                names.join(", ")
+            ));
+        }
+        SensorStatus::Stale => return Err("F/T sensor stream is stale".into()),
+    }
+    let age = ctx.now().saturating_sub(r.stamp);
+    if age > MAX_READING_AGE {
+        return Err(format!(
+            "F/T sensor stream is stale: the last reading is {} ms old",
+            age.as_millis()
+        ));
+    }
+    Ok(())
+}
+
+/// Why a latched force-task stop is a failure.
+fn stop_message(s: &ForceState) -> String {
+    match s.stop {
+        BtStopKind::FORCE_LIMIT => format!("force limit: the force reached {:.1} N", s.stop_value),
+        BtStopKind::CONTROLLER_FAULT => {
+            "force controller fault (a sensor reading beyond its range or a non-finite input)"
+                .into()
+        }
+        BtStopKind::HOST_SAFETY => {
+            "the host stopped the force task (a device fault or a workspace/safety limit)".into()
+        }
+        BtStopKind::TIMEOUT => "the force task timed out".into(),
+        other => format!("the force task stopped ({})", other.0),
+    }
+}
+
+fn fail(ctx: &PrimitiveContext<'_>, msg: &str) -> Status {
+    ctx.error(&format!("slide-explore: {msg}"));
+    Status::Failure
+}
+
+/// Releases the force control and stops the arm (best effort).
+fn make_safe(ctx: &PrimitiveContext<'_>, arm: &str) {
+    let _ = ctx.force(arm).release();
+    let _ = ctx.arm(arm).stop();
+}
+
+fn mm(x: f64) -> f64 {
+    x * 1000.0
+}
+
+impl SlideExplore {
+    fn start(ctx: &mut PrimitiveContext<'_>) -> Result<Run, String> {
+        let e = |x: ApiError| x.to_string();
+        let arm = ctx.input_str("arm").map_err(e)?;
+        let direction = ctx.input_vec3("direction").map_err(e)?;
+        let frame = ctx.input_str("frame").map_err(e)?;
+        let force = ctx.input_f64("normal_force").map_err(e)?;
+        let speed = ctx.input_f64("speed").map_err(e)?;
+        let event = match ctx.input_str("event").map_err(e)?.as_str() {
+            "edge" => Event::Edge,
+            "hole" => Event::Hole,
+            other => {
+                return Err(format!(
+                    "port `event`: expected `edge` or `hole`, found `{other}`"
+                ));
+            }
+        };
+        let edge_fraction = ctx.input_f64("edge_fraction").map_err(e)?;
+        let edge_drop = ctx.input_f64("edge_drop").map_err(e)?;
+        let hole_depth = ctx.input_f64("hole_depth").map_err(e)?;
+        let max_distance = ctx.input_f64("max_distance").map_err(e)?;
+        let approach_speed = ctx.input_f64("approach_speed").map_err(e)?;
+        let force_limit = ctx.input_f64("force_limit").map_err(e)?;
+        let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
+        if !(1.0..=5.0).contains(&force) {
+            return Err(format!(
+                "port `normal_force`: {force} N is outside 1-5 N (more force raises the friction and stalls the slide)"
+            ));
+        }
+        if !(speed > 0.0 && speed <= 0.05) {
+            return Err(format!("port `speed`: {speed} m/s is outside (0, 0.05]"));
+        }
+        if !(approach_speed > 0.0 && approach_speed <= 0.01) {
+            return Err(format!(
+                "port `approach_speed`: {approach_speed} m/s is outside (0, 0.01]"
+            ));
+        }
+        // The sliding direction lies in the task frame's x-y plane.
+        let planar = Vec3::new(direction.x, direction.y, 0.0);
+        if !(planar.is_finite() && planar.norm() > 1e-9) {
+            return Err(
+                "port `direction`: needs a non-zero x-y component (z is the surface normal)".into(),
+            );
+        }
+        let dir = planar.scale(1.0 / planar.norm());
+        let rotation = if frame.is_empty() {
+            Quat::IDENTITY
+        } else {
+            let tracked = ctx
+                .tracker()
+                .pose(&frame)
+                .map_err(|x| format!("tracker: {x}"))?;
+            if !tracked.valid {
+                return Err(format!("tracker lost `{frame}`"));
+            }
+            let base = ctx.arm(&arm).base_pose().map_err(e)?;
+            (base.inverse() * tracked.pose).orientation
+        };
+        let mut task = ForceTask::new(Pose::new(Vec3::ZERO, rotation))
+            .force(2, -force)
+            .force_limit(force_limit);
+        task.limits = limits(approach_speed, 0.02);
+        ctx.force(&arm)
+            .start(&task)
+            .map_err(|x| format!("force task refused: {x}"))?;
+        ctx.debug(&format!(
+            "arm `{arm}`: pressing {force} N, then sliding along ({:.3}, {:.3}) of `{}` at {:.1} mm/s until an {:?}",
+            dir.x,
+            dir.y,
+            if frame.is_empty() { "base" } else { &frame },
+            mm(speed),
+            event
+        ));
+        Ok(Run {
+            arm,
+            event,
+            force,
+            dir,
+            twist: [speed * dir.x, speed * dir.y, 0.0, 0.0, 0.0, 0.0],
+            edge_fraction,
+            edge_drop,
+            hole_depth,
+            max_distance,
+            timeout_ms,
+            deadline: ctx.now() + Duration::from_millis(timeout_ms.max(0) as u64),
+            phase: Phase::Contacting,
+        })
+    }
+
+    fn report(
+        ctx: &mut PrimitiveContext<'_>,
+        r: &Run,
+        what: &str,
+        slid: f64,
+    ) -> Result<Status, String> {
+        let pose = ctx
+            .arm(&r.arm)
+            .tool_pose()
+            .map_err(|e| format!("arm fault: {e}"))?;
+        let _ = ctx.output("event_pose", pose);
+        let _ = ctx.output("event_position", pose.position);
+        let _ = ctx.output("distance", slid);
+        ctx.info(&format!(
+            "{what} after {:.1} mm at ({:.4}, {:.4}, {:.4})",
+            mm(slid),
+            pose.position.x,
+            pose.position.y,
+            pose.position.z
+        ));
+        Ok(Status::Success)
+    }
+
+    fn poll(ctx: &mut PrimitiveContext<'_>, r: &mut Run) -> Result<Status, String> {
+        check_sensor(ctx, &r.arm)?;
+        let s = ctx
+            .force(&r.arm)
+            .state()
+            .map_err(|e| format!("force state: {e}"))?;
+        if !s.is_active() {
+            return Err("the force task was released by someone else".into());
+        }
+        if s.stopped().is_some() {
+            return Err(stop_message(&s));
+        }
+        let d = &s.displacement;
+        // Along the normal, into the surface; along the sliding direction.
+        let normal = -d[2];
+        let along = d[0] * r.dir.x + d[1] * r.dir.y;
+        let fn_ = -s.contact_wrench[2];
+        let low = fn_ < r.edge_fraction * r.force;
+        let timed_out = ctx.now() >= r.deadline;
+        match r.phase {
+            Phase::Contacting => {
+                if s.in_contact() && (fn_ - r.force).abs() <= 0.2 * r.force {
+                    ctx.force(&r.arm)
+                        .set_velocity(r.twist)
+                        .map_err(|e| format!("slide refused: {e}"))?;
+                    r.phase = Phase::Sliding {
+                        n0: normal,
+                        s0: along,
+                    };
+                } else if timed_out {
+                    return Err(format!(
+                        "no contact with the surface after {} ms",
+                        r.timeout_ms
+                    ));
+                }
+                Ok(Status::Running)
+            }
+            Phase::Sliding { n0, s0 } | Phase::Probing { n0, s0 } => {
+                let slid = along - s0;
+                let drop = normal - n0;
+                match (r.event, r.phase) {
+                    (Event::Edge, _) => {
+                        if low {
+                            return Self::report(ctx, r, &format!("edge (force {fn_:.2} N)"), slid);
+                        }
+                        if drop > r.edge_drop {
+                            return Self::report(
+                                ctx,
+                                r,
+                                &format!("edge (tool dropped {:.2} mm)", mm(drop)),
+                                slid,
+                            );
+                        }
+                    }
+                    (Event::Hole, Phase::Sliding { .. }) => {
+                        if low {
+                            ctx.force(&r.arm)
+                                .set_velocity([0.0; 6])
+                                .map_err(|e| format!("pause refused: {e}"))?;
+                            r.phase = Phase::Probing { n0, s0 };
+                        }
+                    }
+                    (Event::Hole, _) => {
+                        if drop >= r.hole_depth {
+                            return Self::report(
+                                ctx,
+                                r,
+                                &format!("hole (dropped {:.2} mm)", mm(drop)),
+                                slid,
+                            );
+                        }
+                        if !low {
+                            ctx.force(&r.arm)
+                                .set_velocity(r.twist)
+                                .map_err(|e| format!("slide refused: {e}"))?;
+                            r.phase = Phase::Sliding { n0, s0 };
+                        }
+                    }
+                }
+                if slid >= r.max_distance {
+                    return Err(format!(
+                        "no {} within {:.1} mm of sliding",
+                        if r.event == Event::Edge {
+                            "edge"
+                        } else {
+                            "hole"
+                        },
+                        mm(r.max_distance)
+                    ));
+                }
+                if timed_out {
+                    return Err(format!(
+                        "timed out after {} ms, {:.1} mm into the slide",
+                        r.timeout_ms,
+                        mm(slid)
+                    ));
+                }
+                Ok(Status::Running)
+            }
+        }
+    }
+}
+
+impl Primitive for SlideExplore {
+    fn manifest() -> Manifest {
+        Manifest::action("SlideExplore")
+            .doc("Slides along a direction holding a normal force until an edge or a hole; writes where it happened (compliant).")
+            .taxonomy(&[16])
+            .control_mode(ControlMode::Compliant)
+            .port(PortDecl::input("arm", PortType::String).default("left").doc("arm role: left or right"))
+            .port(PortDecl::input("direction", PortType::Vec3).default(Vec3::new(1.0, 0.0, 0.0)).doc("sliding direction in `frame` (its x-y part; z is the surface normal)"))
+            .port(PortDecl::input("frame", PortType::String).default("").doc("tracked body whose frame `direction` and the normal are in; empty = the arm's base frame"))
+            .port(PortDecl::input("normal_force", PortType::Float).default(3.0).doc("force pressing on the surface along -z of the frame, N (1-5)"))
+            .port(PortDecl::input("speed", PortType::Float).default(0.006).doc("sliding speed, m/s"))
+            .port(PortDecl::input("event", PortType::String).default("edge").doc("what to stop on: `edge` or `hole`"))
+            .port(PortDecl::input("edge_fraction", PortType::Float).default(0.5).doc("edge (and hole: force low) when the normal force drops below this fraction of the setpoint"))
+            .port(PortDecl::input("edge_drop", PortType::Float).default(0.0005).doc("edge when the tool drops along the normal by more than this, m"))
+            .port(PortDecl::input("hole_depth", PortType::Float).default(0.001).doc("hole when the tool drops at least this much with the force low, m"))
+            .port(PortDecl::input("max_distance", PortType::Float).default(0.1).doc("fail after sliding this far without the event, m"))
+            .port(PortDecl::input("approach_speed", PortType::Float).default(0.002).doc("speed towards the surface while not in contact, m/s, at most 0.01"))
+            .port(PortDecl::input("force_limit", PortType::Float).default(15.0).doc("fail if the force exceeds this, N"))
+            .port(PortDecl::input("timeout_ms", PortType::Int).default(30_000i64).doc("fail if no event after this long, ms"))
+            .port(PortDecl::output("event_pose", PortType::Pose).doc("tool pose where the event happened (arm base frame)"))
+            .port(PortDecl::output("event_position", PortType::Vec3).doc("tool position where the event happened (arm base frame)"))
+            .port(PortDecl::output("distance", PortType::Float).doc("distance slid before the event, m"))
+    }
+
+    fn create(config: &Config) -> Result<Self, String> {
+        if let Some(arm) = config.literal_str("arm")
+            && arm != "left"
+            && arm != "right"
+        {
+            return Err(format!(
+                "port `arm`: expected `left` or `right`, found `{arm}`"
+            ));
+        }
+        if let Some(ev) = config.literal_str("event")
+            && ev != "edge"
+            && ev != "hole"
+        {
+            return Err(format!(
+                "port `event`: expected `edge` or `hole`, found `{ev}`"
+            ));
+        }
+        if config
+            .literal_f64("normal_force")
+            .is_some_and(|f| !(1.0..=5.0).contains(&f))
+        {
+            return Err(
+                "port `normal_force`: expected 1-5 N (the lab's range for sliding in contact)"
+                    .into(),
+            );
+        }
+        if config
+            .literal_f64("edge_fraction")
+            .is_some_and(|f| !(f > 0.0 && f < 1.0))
+        {
+            return Err("port `edge_fraction`: expected a fraction in (0, 1)".into());
+        }
+        Ok(SlideExplore::default())
+    }
+
+    fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
+        let Some(r) = &mut self.run else {
+            return match Self::start(ctx) {
+                Ok(r) => {
+                    self.run = Some(r);
+                    Status::Running
+                }
+                Err(msg) => {
+                    if let Ok(arm) = ctx.input_str("arm") {
+                        make_safe(ctx, &arm);
+                    }
+                    fail(ctx, &msg)
+                }
+            };
+        };
+        match Self::poll(ctx, r) {
+            Ok(Status::Running) => Status::Running,
+            Ok(st) => {
+                // Stop where the event happened, then hand the arm back to position control.
+                make_safe(ctx, &r.arm);
+                self.run = None;
+                st
+            }
+            Err(msg) => {
+                make_safe(ctx, &r.arm);
+                self.run = None;
+                fail(ctx, &msg)
+            }
+        }
+    }
+
+    fn halt(&mut self, ctx: &mut PrimitiveContext<'_>) {
+        if let Some(r) = self.run.take() {
+            make_safe(ctx, &r.arm);
+            ctx.debug("halted: force control released, arm stopped");
+        }
+    }
+}
+
+bt_plugin_api::export_primitives!(SlideExplore);

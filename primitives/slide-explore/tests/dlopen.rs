@@ -1,0 +1,47 @@
+//! Loads the real cdylib through libloading and runs a tree with it (see approach's dlopen test
+//! for how the cdylib gets built next to the test executable).
+
+use bt_core::{NodeDef, Status};
+use bt_host::PluginSearch;
+use bt_host::testing::TestHost;
+use driver_mock::{MockCell, Side, Spring, WrenchFrame};
+use std::path::PathBuf;
+
+fn cdylib() -> PathBuf {
+    let name = format!(
+        "{}primitive_slide_explore.{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_EXTENSION
+    );
+    let exe = std::env::current_exe().unwrap();
+    let deps = exe.parent().unwrap();
+    for dir in [deps.parent().unwrap(), deps] {
+        let p = dir.join(&name);
+        if p.is_file() {
+            return p;
+        }
+    }
+    panic!("{name} not found next to {}", deps.display());
+}
+
+#[test]
+fn loads_the_cdylib_and_runs_a_tree() {
+    let lib = cdylib();
+    let set = PluginSearch::only(&[]).file(&lib).load().expect("load");
+    let list = set.list_primitives();
+    assert_eq!(list.len(), 1);
+    assert_eq!(list[0].name, "SlideExplore");
+    assert_eq!(list[0].taxonomy, vec![16]);
+    assert_eq!(list[0].control_mode, Some("compliant"));
+
+    let mock = MockCell::new();
+    let z0 = MockCell::home_pose().translation.z;
+    mock.ft(Side::Left).set_spring(
+        Spring::new(z0 - 0.001, 1e4, WrenchFrame::Tool).with_extent(-1.0, 0.36, -1.0, 1.0),
+    );
+    let mut h = TestHost::new(mock.clone()).with_plugin_set(set);
+    let node = NodeDef::new("Sequence").child(NodeDef::new("SlideExplore"));
+    let (out, ev) = h.run_node(node);
+    assert_eq!(out.status, Status::Success, "{:?}", TestHost::errors(&ev));
+    assert!(mock.arm(Side::Left).current_pose().translation.x > 0.36);
+}

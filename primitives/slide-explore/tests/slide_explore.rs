@@ -1,0 +1,277 @@
+//! SlideExplore against the mocks, in-process through the rlib.
+
+use bt_core::{Literal, NodeDef, Status};
+use bt_host::testing::TestHost;
+use driver_api::{DeviceError, Wrench, pose_from_xyz_rpy};
+use driver_mock::{
+    ArmCommand, MockCell, SensorFault, Side, Spring, Trigger, WrenchFrame, WrenchScript,
+};
+use nalgebra::Vector3;
+use std::time::Duration;
+
+/// The tool starts at x = 0.35, z = z0, pointing down.
+fn z0() -> f64 {
+    MockCell::home_pose().translation.z
+}
+
+/// The top of the stick, 1 mm below the tool, 10 kN/m.
+fn top() -> f64 {
+    z0() - 0.001
+}
+
+/// A stick whose top ends at x = 0.37 (its edge).
+fn stick_with_edge() -> WrenchScript {
+    WrenchScript::Spring(
+        Spring::new(top(), 1e4, WrenchFrame::Tool).with_extent(-1.0, 0.37, -1.0, 1.0),
+    )
+}
+
+/// A surface of height `h(x, y)` (m, base frame), as a 10 kN/m spring in the tool frame.
+fn surface(h: impl Fn(f64, f64) -> f64 + Send + 'static) -> WrenchScript {
+    WrenchScript::Custom(Box::new(move |i| {
+        let p = i.tool_pose.expect("coupled");
+        let t = p.translation.vector;
+        let pen = h(t.x, t.y) - t.z;
+        let f = if pen > 0.0 { 1e4 * pen } else { 0.0 };
+        Wrench::new(
+            p.rotation.inverse() * Vector3::new(0.0, 0.0, f),
+            Vector3::zeros(),
+        )
+    }))
+}
+
+/// The 8.1 mm hole, centred at x = 0.37, 10 mm deep.
+fn stick_with_hole() -> WrenchScript {
+    surface(|x, y| {
+        if ((x - 0.37).powi(2) + y * y).sqrt() < 0.00405 {
+            top() - 0.01
+        } else {
+            top()
+        }
+    })
+}
+
+fn host(script: WrenchScript) -> (MockCell, TestHost) {
+    let mock = MockCell::new();
+    mock.ft(Side::Left).set_script(script);
+    let h = TestHost::new(mock.clone())
+        .with_plugin(primitive_slide_explore::bt_plugin_table(), "slide-explore");
+    (mock, h)
+}
+
+fn fails_with(h: &mut TestHost, node: NodeDef, needle: &str) {
+    let (out, ev) = h.run_node(node);
+    assert_eq!(out.status, Status::Failure);
+    let errs = TestHost::errors(&ev);
+    assert!(
+        errs.iter().any(|e| e.contains(needle)),
+        "wanted `{needle}` in {errs:?}"
+    );
+}
+
+fn force_released(h: &TestHost) -> bool {
+    !bt_host::lock_cell(&h.cell).force_active("left")
+}
+
+fn slide() -> NodeDef {
+    NodeDef::new("SlideExplore")
+}
+
+fn tool(mock: &MockCell) -> Vector3<f64> {
+    mock.arm(Side::Left).current_pose().translation.vector
+}
+
+#[test]
+fn finds_the_edge_of_the_stick() {
+    let (mock, mut h) = host(stick_with_edge());
+    let (out, ev) = h.run_node(slide());
+    assert_eq!(out.status, Status::Success, "{:?}", TestHost::errors(&ev));
+    let p = tool(&mock);
+    assert!(p.x > 0.37 && p.x < 0.3703, "stopped at the edge: {}", p.x);
+    // Slid 20 mm at 6 mm/s after ~0.7 s of contacting.
+    assert!(out.time < Duration::from_secs(5), "{:?}", out.time);
+    assert!(force_released(&h));
+}
+
+#[test]
+fn a_bevel_is_an_edge_by_the_tool_dropping() {
+    // Flat to x = 0.36, then a 10 % slope down: the force is held, the tool sinks.
+    let (mock, mut h) = host(surface(|x, _| top() - (x - 0.36).max(0.0) * 0.1));
+    let (out, ev) = h.run_node(slide());
+    assert_eq!(out.status, Status::Success, "{:?}", TestHost::errors(&ev));
+    let x = tool(&mock).x;
+    assert!(x > 0.3648 && x < 0.3660, "0.5 mm drop after ~5 mm: {x}");
+    assert!(
+        ev.events.iter().any(|e| matches!(&e.kind,
+            bt_core::RecordedKind::Log { message, .. } if message.contains("tool dropped"))),
+        "reported as a drop"
+    );
+}
+
+#[test]
+fn finds_the_hole_and_sinks_into_it() {
+    let (mock, mut h) = host(stick_with_hole());
+    let (out, ev) = h.run_node(slide().port("event", Literal::Str("hole".into())));
+    assert_eq!(out.status, Status::Success, "{:?}", TestHost::errors(&ev));
+    let p = tool(&mock);
+    assert!(
+        (p.x - 0.37).abs() < 0.00405,
+        "stopped over the hole: {}",
+        p.x
+    );
+    assert!(top() - p.z >= 0.001, "1 mm into it: {}", top() - p.z);
+    assert!(force_released(&h));
+}
+
+#[test]
+fn a_shallow_scratch_is_not_a_hole() {
+    // A 0.3 mm dent at x in [0.36, 0.362], then the hole at 0.37.
+    let (mock, mut h) = host(surface(|x, y| {
+        if ((x - 0.37).powi(2) + y * y).sqrt() < 0.00405 {
+            top() - 0.01
+        } else if (0.36..0.362).contains(&x) {
+            top() - 0.0003
+        } else {
+            top()
+        }
+    }));
+    let (out, ev) = h.run_node(slide().port("event", Literal::Str("hole".into())));
+    assert_eq!(out.status, Status::Success, "{:?}", TestHost::errors(&ev));
+    assert!((tool(&mock).x - 0.37).abs() < 0.00405);
+}
+
+#[test]
+fn slides_in_a_tracked_frame() {
+    // The stick turned 90° about z: its x axis is the arm's +y; its edge at y = 0.02.
+    let (mock, mut h) = host(WrenchScript::Spring(
+        Spring::new(top(), 1e4, WrenchFrame::Tool).with_extent(-1.0, 1.0, -1.0, 0.02),
+    ));
+    let base = MockCell::base_pose(Side::Left);
+    mock.tracker().set_body(
+        "stick",
+        base * pose_from_xyz_rpy([0.35, 0.0, 0.0], [0.0, 0.0, std::f64::consts::FRAC_PI_2]),
+    );
+    let (out, ev) = h.run_node(slide().port("frame", Literal::Str("stick".into())));
+    assert_eq!(out.status, Status::Success, "{:?}", TestHost::errors(&ev));
+    let p = tool(&mock);
+    assert!(p.y > 0.02 && p.y < 0.0203, "{}", p.y);
+    assert!((p.x - 0.35).abs() < 1e-6, "x held: {}", p.x);
+}
+
+#[test]
+fn no_edge_within_max_distance_fails() {
+    let (_mock, mut h) = host(WrenchScript::Spring(Spring::new(
+        top(),
+        1e4,
+        WrenchFrame::Tool,
+    )));
+    fails_with(
+        &mut h,
+        slide().port("max_distance", Literal::Float(0.01)),
+        "no edge within 10.0 mm of sliding",
+    );
+    assert!(force_released(&h));
+}
+
+#[test]
+fn no_surface_times_out() {
+    let (_mock, mut h) = host(WrenchScript::Constant(Wrench::ZERO));
+    fails_with(
+        &mut h,
+        slide().port("timeout_ms", Literal::Int(1000)),
+        "no contact with the surface after 1000 ms",
+    );
+    assert!(force_released(&h));
+}
+
+#[test]
+fn timeout_while_sliding_fails() {
+    let (_mock, mut h) = host(stick_with_edge());
+    fails_with(
+        &mut h,
+        slide().port("timeout_ms", Literal::Int(2000)),
+        "timed out after 2000 ms",
+    );
+}
+
+#[test]
+fn sensor_fault_fails() {
+    let (mock, mut h) = host(stick_with_edge());
+    mock.ft(Side::Left).inject(
+        Trigger::At(Duration::from_millis(1500)),
+        SensorFault::Error(DeviceError::NotConnected),
+    );
+    fails_with(&mut h, slide(), "F/T sensor fault");
+    assert!(force_released(&h));
+}
+
+#[test]
+fn halt_mid_slide_releases_and_stops() {
+    let (mock, mut h) = host(stick_with_edge());
+    let node = NodeDef::new("Timeout")
+        .port("msec", Literal::Int(1800))
+        .child(slide());
+    let (out, _) = h.run_node(node);
+    assert_eq!(out.status, Status::Failure);
+    assert!(force_released(&h));
+    let arm = mock.arm(Side::Left);
+    assert!(matches!(
+        arm.last_command().unwrap().command,
+        ArmCommand::Stop
+    ));
+    let p = tool(&mock);
+    assert!(p.x > 0.351 && p.x < 0.37, "mid-slide: {}", p.x);
+    h.advance(Duration::from_millis(500));
+    assert_eq!(tool(&mock), p);
+}
+
+#[test]
+fn bad_literals_are_load_errors() {
+    let (_mock, h) = host(stick_with_edge());
+    for (port, v, needle) in [
+        (
+            "event",
+            Literal::Str("corner".into()),
+            "expected `edge` or `hole`",
+        ),
+        ("normal_force", Literal::Float(8.0), "expected 1-5 N"),
+        ("edge_fraction", Literal::Float(1.5), "fraction in (0, 1)"),
+    ] {
+        let err = h.build(slide().port(port, v)).unwrap_err();
+        assert!(format!("{err:?}").contains(needle), "{err:?}");
+    }
+}
+
+#[test]
+fn yaml_tree_writes_the_edge_position() {
+    let (_mock, mut h) = host(stick_with_edge());
+    let yaml = r#"
+main: Main
+trees:
+  Main:
+    root:
+      Sequence:
+        children:
+          - SlideExplore:
+              name: first_edge
+              direction: [1, 0, 0]
+              normal_force: 3.0
+              speed: 0.006
+              event: edge
+              event_position: "{edge}"
+              distance: "{slid}"
+"#;
+    let mut loaded = bt_yaml::load_str(yaml, "edge.yaml", &h.registry)
+        .unwrap_or_else(|d| panic!("{}", bt_yaml::render(&d)));
+    let (out, ev) = h.run(&mut loaded.tree);
+    assert_eq!(out.status, Status::Success, "{:?}", TestHost::errors(&ev));
+    let bb = loaded.tree.blackboard();
+    match bb.get(bb.root_slot("edge").unwrap()) {
+        Some(bt_core::Value::Vec3(p)) => assert!((p.x - 0.37).abs() < 0.0003, "{p:?}"),
+        other => panic!("{other:?}"),
+    }
+    match bb.get(bb.root_slot("slid").unwrap()) {
+        Some(bt_core::Value::Float(d)) => assert!((d - 0.02).abs() < 0.0005, "{d}"),
+        other => panic!("{other:?}"),
+    }
+}
