@@ -1,1 +1,305 @@
-//! In progress.
+//! `Extract`: impedance, taxonomy 15 (pull), for extraction when the force needed is unknown.
+//!
+//! Pulls the tool of arm `arm` along `axis` (arm base frame, default +z: up) by moving the
+//! force task's reference at `speed`, with an admittance `M ẍ + D ẋ + K x = −f` on that axis: the
+//! tool complies with whatever holds the object back instead of fighting it, and follows the
+//! reference once the object comes free. Succeeds when the measured tool displacement along the
+//! axis reaches `distance`; reports it and the peak force.
+//!
+//! Fails on: the pull force passing `force_limit` ("stuck"), `timeout_ms`, an F/T sensor error,
+//! saturation or stale stream, and a controller or host safety stop. Success and failure release
+//! the force control; halt releases it and stops the arm.
+
+use bt_plugin_api::abi::BtForceLimits;
+use bt_plugin_api::prelude::*;
+use std::time::Duration;
+
+/// An F/T reading older than this is a stale stream.
+const MAX_READING_AGE: Duration = Duration::from_millis(50);
+
+/// The extract primitive.
+#[derive(Debug, Default)]
+pub struct Extract {
+    run: Option<Run>,
+}
+
+#[derive(Debug)]
+struct Run {
+    arm: String,
+    distance: f64,
+    force_limit: f64,
+    timeout_ms: i64,
+    deadline: Duration,
+    peak: f64,
+}
+
+/// The task frame whose +z is `-axis`, so a setpoint `-f` on z pushes with `f` along `axis`.
+fn frame_for_axis(axis: Vec3) -> Pose {
+    let n = axis.norm();
+    let u = axis.scale(-1.0 / n);
+    let z = Vec3::new(0.0, 0.0, 1.0);
+    let c = z.dot(&u);
+    let q = if c < -1.0 + 1e-12 {
+        Quat::from_axis_angle(Vec3::new(1.0, 0.0, 0.0), std::f64::consts::PI)
+    } else {
+        Quat::from_axis_angle(z.cross(&u), c.clamp(-1.0, 1.0).acos())
+    };
+    Pose::new(Vec3::ZERO, q)
+}
+
+/// The controller's default saturations, with this approach speed and a perturbation bound
+/// large enough for `travel`.
+fn limits(approach_speed: f64, travel: f64) -> BtForceLimits {
+    BtForceLimits {
+        use_default: 0,
+        max_speed: [0.01, 0.01, 0.01, 0.1, 0.1, 0.1],
+        approach_speed: [
+            approach_speed,
+            approach_speed,
+            approach_speed,
+            0.02,
+            0.02,
+            0.02,
+        ],
+        max_translation: (travel + 0.005).max(0.02),
+        max_rotation: 0.1,
+    }
+}
+
+/// Checks the arm's F/T sensor: an error, saturation or a stale stream is a failure message.
+fn check_sensor(ctx: &PrimitiveContext<'_>, arm: &str) -> Result<(), String> {
+    let r = ctx
+        .ft(arm)
+        .read()
+        .map_err(|e| format!("F/T sensor fault: {e}"))?;
+    match r.status {
+        SensorStatus::Ok => {}
+        SensorStatus::Saturated(mask) => {
+            let names: Vec<&str> = ["fx", "fy", "fz", "tx", "ty", "tz"]
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| mask & (1 << k) != 0)
+                .map(|(_, n)| *n)
+                .collect();
+            return Err(format!(
+                "F/T sensor saturated on {} (reading at the end of its range)",
+                names.join(", ")
+            ));
+        }
+        SensorStatus::Stale => return Err("F/T sensor stream is stale".into()),
+    }
+    let age = ctx.now().saturating_sub(r.stamp);
+    if age > MAX_READING_AGE {
+        return Err(format!(
+            "F/T sensor stream is stale: the last reading is {} ms old",
+            age.as_millis()
+        ));
+    }
+    Ok(())
+}
+
+/// Why a latched force-task stop is a failure.
+fn stop_message(s: &ForceState) -> String {
+    match s.stop {
+        BtStopKind::FORCE_LIMIT => format!("force limit: the force reached {:.1} N", s.stop_value),
+        BtStopKind::CONTROLLER_FAULT => {
+            "force controller fault (a sensor reading beyond its range or a non-finite input)"
+                .into()
+        }
+        BtStopKind::HOST_SAFETY => {
+            "the host stopped the force task (a device fault or a workspace/safety limit)".into()
+        }
+        BtStopKind::TIMEOUT => "the force task timed out".into(),
+        other => format!("the force task stopped ({})", other.0),
+    }
+}
+
+fn fail(ctx: &PrimitiveContext<'_>, msg: &str) -> Status {
+    ctx.error(&format!("extract: {msg}"));
+    Status::Failure
+}
+
+/// Releases the force control and stops the arm (best effort).
+fn make_safe(ctx: &PrimitiveContext<'_>, arm: &str) {
+    let _ = ctx.force(arm).release();
+    let _ = ctx.arm(arm).stop();
+}
+
+fn mm(x: f64) -> f64 {
+    x * 1000.0
+}
+
+impl Extract {
+    fn start(ctx: &mut PrimitiveContext<'_>) -> Result<Run, String> {
+        let e = |x: ApiError| x.to_string();
+        let arm = ctx.input_str("arm").map_err(e)?;
+        let axis = ctx.input_vec3("axis").map_err(e)?;
+        let distance = ctx.input_f64("distance").map_err(e)?;
+        let speed = ctx.input_f64("speed").map_err(e)?;
+        let mass = ctx.input_f64("mass").map_err(e)?;
+        let damping = ctx.input_f64("damping").map_err(e)?;
+        let stiffness = ctx.input_f64("stiffness").map_err(e)?;
+        let force_limit = ctx.input_f64("force_limit").map_err(e)?;
+        let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
+        if !(axis.is_finite() && axis.norm() > 1e-9) {
+            return Err("port `axis`: must be a non-zero vector".into());
+        }
+        if !(speed > 0.0 && speed <= 0.01) {
+            return Err(format!("port `speed`: {speed} m/s is outside (0, 0.01]"));
+        }
+        // Task +z along the pull: `frame_for_axis` gives +z = −(its argument).
+        let mut task = ForceTask::new(frame_for_axis(axis.scale(-1.0)))
+            .admittance(2, mass, damping, stiffness, 0.0)
+            .force_limit(force_limit)
+            .stop_on_displacement(Vec3::new(0.0, 0.0, 1.0), distance)
+            .reference_velocity([0.0, 0.0, speed, 0.0, 0.0, 0.0]);
+        task.limits = limits(0.002, 0.02);
+        ctx.force(&arm)
+            .start(&task)
+            .map_err(|x| format!("force task refused: {x}"))?;
+        ctx.debug(&format!(
+            "arm `{arm}`: pulling along ({:.3}, {:.3}, {:.3}) at {:.1} mm/s for {:.1} mm (K = {stiffness} N/m)",
+            axis.x,
+            axis.y,
+            axis.z,
+            mm(speed),
+            mm(distance)
+        ));
+        Ok(Run {
+            arm,
+            distance,
+            force_limit,
+            timeout_ms,
+            deadline: ctx.now() + Duration::from_millis(timeout_ms.max(0) as u64),
+            peak: 0.0,
+        })
+    }
+
+    fn poll(ctx: &mut PrimitiveContext<'_>, r: &mut Run) -> Result<Status, String> {
+        let s = ctx
+            .force(&r.arm)
+            .state()
+            .map_err(|e| format!("force state: {e}"))?;
+        let pulled = s.displacement[2];
+        // The force the tool pulls with (along +z of the task frame).
+        r.peak = r.peak.max(s.contact_wrench[2]);
+        let _ = ctx.output("pulled", pulled.max(0.0));
+        let _ = ctx.output("peak_force", r.peak);
+        check_sensor(ctx, &r.arm)?;
+        if !s.is_active() {
+            return Err("the force task was released by someone else".into());
+        }
+        match s.stopped() {
+            None => {}
+            Some(BtStopKind::DISPLACEMENT_REACHED) => {
+                ctx.info(&format!(
+                    "extracted {:.1} mm, peak pull {:.1} N",
+                    mm(pulled),
+                    r.peak
+                ));
+                return Ok(Status::Success);
+            }
+            Some(BtStopKind::FORCE_LIMIT) => {
+                return Err(format!(
+                    "stuck after {:.1} mm of {:.1} mm: the pull reached {:.1} N, over the limit {:.1} N",
+                    mm(pulled),
+                    mm(r.distance),
+                    s.stop_value,
+                    r.force_limit
+                ));
+            }
+            Some(_) => return Err(stop_message(&s)),
+        }
+        if ctx.now() >= r.deadline {
+            return Err(format!(
+                "timed out after {} ms at {:.1} mm of {:.1} mm",
+                r.timeout_ms,
+                mm(pulled),
+                mm(r.distance)
+            ));
+        }
+        Ok(Status::Running)
+    }
+}
+
+impl Primitive for Extract {
+    fn manifest() -> Manifest {
+        Manifest::action("Extract")
+            .doc("Pulls along an axis in admittance mode until a displacement is reached (impedance).")
+            .taxonomy(&[15])
+            .control_mode(ControlMode::Impedance)
+            .port(PortDecl::input("arm", PortType::String).default("left").doc("arm role: left or right"))
+            .port(PortDecl::input("axis", PortType::Vec3).default(Vec3::new(0.0, 0.0, 1.0)).doc("pull direction, arm base frame (default up)"))
+            .port(PortDecl::input("distance", PortType::Float).default(0.01).doc("success when the tool has moved this far along the axis, m"))
+            .port(PortDecl::input("speed", PortType::Float).default(0.005).doc("speed of the reference along the axis, m/s, at most 0.01"))
+            .port(PortDecl::input("mass", PortType::Float).default(2.0).doc("admittance mass M, kg"))
+            .port(PortDecl::input("damping", PortType::Float).default(200.0).doc("admittance damping D, N·s/m"))
+            .port(PortDecl::input("stiffness", PortType::Float).default(2000.0).doc("admittance stiffness K, N/m (the tool lags the reference by f/K)"))
+            .port(PortDecl::input("force_limit", PortType::Float).default(20.0).doc("stuck if the pull exceeds this, N"))
+            .port(PortDecl::input("timeout_ms", PortType::Int).default(10_000i64).doc("fail if the distance is not reached after this long, ms"))
+            .port(PortDecl::output("pulled", PortType::Float).doc("distance moved along the axis, m (also on failure)"))
+            .port(PortDecl::output("peak_force", PortType::Float).doc("the largest pull force seen, N"))
+    }
+
+    fn create(config: &Config) -> Result<Self, String> {
+        if let Some(arm) = config.literal_str("arm")
+            && arm != "left"
+            && arm != "right"
+        {
+            return Err(format!(
+                "port `arm`: expected `left` or `right`, found `{arm}`"
+            ));
+        }
+        if config.literal_f64("distance").is_some_and(|d| d <= 0.0) {
+            return Err("port `distance`: must be > 0".into());
+        }
+        for p in ["mass", "damping", "stiffness"] {
+            if config
+                .literal_f64(p)
+                .is_some_and(|v| v < 0.0 || (p == "mass" && v == 0.0))
+            {
+                return Err(format!("port `{p}`: must be positive"));
+            }
+        }
+        Ok(Extract::default())
+    }
+
+    fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
+        let Some(r) = &mut self.run else {
+            return match Self::start(ctx) {
+                Ok(r) => {
+                    self.run = Some(r);
+                    Status::Running
+                }
+                Err(msg) => {
+                    if let Ok(arm) = ctx.input_str("arm") {
+                        make_safe(ctx, &arm);
+                    }
+                    fail(ctx, &msg)
+                }
+            };
+        };
+        match Self::poll(ctx, r) {
+            Ok(Status::Running) => Status::Running,
+            Ok(st) => {
+                let _ = ctx.force(&r.arm).release();
+                self.run = None;
+                st
+            }
+            Err(msg) => {
+                make_safe(ctx, &r.arm);
+                self.run = None;
+                fail(ctx, &msg)
+            }
+        }
+    }
+
+    fn halt(&mut self, ctx: &mut PrimitiveContext<'_>) {
+        if let Some(r) = self.run.take() {
+            make_safe(ctx, &r.arm);
+            ctx.debug("halted: force control released, arm stopped");
+        }
+    }
+}
+
+bt_plugin_api::export_primitives!(Extract);
