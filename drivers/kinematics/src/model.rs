@@ -7,7 +7,7 @@ use crate::{DOF, Pose};
 
 /// A URDF `<origin>`: a translation (m) and fixed-axis roll-pitch-yaw angles (rad), of a child
 /// frame in its parent. The rotation is `Rz(yaw)·Ry(pitch)·Rx(roll)`, as in URDF.
-#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Origin {
     /// Translation in the parent frame, metres.
     pub xyz: [f64; 3],
@@ -36,7 +36,7 @@ impl Origin {
 
 /// Position, velocity and acceleration limits of one revolute joint (rad, rad/s, rad/s²).
 /// Velocity and acceleration limits are symmetric magnitudes.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct JointLimits {
     /// Lower position limit, rad.
     pub lower: f64,
@@ -78,7 +78,7 @@ impl JointLimits {
 /// One revolute joint as a URDF describes it: the joint frame's origin in the parent link frame,
 /// the rotation axis in the joint frame, and the limits. The child link frame is the joint frame
 /// rotated by `q` about `axis`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct JointSpec {
     /// The joint's name (used in error messages).
     pub name: String,
@@ -91,7 +91,7 @@ pub struct JointSpec {
 }
 
 /// One rigid element of the tool stack (sensor, coupler, gripper, ...).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ToolSegment {
     /// What the segment is, for documentation and logs.
     pub name: String,
@@ -100,7 +100,7 @@ pub struct ToolSegment {
 }
 
 /// The tool stack from the flange to the tool point, as data: the product of its segments.
-#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ToolStack {
     /// Segments from the flange outwards.
     pub segments: Vec<ToolSegment>,
@@ -139,7 +139,9 @@ impl ToolStack {
 }
 
 /// Which set of VS060 joint limits to use.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 pub enum Vs060Limits {
     /// The public URDF / MoveIt limits (J5 ±120°, J6 ±360°).
     #[default]

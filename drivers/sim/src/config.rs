@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// A pose as a cell file writes it: position (m) and fixed-axis roll, pitch, yaw (rad).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PoseConfig {
     pub xyz: [f64; 3],
@@ -33,7 +33,7 @@ impl PoseConfig {
 }
 
 /// One arm: where it stands and how its servo behaves.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ArmConfig {
     /// Arm base in the world frame.
@@ -49,7 +49,7 @@ pub struct ArmConfig {
 }
 
 /// Workspace box (world frame) the tool point must stay in; targets outside are refused.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WorkspaceConfig {
     pub min: [f64; 3],
@@ -58,7 +58,7 @@ pub struct WorkspaceConfig {
 
 /// Series compliance of the F/T sensor and the fingers: the tool-side body that carries the
 /// fingertips and the grasped object hangs on this spring from the arm's nominal tool pose.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ComplianceConfig {
     /// Stiffness across the tool axis (tool x, y), N/m.
@@ -74,7 +74,7 @@ pub struct ComplianceConfig {
 }
 
 /// The penalty contact model.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ContactConfig {
     /// Normal stiffness of one contact probe, N/m.
@@ -94,7 +94,7 @@ pub struct ContactConfig {
 }
 
 /// The Robotiq 2F-85 as simulated.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GripperConfig {
     /// Finger-pad width across the closing direction (tool y), m.
@@ -122,7 +122,7 @@ pub struct GripperConfig {
 }
 
 /// The ATI Gamma SI-32-2.5 as simulated (range and resolution are the device constants).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FtConfig {
     /// Sensor origin along the flange z axis, m.
@@ -142,7 +142,7 @@ pub struct FtConfig {
 }
 
 /// The motion-capture system.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TrackerConfig {
     /// Sample rate, Hz (sample-and-hold between samples).
@@ -158,7 +158,7 @@ pub struct TrackerConfig {
 }
 
 /// The table: a box whose top face is the plane z = `top_z` (world).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TableConfig {
     pub top_z: f64,
@@ -168,7 +168,7 @@ pub struct TableConfig {
 
 /// The pin: a cylinder with a rounded edge at both ends. Its frame has its origin at the centre
 /// of one end face and z along the axis into the pin.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PinConfig {
     pub radius: f64,
@@ -181,7 +181,7 @@ pub struct PinConfig {
 }
 
 /// One hole of the stick, at `(x, y)` on the top face (stick frame).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HoleConfig {
     pub x: f64,
@@ -190,7 +190,7 @@ pub struct HoleConfig {
 
 /// The wooden stick: a box with blind vertical holes in its top (+z) face. Its frame is at the
 /// box centre.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct StickConfig {
     /// Full size (x, y, z), m.
@@ -205,7 +205,7 @@ pub struct StickConfig {
 }
 
 /// Everything the simulated cell needs. [`SimConfig::paper`] is the paper's cell.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SimConfig {
     /// Control (and sensor) period, s. Physics substeps subdivide it.

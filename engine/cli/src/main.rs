@@ -43,7 +43,7 @@ pub enum ClockKind {
 )]
 pub struct Cli {
     /// The tree file to run.
-    #[arg(required_unless_present_any = ["list_kinds", "schema", "list_primitives"])]
+    #[arg(required_unless_present_any = ["list_kinds", "schema", "list_primitives", "cell_schema"])]
     pub tree: Option<PathBuf>,
     /// Check the tree and exit: 0 if valid, 2 with diagnostics if not.
     #[arg(long)]
@@ -78,6 +78,13 @@ pub struct Cli {
     /// Print the final blackboard after the run.
     #[arg(long)]
     pub blackboard: bool,
+    /// The cell to run on: which driver serves each device, and its parameters (see
+    /// trees/cells/). Without it: the paper's simulated bimanual cell.
+    #[arg(long, value_name = "FILE")]
+    pub cell: Option<PathBuf>,
+    /// Print the JSON Schema for cell files, and exit.
+    #[arg(long)]
+    pub cell_schema: bool,
     /// Run N independent trials (fresh perception errors each, seeds S..S+N-1) on every core,
     /// and report the success rate, task times and failure reasons.
     #[arg(long, value_name = "N")]
@@ -127,6 +134,10 @@ fn main() -> ExitCode {
 }
 
 fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
+    if cli.cell_schema {
+        outp!("{}", bt_host::cell_file::cell_schema_text());
+        return Ok(ExitCode::SUCCESS);
+    }
     // The cell exists before the kinds are registered: primitives reach devices through it.
     let cell = run::Cell::new(cli)?;
     let (registry, plugins) = plugins::registry(cli, Some(cell.shared.clone()))?;

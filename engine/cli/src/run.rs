@@ -81,19 +81,29 @@ impl Cell {
         Self::new_seeded(cli, cli.seed)
     }
 
-    /// The cell of one run or trial. The seed draws the simulator's perception errors.
-    pub fn new_seeded(cli: &Cli, _seed: u64) -> anyhow::Result<Cell> {
-        // Until the simulated cell is wired in, runs use the scripted mock cell, and say so.
-        let mock = driver_mock::MockCell::new();
+    /// The cell of one run or trial: `--cell FILE`, or the paper's simulated cell. The seed draws
+    /// the simulator's perception errors and noise.
+    pub fn new_seeded(cli: &Cli, seed: u64) -> anyhow::Result<Cell> {
+        let file = cell_file(cli)?;
+        let built = file.build(seed).map_err(|e| anyhow::anyhow!("{e}"))?;
         Ok(Cell {
-            shared: std::sync::Arc::new(std::sync::Mutex::new(bt_host::Cell::from_mock(&mock))),
-            world: Box::new(mock),
-            label: Self::describe(cli),
+            shared: built.shared,
+            world: built.world,
+            label: built.label,
         })
     }
 
-    pub fn describe(_cli: &Cli) -> String {
-        "scripted mock cell (driver-mock: no physics, no simulator)".into()
+    pub fn describe(cli: &Cli) -> String {
+        cell_file(cli)
+            .map(|f| f.name)
+            .unwrap_or_else(|e| e.to_string())
+    }
+}
+
+fn cell_file(cli: &Cli) -> anyhow::Result<bt_host::cell_file::CellFile> {
+    match &cli.cell {
+        Some(p) => bt_host::cell_file::CellFile::load(p).map_err(|e| anyhow::anyhow!("{e}")),
+        None => Ok(bt_host::cell_file::CellFile::paper()),
     }
 }
 

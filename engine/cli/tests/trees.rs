@@ -16,6 +16,10 @@ fn tree_files(dir: &Path, out: &mut Vec<PathBuf>) {
     for e in std::fs::read_dir(dir).expect("trees/ exists") {
         let p = e.expect("dir entry").path();
         if p.is_dir() {
+            // Cell descriptions have their own schema and test.
+            if p.file_name().is_some_and(|n| n == "cells") {
+                continue;
+            }
             tree_files(&p, out);
         } else if p.extension().is_some_and(|x| x == "yaml") {
             out.push(p);
@@ -129,4 +133,54 @@ fn the_schema_rejects_what_the_loader_rejects() {
         !check("trees: {M: {rot: AlwaysSuccess}}"),
         "misspelt tree field"
     );
+}
+
+#[test]
+fn committed_cell_schema_matches_and_cell_files_validate() {
+    let out = bt_run().arg("--cell-schema").output().expect("bt-run runs");
+    assert!(out.status.success());
+    let generated = String::from_utf8(out.stdout).expect("utf-8");
+    let path = root().join("schemas/cell.schema.json");
+    if std::env::var_os("UPDATE_SCHEMAS").is_some() {
+        std::fs::write(&path, &generated).expect("write schema");
+    }
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        committed == generated,
+        "schemas/cell.schema.json is out of date: run `UPDATE_SCHEMAS=1 cargo test -p bt-run --test trees`"
+    );
+    let schema: serde_json::Value = serde_json::from_str(&generated).expect("schema is JSON");
+    let validator = jsonschema::draft7::new(&schema).expect("schema compiles");
+    let dir = root().join("trees/cells");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).expect("trees/cells exists") {
+        let f = e.expect("entry").path();
+        let text = std::fs::read_to_string(&f).expect("read cell");
+        assert_eq!(
+            text.lines().next().unwrap_or(""),
+            "# yaml-language-server: $schema=../../schemas/cell.schema.json",
+            "{}",
+            f.display()
+        );
+        let doc: serde_json::Value = serde_yaml_ng::from_str(&text).expect("cell is YAML");
+        let errors: Vec<String> = validator.iter_errors(&doc).map(|e| e.to_string()).collect();
+        assert!(errors.is_empty(), "{}: {}", f.display(), errors.join("; "));
+        let out = bt_run()
+            .args(["trees/examples/try_catch.yaml", "--validate", "--cell"])
+            .arg(&f)
+            .current_dir(root())
+            .output()
+            .expect("runs");
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            f.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        n += 1;
+    }
+    assert!(n >= 2);
+    let bad = validator
+        .is_valid(&serde_json::json!({"name": "x", "devices": {"left": {"arm": "teleport"}}}));
+    assert!(!bad, "an unknown driver must not validate");
 }

@@ -258,6 +258,26 @@ impl Cell {
         });
     }
 
+    /// Changes an arm's force-controller configuration (tool point in the sensor frame, the
+    /// end-effector's inertial parameters, filter cut-off). Not while a force task runs.
+    pub fn configure_force(
+        &mut self,
+        role: &str,
+        f: impl FnOnce(&mut ControllerConfig),
+    ) -> HostResult<()> {
+        let slot = self.arm_slot(role)?;
+        if slot.active.is_some() {
+            return Err(HostError::safety(format!(
+                "arm `{role}`: cannot reconfigure force control while a force task runs"
+            )));
+        }
+        let mut config = *slot.controller.config();
+        f(&mut config);
+        slot.controller = ForceController::new(config)
+            .map_err(|e| HostError::safety(format!("arm `{role}`: force control: {e}")))?;
+        Ok(())
+    }
+
     pub fn add_gripper(&mut self, role: &str, g: Box<dyn Gripper>) {
         self.grippers.push((role.into(), g));
     }
@@ -838,10 +858,12 @@ impl Cell {
                     Some(Err(e)) => return Err(format!("F/T sensor `{role}`: {e}")),
                     None => return Err(format!("arm `{role}` has no F/T sensor")),
                 };
+                // The arm reports its tool pose; the controller wants the sensor's.
                 let sensor_pose = slot
                     .arm
                     .tool_pose()
-                    .map_err(|e| format!("arm `{role}` tool pose: {e}"))?;
+                    .map_err(|e| format!("arm `{role}` tool pose: {e}"))?
+                    * slot.controller.config().tcp_in_sensor.inverse();
                 let a = slot.active.as_mut().expect("checked above");
                 let dt = a
                     .last_update

@@ -11,10 +11,12 @@
 //! See `docs/plugins.md`.
 
 pub mod cell;
+pub mod cell_file;
 mod convert;
 pub mod leaf;
 pub mod loader;
 pub mod runner;
+mod sim;
 pub mod testing;
 
 pub use cell::{
