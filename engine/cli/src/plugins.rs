@@ -17,9 +17,15 @@ use bt_plugin_api::abi::BtPluginTable;
 fn standard_tables() -> Vec<(&'static BtPluginTable, &'static str)> {
     vec![
         (primitive_approach::bt_plugin_table(), "primitive-approach"),
-        (primitive_contact_hold::bt_plugin_table(), "primitive-contact-hold"),
+        (
+            primitive_contact_hold::bt_plugin_table(),
+            "primitive-contact-hold",
+        ),
         (primitive_grasp::bt_plugin_table(), "primitive-grasp"),
-        (primitive_slide_explore::bt_plugin_table(), "primitive-slide-explore"),
+        (
+            primitive_slide_explore::bt_plugin_table(),
+            "primitive-slide-explore",
+        ),
         (primitive_insert::bt_plugin_table(), "primitive-insert"),
         (primitive_release::bt_plugin_table(), "primitive-release"),
         (primitive_extract::bt_plugin_table(), "primitive-extract"),
