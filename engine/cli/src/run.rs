@@ -278,7 +278,8 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
         }
     }
     Ok(match outcome {
-        Some(Status::Success) => ExitCode::SUCCESS,
+        // A skipped root did what its guard asked: nothing.
+        Some(Status::Success | Status::Skipped) => ExitCode::SUCCESS,
         Some(_) => ExitCode::from(1),
         None => ExitCode::from(3),
     })

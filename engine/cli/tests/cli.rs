@@ -59,6 +59,13 @@ fn exit_codes() {
     assert_eq!(out.status.code(), Some(3));
     assert!(String::from_utf8_lossy(&out.stdout).contains("stopped by --max-ticks"));
     assert_eq!(bt_run(&["does/not/exist.yaml"]).status.code(), Some(2));
+    let skipped = write_tree(
+        "skipped.yaml",
+        "trees: {M: {root: {AlwaysFailure: {skip_if: \"true == true\"}}}}\n",
+    );
+    let out = bt_run(&[skipped.to_str().unwrap(), "--max-ticks", "50"]);
+    assert_eq!(out.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("outcome    skipped"));
     assert_eq!(
         bt_run(&["trees/pin_insertion.yaml", "--validate"])
             .status

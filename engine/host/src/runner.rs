@@ -50,7 +50,7 @@ impl Default for RunConfig {
 /// Why a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EndReason {
-    /// The root returned Success or Failure.
+    /// The root returned Success, Failure or Skipped.
     Finished,
     TickLimit,
     TimeLimit,
@@ -111,7 +111,8 @@ pub fn run_with_hooks(
         let now = world.now();
         let status = tree.tick(now, sink);
         ticks += 1;
-        if status.is_completed() {
+        // Success, Failure, or Skipped (a root whose guard skipped it): the run is over.
+        if status != Status::Running {
             return RunOutcome {
                 status,
                 ticks,
