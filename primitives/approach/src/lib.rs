@@ -3,6 +3,10 @@
 //! Moves the tool of arm `arm` (with or without a gripped object) to `offset` expressed in the
 //! frame of the tracked body `object` (empty: the arm's base frame), e.g. 50 mm above the pin,
 //! and succeeds once the motion is done and the tool is within `tolerance` / `angle_tolerance`.
+//! With `object_orientation: false` only the tracked *position* is used: `offset` is then
+//! expressed in axes parallel to the arm's base frame, placed at the tracked origin, so the
+//! tracker's orientation error (up to ±0.05 rad) neither tilts the tool nor swings the offset
+//! (50 mm above the object, 0.05 rad would shift the target by 2.5 mm).
 //! Fails on: a refused or unreachable target, a lost or unknown tracked body, `timeout_ms`,
 //! an arm fault. Halt stops the arm.
 
@@ -40,6 +44,7 @@ impl Approach {
         let tolerance = ctx.input_f64("tolerance").map_err(e)?;
         let angle_tolerance = ctx.input_f64("angle_tolerance").map_err(e)?;
         let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
+        let use_orientation = ctx.input_bool("object_orientation").map_err(e)?;
         let target = if object.is_empty() {
             offset
         } else {
@@ -51,7 +56,13 @@ impl Approach {
                 return Err(format!("tracker lost `{object}`"));
             }
             let base = ctx.arm(&arm).base_pose().map_err(e)?;
-            base.inverse() * (tracked.pose * offset)
+            let in_base = base.inverse() * tracked.pose;
+            if use_orientation {
+                in_base * offset
+            } else {
+                // Base-frame axes at the tracked origin.
+                Pose::new(in_base.position + offset.position, offset.orientation)
+            }
         };
         let id = ctx
             .arm(&arm)
@@ -81,6 +92,7 @@ impl Primitive for Approach {
             .port(PortDecl::input("arm", PortType::String).default("left").doc("arm role: left or right"))
             .port(PortDecl::input("object", PortType::String).default("").doc("tracked body whose frame `offset` is in; empty = the arm's base frame"))
             .port(PortDecl::input("offset", PortType::Pose).default(Pose::IDENTITY).doc("target tool pose in the object's frame (e.g. 50 mm above the pin)"))
+            .port(PortDecl::input("object_orientation", PortType::Bool).default(true).doc("use the tracked orientation; false = only the tracked position, `offset` in base-frame axes at it"))
             .port(PortDecl::input("speed", PortType::Float).default(0.05).doc("tool linear speed, m/s (refused above the arm's limit)"))
             .port(PortDecl::input("tolerance", PortType::Float).default(0.001).doc("position tolerance, m"))
             .port(PortDecl::input("angle_tolerance", PortType::Float).default(0.01).doc("orientation tolerance, rad"))

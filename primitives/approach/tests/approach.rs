@@ -183,3 +183,34 @@ fn bad_arm_literal_is_a_load_error() {
         "{err:?}"
     );
 }
+
+#[test]
+fn object_orientation_false_uses_only_the_tracked_position() {
+    let (mock, mut h) = host();
+    // The tracker reports the pin yawed and tilted (an orientation error); the tool must still
+    // end 50 mm straight above the tracked origin, pointing straight down.
+    let base = MockCell::base_pose(Side::Left);
+    mock.tracker().set_body(
+        "pin",
+        base * pose_from_xyz_rpy([0.4, 0.05, 0.0], [0.05, -0.04, 0.3]),
+    );
+    let node = above_pin().port("object_orientation", Literal::Bool(false));
+    let (out, ev) = h.run_node(node);
+    assert_eq!(out.status, Status::Success, "{:?}", TestHost::errors(&ev));
+    let pose = mock.arm(Side::Left).current_pose();
+    let p = pose.translation.vector;
+    assert!(
+        (p - nalgebra::Vector3::new(0.4, 0.05, 0.05)).norm() < 1e-6,
+        "{p:?}"
+    );
+    let z = pose.rotation * nalgebra::Vector3::z();
+    assert!(
+        (z + nalgebra::Vector3::z()).norm() < 1e-9,
+        "tool axis {z:?}"
+    );
+    // With the orientation (the default) the same offset is swung by the tilt.
+    let (out, _) = h.run_node(above_pin());
+    assert_eq!(out.status, Status::Success);
+    let q = mock.arm(Side::Left).current_pose().translation.vector;
+    assert!((q - p).norm() > 1e-3, "{q:?}");
+}
