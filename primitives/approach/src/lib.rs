@@ -7,6 +7,10 @@
 //! expressed in axes parallel to the arm's base frame, placed at the tracked origin, so the
 //! tracker's orientation error (up to ±0.05 rad) neither tilts the tool nor swings the offset
 //! (50 mm above the object, 0.05 rad would shift the target by 2.5 mm).
+//! With `from_current: true` (and no `object`) the target is relative to the tool's current
+//! pose: its position plus `offset`'s position (base-frame axes), `offset`'s rotation applied in
+//! the base frame to the current orientation (identity keeps it): "lift 5 mm" is
+//! `offset: [0, 0, 0.005, 0, 0, 0]`.
 //! Fails on: a refused or unreachable target, a lost or unknown tracked body, `timeout_ms`,
 //! an arm fault. Halt stops the arm.
 
@@ -45,7 +49,22 @@ impl Approach {
         let angle_tolerance = ctx.input_f64("angle_tolerance").map_err(e)?;
         let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
         let use_orientation = ctx.input_bool("object_orientation").map_err(e)?;
-        let target = if object.is_empty() {
+        let from_current = ctx.input_bool("from_current").map_err(e)?;
+        let target = if from_current {
+            if !object.is_empty() {
+                return Err(
+                    "`from_current` moves relative to the tool; leave `object` empty".into(),
+                );
+            }
+            let now = ctx
+                .arm(&arm)
+                .tool_pose()
+                .map_err(|x| format!("arm fault: {x}"))?;
+            Pose::new(
+                now.position + offset.position,
+                offset.orientation * now.orientation,
+            )
+        } else if object.is_empty() {
             offset
         } else {
             let tracked = ctx
@@ -93,6 +112,7 @@ impl Primitive for Approach {
             .port(PortDecl::input("object", PortType::String).default("").doc("tracked body whose frame `offset` is in; empty = the arm's base frame"))
             .port(PortDecl::input("offset", PortType::Pose).default(Pose::IDENTITY).doc("target tool pose in the object's frame (e.g. 50 mm above the pin)"))
             .port(PortDecl::input("object_orientation", PortType::Bool).default(true).doc("use the tracked orientation; false = only the tracked position, `offset` in base-frame axes at it"))
+            .port(PortDecl::input("from_current", PortType::Bool).default(false).doc("`offset` is relative to the current tool pose (position in base-frame axes, rotation applied in the base frame)"))
             .port(PortDecl::input("speed", PortType::Float).default(0.05).doc("tool linear speed, m/s (refused above the arm's limit)"))
             .port(PortDecl::input("tolerance", PortType::Float).default(0.001).doc("position tolerance, m"))
             .port(PortDecl::input("angle_tolerance", PortType::Float).default(0.01).doc("orientation tolerance, rad"))

@@ -214,3 +214,39 @@ fn object_orientation_false_uses_only_the_tracked_position() {
     let q = mock.arm(Side::Left).current_pose().translation.vector;
     assert!((q - p).norm() > 1e-3, "{q:?}");
 }
+
+#[test]
+fn from_current_lifts_relative_to_the_tool() {
+    let (mock, mut h) = host();
+    let (out, _) = h.run_node(above_pin());
+    assert_eq!(out.status, Status::Success);
+    let before = mock.arm(Side::Left).current_pose();
+    let lift = NodeDef::new("Approach")
+        .port("from_current", Literal::Bool(true))
+        .port(
+            "offset",
+            Literal::List(
+                [0.0, 0.01, 0.005, 0.0, 0.0, 0.0]
+                    .into_iter()
+                    .map(Literal::Float)
+                    .collect(),
+            ),
+        );
+    let (out, ev) = h.run_node(lift);
+    assert_eq!(out.status, Status::Success, "{:?}", TestHost::errors(&ev));
+    let after = mock.arm(Side::Left).current_pose();
+    let d = after.translation.vector - before.translation.vector;
+    assert!(
+        (d - nalgebra::Vector3::new(0.0, 0.01, 0.005)).norm() < 1e-9,
+        "{d:?}"
+    );
+    assert!(
+        after.rotation.angle_to(&before.rotation) < 1e-9,
+        "orientation kept"
+    );
+    // With an object it is an error, not a guess.
+    let bad = NodeDef::new("Approach")
+        .port("from_current", Literal::Bool(true))
+        .port("object", Literal::Str("pin".into()));
+    fails_with(&mut h, bad, "leave `object` empty");
+}
