@@ -38,6 +38,7 @@
 //! See `docs/plugins.md` for the ABI, the symbol and version rule, and the host's safety checks.
 
 pub mod abi;
+pub mod compliant;
 pub mod export;
 pub mod json;
 pub mod math;

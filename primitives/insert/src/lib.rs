@@ -11,12 +11,12 @@
 //! `timeout_ms`, an F/T sensor error, saturation or stale stream, and a controller or host safety
 //! stop. Success and failure release the force control; halt releases it and stops the arm.
 
-use bt_plugin_api::abi::BtForceLimits;
+use bt_plugin_api::compliant::{
+    check_sensor, force_limits as limits, frame_for_axis, make_safe, mm, stop_message,
+};
 use bt_plugin_api::prelude::*;
 use std::time::Duration;
 
-/// An F/T reading older than this is a stale stream.
-const MAX_READING_AGE: Duration = Duration::from_millis(50);
 /// Progress below this is no progress (m).
 const PROGRESS: f64 = 0.0001;
 
@@ -38,100 +38,9 @@ struct Run {
     last_progress: Duration,
 }
 
-/// The task frame whose +z is `-axis`, so a setpoint `-f` on z pushes with `f` along `axis`.
-fn frame_for_axis(axis: Vec3) -> Pose {
-    let n = axis.norm();
-    let u = axis.scale(-1.0 / n);
-    let z = Vec3::new(0.0, 0.0, 1.0);
-    let c = z.dot(&u);
-    let q = if c < -1.0 + 1e-12 {
-        Quat::from_axis_angle(Vec3::new(1.0, 0.0, 0.0), std::f64::consts::PI)
-    } else {
-        Quat::from_axis_angle(z.cross(&u), c.clamp(-1.0, 1.0).acos())
-    };
-    Pose::new(Vec3::ZERO, q)
-}
-
-/// The controller's default saturations, with this approach speed and a perturbation bound
-/// large enough for `travel`.
-fn limits(approach_speed: f64, travel: f64) -> BtForceLimits {
-    BtForceLimits {
-        use_default: 0,
-        max_speed: [0.01, 0.01, 0.01, 0.1, 0.1, 0.1],
-        approach_speed: [
-            approach_speed,
-            approach_speed,
-            approach_speed,
-            0.02,
-            0.02,
-            0.02,
-        ],
-        max_translation: (travel + 0.005).max(0.02),
-        max_rotation: 0.1,
-    }
-}
-
-/// Checks the arm's F/T sensor: an error, saturation or a stale stream is a failure message.
-fn check_sensor(ctx: &PrimitiveContext<'_>, arm: &str) -> Result<(), String> {
-    let r = ctx
-        .ft(arm)
-        .read()
-        .map_err(|e| format!("F/T sensor fault: {e}"))?;
-    match r.status {
-        SensorStatus::Ok => {}
-        SensorStatus::Saturated(mask) => {
-            let names: Vec<&str> = ["fx", "fy", "fz", "tx", "ty", "tz"]
-                .iter()
-                .enumerate()
-                .filter(|(k, _)| mask & (1 << k) != 0)
-                .map(|(_, n)| *n)
-                .collect();
-            return Err(format!(
-                "F/T sensor saturated on {} (reading at the end of its range)",
-                names.join(", ")
-            ));
-        }
-        SensorStatus::Stale => return Err("F/T sensor stream is stale".into()),
-    }
-    let age = ctx.now().saturating_sub(r.stamp);
-    if age > MAX_READING_AGE {
-        return Err(format!(
-            "F/T sensor stream is stale: the last reading is {} ms old",
-            age.as_millis()
-        ));
-    }
-    Ok(())
-}
-
-/// Why a latched force-task stop is a failure.
-fn stop_message(s: &ForceState) -> String {
-    match s.stop {
-        BtStopKind::FORCE_LIMIT => format!("force limit: the force reached {:.1} N", s.stop_value),
-        BtStopKind::CONTROLLER_FAULT => {
-            "force controller fault (a sensor reading beyond its range or a non-finite input)"
-                .into()
-        }
-        BtStopKind::HOST_SAFETY => {
-            "the host stopped the force task (a device fault or a workspace/safety limit)".into()
-        }
-        BtStopKind::TIMEOUT => "the force task timed out".into(),
-        other => format!("the force task stopped ({})", other.0),
-    }
-}
-
 fn fail(ctx: &PrimitiveContext<'_>, msg: &str) -> Status {
     ctx.error(&format!("insert: {msg}"));
     Status::Failure
-}
-
-/// Releases the force control and stops the arm (best effort).
-fn make_safe(ctx: &PrimitiveContext<'_>, arm: &str) {
-    let _ = ctx.force(arm).release();
-    let _ = ctx.arm(arm).stop();
-}
-
-fn mm(x: f64) -> f64 {
-    x * 1000.0
 }
 
 impl Insert {
