@@ -134,3 +134,26 @@ impl TestHost {
             .collect()
     }
 }
+
+/// The path of a primitive's built cdylib, for dlopen tests.
+///
+/// A primitive crate has `crate-type = ["cdylib", "rlib"]`, so the compilation that builds its
+/// rlib for the test also writes the cdylib into the target's `deps/` (and, for a top-level
+/// build, its parent). The test executable lives in `deps/`, which respects `CARGO_TARGET_DIR`.
+pub fn built_cdylib(crate_name: &str) -> std::path::PathBuf {
+    let name = format!(
+        "{}{}.{}",
+        std::env::consts::DLL_PREFIX,
+        crate_name.replace('-', "_"),
+        std::env::consts::DLL_EXTENSION
+    );
+    let exe = std::env::current_exe().expect("the test executable has a path");
+    let deps = exe.parent().expect("the test executable is in a directory");
+    for dir in [deps.parent().unwrap_or(deps), deps] {
+        let p = dir.join(&name);
+        if p.is_file() {
+            return p;
+        }
+    }
+    panic!("{name} not found next to {}", deps.display());
+}

@@ -8,20 +8,7 @@ use driver_mock::{MockCell, Side};
 use std::path::PathBuf;
 
 fn cdylib() -> PathBuf {
-    let name = format!(
-        "{}primitive_grasp.{}",
-        std::env::consts::DLL_PREFIX,
-        std::env::consts::DLL_EXTENSION
-    );
-    let exe = std::env::current_exe().unwrap();
-    let deps = exe.parent().unwrap();
-    for dir in [deps.parent().unwrap(), deps] {
-        let p = dir.join(&name);
-        if p.is_file() {
-            return p;
-        }
-    }
-    panic!("{name} not found next to {}", deps.display());
+    bt_host::testing::built_cdylib("primitive_grasp")
 }
 
 #[test]

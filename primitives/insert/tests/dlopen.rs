@@ -10,20 +10,7 @@ use nalgebra::Vector3;
 use std::path::PathBuf;
 
 fn cdylib() -> PathBuf {
-    let name = format!(
-        "{}primitive_insert.{}",
-        std::env::consts::DLL_PREFIX,
-        std::env::consts::DLL_EXTENSION
-    );
-    let exe = std::env::current_exe().unwrap();
-    let deps = exe.parent().unwrap();
-    for dir in [deps.parent().unwrap(), deps] {
-        let p = dir.join(&name);
-        if p.is_file() {
-            return p;
-        }
-    }
-    panic!("{name} not found next to {}", deps.display());
+    bt_host::testing::built_cdylib("primitive_insert")
 }
 
 #[test]
