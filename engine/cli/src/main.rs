@@ -45,7 +45,11 @@ pub struct Cli {
     /// The tree file to run.
     #[arg(required_unless_present_any = ["list_kinds", "schema", "list_primitives", "cell_schema"])]
     pub tree: Option<PathBuf>,
-    /// Check the tree and exit: 0 if valid, 2 with diagnostics if not.
+    /// Run (or validate) this tree of the file instead of its `main:`.
+    #[arg(long, value_name = "NAME")]
+    pub main: Option<String>,
+    /// Check the tree and exit: 0 if valid, 2 with diagnostics if not. A library file without
+    /// `main:` has each of its trees checked.
     #[arg(long)]
     pub validate: bool,
     /// Write the tree as Graphviz DOT to FILE (`-` for stdout) and exit.
@@ -154,7 +158,23 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     let path = cli.tree.as_ref().context("no tree file given")?;
-    let loaded = match bt_yaml::load_file(path, &registry) {
+    if cli.validate && cli.main.is_none() && cli.dot.is_none() {
+        return Ok(match bt_yaml::validate_file(path, &registry) {
+            Ok(trees) => {
+                let list: Vec<String> = trees
+                    .iter()
+                    .map(|(n, k)| format!("`{n}` ({k} nodes)"))
+                    .collect();
+                eprintln!("{}: valid: {}", path.display(), list.join(", "));
+                ExitCode::SUCCESS
+            }
+            Err(diags) => {
+                eprint!("{}", bt_yaml::render(&diags));
+                ExitCode::from(2)
+            }
+        });
+    }
+    let loaded = match bt_yaml::load_file_with_main(path, &registry, cli.main.as_deref()) {
         Ok(l) => l,
         Err(diags) => {
             eprint!("{}", bt_yaml::render(&diags));

@@ -29,6 +29,7 @@ fn standard_tables() -> Vec<(&'static BtPluginTable, &'static str)> {
         (primitive_insert::bt_plugin_table(), "primitive-insert"),
         (primitive_release::bt_plugin_table(), "primitive-release"),
         (primitive_extract::bt_plugin_table(), "primitive-extract"),
+        (primitive_holding::bt_plugin_table(), "primitive-holding"),
         (
             primitive_edge_midline::bt_plugin_table(),
             "primitive-edge-midline",

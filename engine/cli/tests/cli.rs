@@ -28,23 +28,21 @@ fn write_tree(name: &str, text: &str) -> PathBuf {
 }
 
 #[test]
-fn pin_insertion_stand_in_succeeds_with_a_summary() {
+fn pin_insertion_succeeds_on_the_simulated_cell_with_a_summary() {
     let out = bt_run(&["trees/pin_insertion.yaml"]);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(stdout.contains("outcome    success"), "{stdout}");
-    assert!(stdout.contains("sim time   83.000 s"), "{stdout}");
-    assert!(stdout.contains("longest-running leaves"), "{stdout}");
+    for want in [
+        "outcome    success",
+        "cell       paper bimanual cell (simulated) (seed 1)",
+        "primitives (the paper's Table II):",
+        "longest-running leaves",
+        "x real time",
+    ] {
+        assert!(stdout.contains(want), "missing `{want}` in:\n{stdout}");
+    }
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        stderr.contains("start    pin_insertion/compliant_grasp/grasp/approach_pregrasp [2]"),
-        "{stderr}"
-    );
+    assert!(stderr.contains("start    pin_insertion/"), "{stderr}");
 }
 
 #[test]
@@ -161,32 +159,23 @@ fn events_file_is_one_json_object_per_event() {
 
 #[test]
 fn trace_file_is_chrome_trace_json() {
+    let tree = write_tree(
+        "traced.yaml",
+        "trees: {M: {root: {Sequence: {name: seq, children: [{Sleep: {name: wait, msec: 500}}, {Sleep: {name: more, msec: 200}}]}}}}\n",
+    );
     let tr = tmp("trace.json");
-    let out = bt_run(&[
-        "trees/pin_insertion.yaml",
-        "--trace",
-        tr.to_str().unwrap(),
-        "-q",
-    ]);
+    let out = bt_run(&[tree.to_str().unwrap(), "--trace", tr.to_str().unwrap(), "-q"]);
     assert_eq!(out.status.code(), Some(0));
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&tr).unwrap()).expect("trace is JSON");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&tr).unwrap()).expect("trace is JSON");
     let events = v["traceEvents"].as_array().expect("traceEvents");
     let spans: Vec<&serde_json::Value> = events.iter().filter(|e| e["ph"] == "X").collect();
-    assert!(spans.len() >= 20, "{} spans", spans.len());
-    let approach = spans
-        .iter()
-        .find(|e| e["name"] == "approach_pregrasp")
-        .expect("approach span");
-    assert_eq!(approach["ts"].as_f64(), Some(0.0));
-    assert_eq!(approach["dur"].as_f64(), Some(9.0e6));
+    let span = |name: &str| spans.iter().find(|e| e["name"] == name).unwrap_or_else(|| panic!("no span {name}"));
+    assert_eq!(span("wait")["ts"].as_f64(), Some(0.0));
+    assert_eq!(span("wait")["dur"].as_f64(), Some(5.0e5));
+    assert_eq!(span("more")["ts"].as_f64(), Some(5.0e5));
+    assert_eq!(span("seq")["dur"].as_f64(), Some(7.0e5));
     for s in spans {
-        assert!(
-            s["ts"].is_number()
-                && s["dur"].as_f64().unwrap() >= 0.0
-                && s["pid"].is_number()
-                && s["tid"].is_number()
-        );
+        assert!(s["ts"].is_number() && s["dur"].as_f64().unwrap() >= 0.0 && s["pid"].is_number() && s["tid"].is_number());
     }
 }
 

@@ -12,6 +12,7 @@ pub mod schema;
 
 pub use diag::{Diagnostic, Severity, render};
 pub use load::{
-    Loaded, SourceFile, SourceMap, literal, literal_from_str, load_file, load_str, parse_library,
+    Loaded, SourceFile, SourceMap, literal, literal_from_str, load_file, load_file_with_main,
+    load_str, parse_library, validate_file,
 };
 pub use locate::Seg;

@@ -36,6 +36,12 @@ impl SourceMap {
         SourceRef(self.refs.len() as u32 - 1)
     }
 
+    /// The file a definition came from.
+    pub fn file_of(&self, src: SourceRef) -> Option<PathBuf> {
+        let (file, _, _) = self.refs.get(src.0 as usize)?;
+        self.files.get(*file).map(|f| f.path.clone())
+    }
+
     /// Builds a located diagnostic for a source reference (and optionally one of its fields).
     pub fn diagnostic(&self, src: SourceRef, field: Option<&str>, message: String) -> Diagnostic {
         let Some((file, path, kind)) = self.refs.get(src.0 as usize) else {
@@ -79,9 +85,67 @@ pub struct Loaded {
 
 /// Loads the tree file at `path` (and its includes) and builds its main tree.
 pub fn load_file(path: &Path, registry: &Registry) -> Result<Loaded, Vec<Diagnostic>> {
+    load_file_with_main(path, registry, None)
+}
+
+/// [`load_file`], building the tree named `main` instead of the file's `main:`.
+pub fn load_file_with_main(
+    path: &Path,
+    registry: &Registry,
+    main: Option<&str>,
+) -> Result<Loaded, Vec<Diagnostic>> {
     let mut l = Loader::new(registry);
+    l.main_override = main.map(str::to_string);
     l.load_root_file(path);
     l.finish()
+}
+
+/// Checks a file: its main tree, or, in a library file without `main:`, every tree it defines.
+/// Returns each tree built, with its node count.
+pub fn validate_file(
+    path: &Path,
+    registry: &Registry,
+) -> Result<Vec<(String, usize)>, Vec<Diagnostic>> {
+    let mut l = Loader::new(registry);
+    l.main_override = Some(String::new());
+    l.load_root_file(path);
+    let declared_main = l.declared_main.clone();
+    let (library, sources) = (l.library.clone(), l.sources.clone());
+    // The main tree (it may come from an include), then every tree of the file itself.
+    let file0 = sources.files.first().map(|f| f.path.clone());
+    let mut names: Vec<String> = declared_main.into_iter().collect();
+    for t in &library.trees {
+        if sources.file_of(t.source) == file0 && !names.contains(&t.name) {
+            names.push(t.name.clone());
+        }
+    }
+    let mut l2 = l;
+    l2.check_include_cycles();
+    let cycles = l2.check_subtree_cycles();
+    if cycles || l2.diags.iter().any(Diagnostic::is_error) {
+        return Err(l2.diags);
+    }
+    let mut built = Vec::new();
+    let mut diags = Vec::new();
+    for name in names {
+        let lib = TreeLibrary {
+            main: name.clone(),
+            ..library.clone()
+        };
+        match bt_core::build(registry, &lib) {
+            Ok(out) => built.push((name, out.tree.len())),
+            Err(errors) => diags.extend(
+                errors
+                    .iter()
+                    .map(|e| sources.build_diagnostic(e, Severity::Error)),
+            ),
+        }
+    }
+    if diags.is_empty() {
+        Ok(built)
+    } else {
+        Err(diags)
+    }
 }
 
 /// Loads a tree from text; `name` is used in diagnostics, and includes resolve against `dir`.
@@ -114,6 +178,10 @@ struct Loader<'r> {
     file_index: HashMap<PathBuf, NodeIndex>,
     /// Where each tree was first defined, for duplicate reports.
     tree_sources: HashMap<String, SourceRef>,
+    /// The tree to build instead of the file's `main:` (empty: none, for validating a library).
+    main_override: Option<String>,
+    /// The root file's `main:`, if it has one.
+    declared_main: Option<String>,
 }
 
 impl<'r> Loader<'r> {
@@ -126,6 +194,8 @@ impl<'r> Loader<'r> {
             files: DiGraph::new(),
             file_index: HashMap::new(),
             tree_sources: HashMap::new(),
+            main_override: None,
+            declared_main: None,
         }
     }
 
@@ -189,6 +259,11 @@ impl<'r> Loader<'r> {
                 .push(d.help(Some("add `trees: {Main: {root: ...}}`".into())));
         }
         if is_root {
+            self.declared_main = parsed.main.clone();
+        }
+        if is_root && let Some(m) = &self.main_override {
+            self.library.main = m.clone();
+        } else if is_root {
             self.library.main = match (&parsed.main, parsed.trees.len()) {
                 (Some(m), _) => m.clone(),
                 (None, 1) => parsed.trees.keys().next().cloned().unwrap_or_default(),
