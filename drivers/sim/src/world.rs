@@ -518,7 +518,12 @@ impl World {
                     continue;
                 }
                 let wc = bb.maxs.x - bb.mins.x;
-                if new_w > wc {
+                // The first pad touches the object when the half-opening reaches its far side
+                // from the tool axis (an off-centre object is touched before the fingers are
+                // at its width). Waiting for `wc` would press the pad into the static free
+                // object, a force build-up the real pad avoids by pushing it over.
+                let reach = 2.0 * bb.maxs.x.max(-bb.mins.x);
+                if new_w > reach {
                     continue;
                 }
                 if oy < gc.min_grasp_overlap || oz < gc.min_grasp_depth {

@@ -323,3 +323,43 @@ fn same_seed_is_bit_identical_and_seeds_differ() {
     let b = SimCell::paper(12).tracker_error(ObjectId::Pin);
     assert_ne!(a, b);
 }
+
+/// An off-centre pin is caught by the first pad that reaches it and pushed to the middle,
+/// without the pad pressing into it first (free objects are static, so that would be a large
+/// force on the hand).
+#[test]
+fn off_centre_grasp_catches_the_pin_at_the_first_pad_without_a_force_spike() {
+    let cell = SimCell::paper(1);
+    let mut arm = cell.boxed_arm(Side::Left);
+    let mut g = cell.boxed_gripper(Side::Left);
+    let pin = cell.object_pose(ObjectId::Pin);
+    let base = cell.base_pose(Side::Left);
+    // 2.5 mm off the pin's axis across the closing direction (tool x = world y).
+    let centre = pin * nalgebra::Point3::new(0.0, 0.0, 0.015);
+    let at = base.inverse()
+        * pose_from_xyz_rpy(
+            [centre.x, centre.y + 0.0025, centre.z],
+            [PI, 0.0, FRAC_PI_2],
+        );
+    let id = arm
+        .move_cartesian(&at, &CartesianProfile::with_speed(&arm.limits(), 0.25))
+        .unwrap();
+    assert_eq!(
+        wait_done(&cell, || arm.status(id), Duration::from_secs(5)),
+        CommandStatus::Done
+    );
+    let id = g.move_to(0.0, 0.05, 40.0).unwrap();
+    let mut peak: f64 = 0.0;
+    let end = cell.now() + Duration::from_secs(2);
+    while cell.now() < end && !g.status(id).is_finished() {
+        cell.advance(ms(1));
+        peak = peak.max(cell.true_wrench(Side::Left).force.xy().norm());
+    }
+    let st = g.state().unwrap();
+    assert_eq!(st.object, ObjectDetection::ContactWhileClosing);
+    assert!((st.width - 0.008).abs() < 1e-6, "width {}", st.width);
+    assert!(peak < 1.0, "lateral force while closing: {peak} N");
+    // Centred between the pads.
+    let held = cell.object_pose(ObjectId::Pin);
+    assert!((held.translation.y - (centre.y + 0.0025)).abs() < 1e-6);
+}
