@@ -33,6 +33,7 @@ impl Side {
 pub const ARM_BASE_DISTANCE: f64 = 1.042;
 
 type Event = Box<dyn FnOnce(&MockCell) + Send>;
+type Watcher = Box<dyn FnMut(&MockCell) + Send>;
 
 /// The paper's cell as mocks: two VS060 arms, two 2F-85 grippers, two Gamma SI-32-2.5 sensors
 /// (each coupled to its arm), one tracker, all on one [`SimClock`].
@@ -48,6 +49,7 @@ pub struct MockCell {
     tracker: MockTracker,
     events: Arc<Mutex<Vec<(Duration, u64, Event)>>>,
     next_event: Arc<Mutex<u64>>,
+    watchers: Arc<Mutex<Vec<Watcher>>>,
 }
 
 impl fmt::Debug for MockCell {
@@ -91,6 +93,7 @@ impl MockCell {
             clock,
             events: Arc::default(),
             next_event: Arc::default(),
+            watchers: Arc::default(),
         }
     }
 
@@ -192,7 +195,20 @@ impl MockCell {
         }
         let now = self.clock.advance_to(t);
         self.sync_all();
+        // Taken out while they run, so a watcher may script the cell freely.
+        let mut watchers = std::mem::take(&mut *lock(&self.watchers));
+        for w in &mut watchers {
+            w(self);
+        }
+        lock(&self.watchers).extend(watchers);
         now
+    }
+
+    /// Runs `f` after every advance of the clock: a scripted world that reacts to the devices
+    /// (an object that is grasped when the fingers close around it, a tracked body that follows
+    /// the gripper that holds it).
+    pub fn every_step(&self, f: impl FnMut(&MockCell) + Send + 'static) {
+        lock(&self.watchers).push(Box::new(f));
     }
 
     fn sync_all(&self) {
@@ -202,5 +218,28 @@ impl MockCell {
         for g in &self.grippers {
             g.sync();
         }
+    }
+}
+
+#[cfg(test)]
+mod watcher_tests {
+    use super::*;
+
+    #[test]
+    fn watchers_run_after_every_advance_and_may_script_the_cell() {
+        let cell = MockCell::new();
+        let seen = Arc::new(Mutex::new(Vec::new()));
+        let s = seen.clone();
+        cell.every_step(move |c| {
+            s.lock().unwrap().push(c.now());
+            // Scripting from inside a watcher must not deadlock.
+            c.gripper(Side::Left).set_object_width(Some(0.01));
+        });
+        cell.advance(Duration::from_millis(1));
+        cell.advance(Duration::from_millis(2));
+        assert_eq!(
+            *seen.lock().unwrap(),
+            vec![Duration::from_millis(1), Duration::from_millis(3)]
+        );
     }
 }
