@@ -1,8 +1,17 @@
 # yaml-language-server: $schema=../schemas/tree.schema.json
 #
-# The paper's bimanual pin insertion (Table II), as three sub-tasks.
-# Until the primitives exist, each leaf is a Scripted stand-in that runs for the
-# time Table II gives it (at the default 100 Hz tick rate, `running*900` is 9 s).
+# The paper's bimanual pin insertion (Section IV, Table II) on the default cell (the simulated
+# paper cell; `--cell FILE` for another). Three sub-tasks, one after the other, as in the paper:
+#   1. compliant grasp of the lying pin (left arm)       pin_insertion/compliant_grasp.yaml
+#   2. pick & place of the stick (right arm)              pin_insertion/pick_and_place.yaml
+#   3. compliant insertion: edges, middle axis, hole (left) pin_insertion/compliant_insertion.yaml
+# Every primitive leaf carries its taxonomy number and a description, so `bt-run` prints a
+# Table II-style timeline. Limits used (docs/results.md): free-space moves <= 0.2 m/s (the
+# VS060's declared limit is 0.25 m/s), guarded contact moves 10 mm/s, slides 6 mm/s at 3 N,
+# contact holds 3-5 N, insertion 5 N, grip 40 N; every force task stops at 15-20 N.
+#
+# `--set strategy=direct` (bt-run --baseline direct-insert) replaces the exploration by a direct
+# insertion at the perceived hole position, to show why the exploration is needed.
 main: PinInsertion
 include:
   - pin_insertion/compliant_grasp.yaml
@@ -11,10 +20,12 @@ include:
 trees:
   PinInsertion:
     description: Bimanual pin insertion - grasp the pin (left), place the stick (right), insert (left).
+    ports:
+      strategy: {type: string, default: explore, doc: "explore (edges, middle axis, hole search) or direct (baseline: insert at the perceived hole)"}
     root:
       Sequence:
         name: pin_insertion
         children:
           - SubTree: {name: compliant_grasp, tree: CompliantGrasp}
           - SubTree: {name: pick_and_place, tree: PickAndPlace}
-          - SubTree: {name: compliant_insertion, tree: CompliantInsertion}
+          - SubTree: {name: compliant_insertion, tree: CompliantInsertion, strategy: "{strategy}"}

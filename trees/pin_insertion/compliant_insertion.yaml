@@ -1,46 +1,154 @@
 # yaml-language-server: $schema=../../schemas/tree.schema.json
 #
-# Compliant insertion (left arm, Table II 31-83 s): contact the stick, find its two
-# edges by sliding, compute the middle axis, scratch along it until the hole, insert,
-# release. A missed hole is retried a bounded number of times.
+# Compliant insertion (left arm, Table II 31-83 s).
+#
+# Frames: every pose here is in the left arm's base frame (world y - 0.521), whose axes are the
+# world's. The stick is held by the right arm with its long axis along x (its yaw was kept by the
+# pick & place), its top face up. The tool points along -y with the pin pointing straight down
+# (rpy (pi/2, 0, 0): tool x = base x, tool y = up, tool z = -y).
+#
+# The tracker knows the stick to +-3 mm, which is six times what a plain insertion tolerates
+# (0.5 mm). So the tree measures where the stick really is with the pin itself:
+#   1. contact the top face 6 mm before the perceived centre hole (the true hole is then 3-9 mm
+#      ahead along x), 15 mm to one side of the perceived middle;
+#   2. slide across (+y) at 3 N and 6 mm/s until the pin runs off the first long edge;
+#   3. lift, move back 45 mm, contact, slide the other way (-y) to the second edge;
+#   4. the middle axis is half-way between the two edge poses (EdgeMidline, which also checks
+#      that they are 50 mm + 2 x 3.9 mm overshoot apart);
+#   5. scratch along the axis (+x) at 3 N until the pin drops into the hole, then insert it 12 mm
+#      at 5 N with zero lateral force. A missed hole or a jam is retried from the axis (3 tries).
+# `strategy: direct` replaces 1-5 by the baseline: go over the *perceived* hole and push.
 trees:
   CompliantInsertion:
+    description: Insert the pin into the stick's middle hole with the left arm, then release and go home.
+    ports:
+      strategy: {type: string, default: explore, doc: "explore (the paper's edge + hole search) or direct (baseline: push at the perceived hole)"}
     root:
       Sequence:
         name: insert_pin
         children:
-          - Scripted:
+          - Switch:
+              name: strategy
+              variable: "{strategy}"
+              cases: [explore, direct]
+              children:
+                - SubTree: {name: explore, tree: ExploreAndInsert}
+                - SubTree: {name: direct, tree: DirectInsert}
+                - AlwaysFailure: {name: unknown_strategy, description: "strategy must be explore or direct"}
+          # Open to 30 mm (11 mm clear of the pin each side), then straight up along the pin
+          # (tool y), clear of the stick.
+          - Release:
+              name: release_pin
+              taxonomy: 3
+              description: "left: release the pin"
+              arm: left
+              width: 0.03
+              speed: 0.15
+              distance: 0.05
+              retract_speed: 0.2
+              retract_direction: [0.0, 0.0, 1.0]
+          - Approach:
+              name: go_home
+              taxonomy: 2
+              description: "left: go home"
+              arm: left
+              offset: [0.35, 0.0, 0.30, 3.14159265358979, 0.0, 0.0]
+              speed: 0.2
+
+  ExploreAndInsert:
+    description: Find the stick's two edges, compute the middle axis, scratch along it to the hole and insert.
+    root:
+      Sequence:
+        name: explore
+        children:
+          # Turn the pin to point down on the way (90 degrees about tool x) and stop ~8 mm above
+          # the top face (the pin tip is 31 +- 3 mm below the tool point).
+          - Approach:
               name: move_above_stick
               taxonomy: 10
               description: "left: move the pin above the stick"
-              statuses: [running*900, success]
-          - Scripted:
+              arm: left
+              object: stick
+              object_orientation: false
+              offset: [-0.006, 0.015, 0.049, 1.5707963267949, 0.0, 0.0]
+              speed: 0.2
+          - ContactHold:
               name: contact_stick
               taxonomy: 14
               description: "left: contact between the pin and stick"
-              statuses: [running*300, success]
-          - Scripted:
+              arm: left
+              force: 3.0
+              approach_speed: 0.01
+              max_travel: 0.025
+              hold_ms: 100
+              tare: false
+              contact_threshold: 1.5
+          - SlideExplore:
               name: detect_first_edge
               taxonomy: 16
               description: "left: detect first edge of the stick"
-              statuses: [running*1300, success]
-          - Scripted:
+              arm: left
+              direction: [0.0, 1.0, 0.0]
+              normal_force: 3.0
+              speed: 0.006
+              event: edge
+              max_distance: 0.04
+              event_pose: "{edge_a}"
+          - Sequence:
               name: move_above_and_contact
-              taxonomy: 11
-              description: "left: move above and contact the stick"
-              statuses: [running*300, success]
-          - Scripted:
+              children:
+                # The pin hangs just past the edge: straight up before moving across.
+                - Approach:
+                    name: lift_off_edge
+                    taxonomy: 11
+                    description: "left: move above the stick"
+                    arm: left
+                    from_current: true
+                    offset: [0.0, 0.0, 0.004, 0.0, 0.0, 0.0]
+                    speed: 0.05
+                # Back across: 45 mm = 3.9 mm overshoot + 25 mm to the middle + 16 mm.
+                - Approach:
+                    name: move_across
+                    taxonomy: 11
+                    description: "left: move above the stick"
+                    arm: left
+                    from_current: true
+                    offset: [0.0, -0.045, 0.0, 0.0, 0.0, 0.0]
+                    speed: 0.1
+                - ContactHold:
+                    name: contact_again
+                    taxonomy: 14
+                    description: "left: contact the stick"
+                    arm: left
+                    force: 3.0
+                    approach_speed: 0.01
+                    max_travel: 0.025
+                    hold_ms: 100
+                    tare: false
+                    contact_threshold: 1.5
+          - SlideExplore:
               name: detect_second_edge
               taxonomy: 16
               description: "left: detect second edge of the stick"
-              statuses: [running*1100, success]
-          - Scripted:
-              name: move_above_and_contact_again
-              taxonomy: 11
-              description: "left: move above and contact the stick"
-              statuses: [running*300, success]
-          # Stand-in for the middle-axis computation from the two edges.
-          - SetBlackboard: {name: compute_middle_axis, output_key: "{axis_found}", value: true}
+              arm: left
+              direction: [0.0, -1.0, 0.0]
+              normal_force: 3.0
+              speed: 0.006
+              event: edge
+              max_distance: 0.04
+              event_pose: "{edge_b}"
+          # Half-way between the edges: the tool pose that centres the pin across the stick.
+          - EdgeMidline:
+              name: compute_middle_axis
+              description: "left: compute the middle axis from the edges and the 50 mm width"
+              edge_a: "{edge_a}"
+              edge_b: "{edge_b}"
+              axis: [1.0, 0.0, 0.0]
+              width: 0.05
+              overshoot: 0.0039
+              tolerance: 0.003
+              lift: 0.004
+              above: "{axis_start}"
           - RetryUntilSuccessful:
               name: find_hole_and_insert
               num_attempts: 3
@@ -48,18 +156,90 @@ trees:
                 Sequence:
                   name: attempt
                   children:
-                    - Scripted:
+                    # Clear of the edge (first try) or out of a missed/jammed hole (retries).
+                    - Approach:
+                        name: lift_clear
+                        taxonomy: 11
+                        description: "left: move above and contact the stick"
+                        arm: left
+                        from_current: true
+                        offset: [0.0, 0.0, 0.015, 0.0, 0.0, 0.0]
+                        speed: 0.05
+                    - Approach:
+                        name: move_above_axis
+                        taxonomy: 11
+                        description: "left: move above and contact the stick"
+                        arm: left
+                        offset: "{axis_start}"
+                        speed: 0.1
+                    - ContactHold:
+                        name: contact_on_axis
+                        taxonomy: 14
+                        description: "left: contact the stick on the middle axis"
+                        arm: left
+                        force: 3.0
+                        approach_speed: 0.01
+                        max_travel: 0.025
+                        hold_ms: 100
+                        tare: false
+                        contact_threshold: 1.5
+                    # Scratch along the axis: the hole is 3-9 mm ahead.
+                    - SlideExplore:
                         name: find_hole
                         taxonomy: 16
                         description: "left: find the hole"
-                        statuses: [running*700, success]
-                    - Scripted:
+                        arm: left
+                        direction: [1.0, 0.0, 0.0]
+                        normal_force: 3.0
+                        speed: 0.006
+                        event: hole
+                        hole_depth: 0.001
+                        max_distance: 0.02
+                    # f = [0, 0, -5 N], zero force across: 12 mm more (13 of the 15 mm).
+                    - Insert:
                         name: insert
                         taxonomy: 14
                         description: "left: insert the pin"
-                        statuses: [running*200, success]
-          - Scripted:
-              name: release_pin
-              taxonomy: 3
-              description: "left: release the pin"
-              statuses: [running*100, success]
+                        arm: left
+                        force: 5.0
+                        depth: 0.012
+                        approach_speed: 0.01
+                        lateral_compliance: true
+
+  DirectInsert:
+    description: "Baseline: move the pin over the perceived hole and push it in, with no exploration."
+    root:
+      Sequence:
+        name: direct
+        children:
+          # The pin's axis is 4.1 mm behind the closed tips along tool z (it was pinched lying on
+          # the table), i.e. +4.1 mm in y from the tool point: aim that axis at the perceived hole.
+          - Approach:
+              name: move_above_hole
+              taxonomy: 10
+              description: "left: move the pin above the perceived hole"
+              arm: left
+              object: stick
+              object_orientation: false
+              offset: [0.0, -0.0041, 0.049, 1.5707963267949, 0.0, 0.0]
+              speed: 0.2
+          - ContactHold:
+              name: contact_stick
+              taxonomy: 14
+              description: "left: contact between the pin and stick"
+              arm: left
+              force: 3.0
+              approach_speed: 0.01
+              max_travel: 0.025
+              hold_ms: 100
+              tare: false
+              contact_threshold: 1.5
+          - Insert:
+              name: insert
+              taxonomy: 14
+              description: "left: insert the pin"
+              arm: left
+              force: 5.0
+              depth: 0.012
+              approach_speed: 0.01
+              lateral_compliance: true

@@ -1,24 +1,56 @@
 # yaml-language-server: $schema=../../schemas/tree.schema.json
 #
 # Pick & place of the stick (right arm, Table II 13-31 s).
+#
+# The stick is grasped from above across its 50 mm width, 70 mm from its centre towards the
+# robot (-x), clear of the three holes (x = -50, 0, +50 mm; the pads are 22 mm wide). Only the
+# tracked position is used, so the grasp and the move are pure translations: the stick keeps its
+# true yaw (0), and its long axis stays along base x for the left arm's slides.
+#
+# Insertion area: stick centre at world (0.30, -0.10), lifted so its bottom is 50 mm above the
+# table. The right arm holds it there with its tool pointing down; the left arm reaches it
+# with its tool pointing along -y (the pin pointing down), which keeps both wrists well inside
+# their reach (docs/results.md).
 trees:
   PickAndPlace:
+    description: Pick the stick with the right arm and hold it in the insertion area.
     root:
       Sequence:
         name: place_stick
         children:
-          - Scripted:
+          # Tool point 4 mm below the stick's tracked centre: the closed tips (2.3 mm behind the
+          # tool point at a 50 mm width) are 5-11 mm above the table, the pads overlap >= 9 mm.
+          - Approach:
               name: approach_grasp
               taxonomy: 2
               description: "right: approach to the grasp position"
-              statuses: [running*900, success]
-          - Scripted:
+              arm: right
+              object: stick
+              object_orientation: false
+              offset: [-0.07, 0.0, -0.004, 3.14159265358979, 0.0, 1.5707963267949]
+              speed: 0.2
+          - Grasp:
               name: grasp_stick
               taxonomy: 9
               description: "right: grasp the stick"
-              statuses: [running*200, success]
-          - Scripted:
+              arm: right
+              speed: 0.1
+              force: 40.0
+              min_width: 0.045
+          # Up first, then over (a straight line from the table would drag the stick on it).
+          - Approach:
+              name: lift_stick
+              taxonomy: 11
+              description: "right: lift the stick"
+              arm: right
+              from_current: true
+              offset: [0.0, 0.0, 0.06, 0.0, 0.0, 0.0]
+              speed: 0.2
+          # Right base frame: the base is at world y = -0.521.
+          - Approach:
               name: move_to_insertion_area
               taxonomy: 11
               description: "right: move the stick to the insertion area"
-              statuses: [running*700, success]
+              arm: right
+              offset: [0.23, 0.421, 0.055, 3.14159265358979, 0.0, 1.5707963267949]
+              speed: 0.2
