@@ -15,6 +15,8 @@
 trees:
   CompliantGrasp:
     description: Grasp the lying pin with the left arm, holding contact with the table while closing.
+    ports:
+      pregrasp: {type: pose, default: [0.031, 0.0, 0.006, 3.14159265358979, 0.0, 1.5707963267949], doc: "tool pose at the pregrasp, base-frame axes at the pin's tracked origin (its near end face)"}
     root:
       Sequence:
         name: grasp
@@ -39,7 +41,7 @@ trees:
               arm: left
               object: pin
               object_orientation: false
-              offset: [0.031, 0.0, 0.006, 3.14159265358979, 0.0, 1.5707963267949]
+              offset: "{pregrasp}"
               speed: 0.2
           # Guarded move down onto the table at 10 mm/s; hold 5 N.
           - ContactHold:

@@ -10,7 +10,8 @@
 # The tracker knows the stick to +-3 mm, which is six times what a plain insertion tolerates
 # (0.5 mm). So the tree measures where the stick really is with the pin itself:
 #   1. contact the top face 6 mm before the perceived centre hole (the true hole is then 3-9 mm
-#      ahead along x), 15 mm to one side of the perceived middle;
+#      ahead along x), 15 mm to one side of the perceived middle (12-18 mm true: the pin's rim
+#      stays >= 3 mm inside the 25 mm half-width);
 #   2. slide across (+y) at 3 N and 6 mm/s until the pin runs off the first long edge;
 #   3. lift, move back 45 mm, contact, slide the other way (-y) to the second edge;
 #   4. the middle axis is half-way between the two edge poses (EdgeMidline, which also checks
@@ -61,8 +62,10 @@ trees:
       Sequence:
         name: explore
         children:
-          # Turn the pin to point down on the way (90 degrees about tool x) and stop ~8 mm above
-          # the top face (the pin tip is 31 +- 3 mm below the tool point).
+          # Turn the pin to point down on the way (90 degrees about tool x) and stop 8-20 mm above
+          # the top face (the pin tip is 31 +- 3 mm below the tool point, the top +-3 mm). The pin's axis is
+          # 4.1 mm in +y from the tool point (it was pinched lying on the table), so the pin
+          # lands 15 mm (12-18 mm true) to the +y side of the middle.
           - Approach:
               name: move_above_stick
               taxonomy: 10
@@ -70,7 +73,7 @@ trees:
               arm: left
               object: stick
               object_orientation: false
-              offset: [-0.006, 0.015, 0.049, 1.5707963267949, 0.0, 0.0]
+              offset: [-0.006, 0.011, 0.055, 1.5707963267949, 0.0, 0.0]
               speed: 0.2
           - ContactHold:
               name: contact_stick
@@ -208,6 +211,8 @@ trees:
 
   DirectInsert:
     description: "Baseline: move the pin over the perceived hole and push it in, with no exploration."
+    ports:
+      aim: {type: pose, default: [0.0, -0.0041, 0.055, 1.5707963267949, 0.0, 0.0], doc: "tool pose over the perceived middle hole, base-frame axes at the stick's tracked centre"}
     root:
       Sequence:
         name: direct
@@ -221,7 +226,7 @@ trees:
               arm: left
               object: stick
               object_orientation: false
-              offset: [0.0, -0.0041, 0.049, 1.5707963267949, 0.0, 0.0]
+              offset: "{aim}"
               speed: 0.2
           - ContactHold:
               name: contact_stick
