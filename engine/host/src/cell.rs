@@ -153,6 +153,17 @@ struct ActiveForce {
     elapsed: Duration,
 }
 
+/// What an arm feels and where it is (see [`Cell::signals`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmSignals {
+    /// External force on the tool, base frame, N.
+    pub force: Vector3<f64>,
+    /// Tool position, base frame, m.
+    pub position: Vector3<f64>,
+    pub force_control: bool,
+    pub in_contact: bool,
+}
+
 /// A snapshot of an arm's force task for the primitive.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ForceSnapshot {
@@ -564,10 +575,56 @@ impl Cell {
             .map_err(|e| HostError::device(&format!("F/T sensor `{role}`"), &e))
     }
 
+    /// Tares the wrist sensor of `role` (the tool must be in free space).
+    ///
+    /// With an arm on the role, this tares the arm's force-control compensation at the current
+    /// pose (bias = raw − the modelled end-effector gravity), not the device: biasing the device
+    /// as well would remove the end-effector's weight twice, once by the tare and once by the
+    /// gravity model, and the controller would feel a phantom force of m·g. A sensor without an
+    /// arm gets the device's own software bias.
     pub fn ft_bias(&mut self, role: &str) -> HostResult<()> {
-        self.ft(role)?
-            .bias()
-            .map_err(|e| HostError::device(&format!("F/T sensor `{role}` bias"), &e))
+        if !self.arms.iter().any(|a| a.role == role) {
+            return self
+                .ft(role)?
+                .bias()
+                .map_err(|e| HostError::device(&format!("F/T sensor `{role}` bias"), &e));
+        }
+        let reading = self
+            .ft(role)?
+            .read()
+            .map_err(|e| HostError::device(&format!("F/T sensor `{role}` bias"), &e))?;
+        let slot = self.arm_slot(role)?;
+        let sensor_pose = slot
+            .arm
+            .tool_pose()
+            .map_err(|e| HostError::device(&format!("arm `{role}` tool pose"), &e))?
+            * slot.controller.config().tcp_in_sensor.inverse();
+        slot.controller
+            .tare(&reading.wrench, &sensor_pose)
+            .map_err(|e| HostError::safety(format!("F/T sensor `{role}` bias: {e}")))
+    }
+
+    /// What the arm of `role` feels and where it is, for logs and traces: the compensated
+    /// external force (base frame, N: bias and end-effector gravity removed, unfiltered), the
+    /// tool position (base frame, m), and whether a force task runs.
+    pub fn signals(&mut self, role: &str) -> HostResult<ArmSignals> {
+        let reading = self
+            .ft(role)?
+            .read()
+            .map_err(|e| HostError::device(&format!("F/T sensor `{role}`"), &e))?;
+        let slot = self.arm_slot(role)?;
+        let tool = slot
+            .arm
+            .tool_pose()
+            .map_err(|e| HostError::device(&format!("arm `{role}` tool pose"), &e))?;
+        let sensor_pose = tool * slot.controller.config().tcp_in_sensor.inverse();
+        let external = slot.controller.compensate(&reading.wrench, &sensor_pose);
+        Ok(ArmSignals {
+            force: sensor_pose.rotation * external.force,
+            position: tool.translation.vector,
+            force_control: slot.active.is_some(),
+            in_contact: slot.active.as_ref().is_some_and(|a| a.state.in_contact),
+        })
     }
 
     pub fn tracker_pose(&mut self, body: &str) -> HostResult<driver_api::TrackedPose> {

@@ -20,8 +20,8 @@ mod sim;
 pub mod testing;
 
 pub use cell::{
-    Cell, ForceSnapshot, HostError, HostResult, SafetyLimits, SharedCell, StopInfo, Workspace,
-    lock_cell,
+    ArmSignals, Cell, ForceSnapshot, HostError, HostResult, SafetyLimits, SharedCell, StopInfo,
+    Workspace, lock_cell,
 };
 pub use loader::{
     LoadError, PluginSearch, PluginSet, PortInfo, PrimitiveInfo, crate_name_of, is_library,

@@ -82,6 +82,19 @@ mod tests {
     }
 
     #[test]
+    fn a_tare_removes_the_offset_but_not_the_weight_twice() {
+        let mut sim = SimCell::paper(5);
+        let mut cell = Cell::from_sim(&sim);
+        World::advance(&mut sim, Duration::from_millis(50));
+        cell.ft_bias("left").expect("tare");
+        World::advance(&mut sim, Duration::from_millis(20));
+        let s = cell.signals("left").expect("signals");
+        // Free space: only noise remains (before the fix, the weight was removed twice: ~8.8 N).
+        assert!(s.force.norm() < 0.2, "{:?}", s.force);
+        assert!(!s.in_contact && !s.force_control);
+    }
+
+    #[test]
     fn sim_cell_has_both_arms_and_steps() {
         let mut sim = SimCell::paper(3);
         let cell = Cell::from_sim(&sim);

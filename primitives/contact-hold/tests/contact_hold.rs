@@ -226,7 +226,12 @@ trees:
         }
         other => panic!("{other:?}"),
     }
-    assert_eq!(mock.ft(Side::Left).commands().len(), 1, "tared once");
+    // The host tares the force controller's compensation, not the device (see Cell::ft_bias).
+    assert_eq!(
+        mock.ft(Side::Left).commands().len(),
+        0,
+        "the device is not biased"
+    );
 }
 
 #[test]
