@@ -107,16 +107,27 @@ fn cell_file(cli: &Cli) -> anyhow::Result<bt_host::cell_file::CellFile> {
     }
 }
 
-/// Between ticks: stop on Ctrl-C, pace wall-clock runs.
+/// Between ticks: stop on Ctrl-C, pace wall-clock runs, sample the arms' signals for the trace.
 struct Hooks {
     stop: Arc<AtomicBool>,
     clock: ClockKind,
     wall_start: Instant,
     world_start: Duration,
+    /// With `--trace`: the cell to sample, and the samples (time, role, signals).
+    sample: Option<bt_host::SharedCell>,
+    samples: Vec<(Duration, String, bt_host::ArmSignals)>,
 }
 
 impl bt_host::RunHooks for Hooks {
     fn after_tick(&mut self, _ticks: u64, now: Duration) -> bool {
+        if let Some(cell) = &self.sample {
+            let mut c = bt_host::lock_cell(cell);
+            for role in c.roles() {
+                if let Ok(s) = c.signals(&role) {
+                    self.samples.push((now, role, s));
+                }
+            }
+        }
         if self.clock == ClockKind::Wall {
             let due = now.saturating_sub(self.world_start);
             let elapsed = self.wall_start.elapsed();
@@ -177,6 +188,8 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
         clock: cli.clock,
         wall_start,
         world_start: cell.world.now(),
+        sample: cli.trace.as_ref().map(|_| cell.shared.clone()),
+        samples: Vec::new(),
     };
     let result = {
         let mut sinks: Vec<&mut dyn EventSink> = vec![&mut live, &mut stats, &mut timeline];
@@ -209,6 +222,33 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
 
     if let Some(e) = events {
         e.finish().context("writing the events file")?;
+    }
+    if let Some(t) = trace.as_mut() {
+        // The force profile under the primitives, as Perfetto counters.
+        for (time, role, s) in &hooks.samples {
+            t.counter(
+                &format!("{role} force (N, base frame)"),
+                *time,
+                &[("fx", s.force.x), ("fy", s.force.y), ("fz", s.force.z)],
+            );
+            t.counter(
+                &format!("{role} tool position (mm, base frame)"),
+                *time,
+                &[
+                    ("x", s.position.x * 1e3),
+                    ("y", s.position.y * 1e3),
+                    ("z", s.position.z * 1e3),
+                ],
+            );
+            t.counter(
+                &format!("{role} contact"),
+                *time,
+                &[
+                    ("in contact", f64::from(u8::from(s.in_contact))),
+                    ("force control", f64::from(u8::from(s.force_control))),
+                ],
+            );
+        }
     }
     if let (Some(t), Some(f)) = (trace, trace_file) {
         serde_json::to_writer(BufWriter::new(f), &t.into_json())

@@ -30,7 +30,12 @@ fn write_tree(name: &str, text: &str) -> PathBuf {
 #[test]
 fn pin_insertion_succeeds_on_the_simulated_cell_with_a_summary() {
     let out = bt_run(&["trees/pin_insertion.yaml"]);
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stdout = String::from_utf8_lossy(&out.stdout);
     for want in [
         "outcome    success",
@@ -164,19 +169,44 @@ fn trace_file_is_chrome_trace_json() {
         "trees: {M: {root: {Sequence: {name: seq, children: [{Sleep: {name: wait, msec: 500}}, {Sleep: {name: more, msec: 200}}]}}}}\n",
     );
     let tr = tmp("trace.json");
-    let out = bt_run(&[tree.to_str().unwrap(), "--trace", tr.to_str().unwrap(), "-q"]);
+    let out = bt_run(&[
+        tree.to_str().unwrap(),
+        "--trace",
+        tr.to_str().unwrap(),
+        "-q",
+    ]);
     assert_eq!(out.status.code(), Some(0));
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&tr).unwrap()).expect("trace is JSON");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&tr).unwrap()).expect("trace is JSON");
     let events = v["traceEvents"].as_array().expect("traceEvents");
     let spans: Vec<&serde_json::Value> = events.iter().filter(|e| e["ph"] == "X").collect();
-    let span = |name: &str| spans.iter().find(|e| e["name"] == name).unwrap_or_else(|| panic!("no span {name}"));
+    let span = |name: &str| {
+        spans
+            .iter()
+            .find(|e| e["name"] == name)
+            .unwrap_or_else(|| panic!("no span {name}"))
+    };
     assert_eq!(span("wait")["ts"].as_f64(), Some(0.0));
     assert_eq!(span("wait")["dur"].as_f64(), Some(5.0e5));
     assert_eq!(span("more")["ts"].as_f64(), Some(5.0e5));
     assert_eq!(span("seq")["dur"].as_f64(), Some(7.0e5));
     for s in spans {
-        assert!(s["ts"].is_number() && s["dur"].as_f64().unwrap() >= 0.0 && s["pid"].is_number() && s["tid"].is_number());
+        assert!(
+            s["ts"].is_number()
+                && s["dur"].as_f64().unwrap() >= 0.0
+                && s["pid"].is_number()
+                && s["tid"].is_number()
+        );
     }
+    // The arms' signals ride along as counters, one sample per tick.
+    let counters: Vec<&serde_json::Value> = events.iter().filter(|e| e["ph"] == "C").collect();
+    let force: Vec<_> = counters
+        .iter()
+        .filter(|e| e["name"] == "left force (N, base frame)")
+        .collect();
+    assert!(force.len() >= 70, "{} force samples", force.len());
+    assert!(force[0]["args"]["fz"].is_number());
+    assert!(counters.iter().any(|e| e["name"] == "right contact"));
 }
 
 #[test]

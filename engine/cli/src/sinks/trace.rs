@@ -66,6 +66,17 @@ impl TraceSink {
         }
     }
 
+    /// Adds a counter sample (a force, a position, a flag) on the trace's timeline.
+    pub fn counter(&mut self, name: &str, t: Duration, values: &[(&str, f64)]) {
+        let args: serde_json::Map<String, serde_json::Value> = values
+            .iter()
+            .map(|(k, v)| (k.to_string(), json!(v)))
+            .collect();
+        self.events.push(
+            json!({"ph": "C", "pid": 1, "name": name, "ts": t.as_secs_f64() * 1e6, "args": args}),
+        );
+    }
+
     pub fn into_json(self) -> serde_json::Value {
         json!({"traceEvents": self.events, "displayTimeUnit": "ms"})
     }
