@@ -35,6 +35,15 @@ pub enum ClockKind {
     Wall,
 }
 
+/// The strategies a tree with a `strategy` input can be run with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Baseline {
+    /// The paper's force-guided exploration (the tree's default).
+    Explore,
+    /// Insert straight at the perceived hole position, to show why the exploration is needed.
+    DirectInsert,
+}
+
 #[derive(Debug, Parser)]
 #[command(
     name = "bt-run",
@@ -82,6 +91,9 @@ pub struct Cli {
     /// Print the final blackboard after the run.
     #[arg(long)]
     pub blackboard: bool,
+    /// Run the tree's `strategy` input as this baseline (same as `--set strategy=direct`).
+    #[arg(long, value_enum, value_name = "STRATEGY")]
+    pub baseline: Option<Baseline>,
     /// The cell to run on: which driver serves each device, and its parameters (see
     /// trees/cells/). Without it: the paper's simulated bimanual cell.
     #[arg(long, value_name = "FILE")]

@@ -44,6 +44,20 @@ fn apply_sets(cli: &Cli, loaded: &mut Loaded) -> anyhow::Result<()> {
 
 /// Applies `--set key=value` to a tree's root blackboard.
 pub fn apply_sets_to(cli: &Cli, tree: &mut bt_core::Tree) -> anyhow::Result<()> {
+    if let Some(b) = cli.baseline {
+        let bb = tree.blackboard_mut();
+        if bb.root_slot("strategy").is_none() {
+            bail!(
+                "--baseline needs a tree with a `strategy` input (trees/pin_insertion.yaml has one)"
+            );
+        }
+        let value = match b {
+            crate::Baseline::Explore => "explore",
+            crate::Baseline::DirectInsert => "direct",
+        };
+        bb.set_root("strategy", Value::string(value))
+            .map_err(|e| anyhow::anyhow!("--baseline: {e}"))?;
+    }
     for s in &cli.set {
         let Some((key, text)) = s.split_once('=') else {
             bail!("--set `{s}`: expected KEY=VALUE");

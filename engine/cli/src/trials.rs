@@ -208,6 +208,9 @@ pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: usize) -> anyhow::Result<
         workers
     );
     out!("cell       {}", Cell::describe(cli));
+    if let Some(b) = cli.baseline {
+        out!("baseline   {b:?}");
+    }
     out!(
         "success    {}/{} = {:.1}% (95% CI {:.1}-{:.1}%, Wilson)",
         ok.len(),
