@@ -135,7 +135,9 @@ fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_env("BT_LOG")
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
+                // Primitives' logs are events too: the live view shows them, so tracing does not
+                // repeat them unless asked (`BT_LOG=bt_plugin=debug`).
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn,bt_plugin=off")),
         )
         .with_writer(std::io::stderr)
         .init();

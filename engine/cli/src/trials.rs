@@ -209,7 +209,12 @@ pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: usize) -> anyhow::Result<
     );
     out!("cell       {}", Cell::describe(cli));
     if let Some(b) = cli.baseline {
-        out!("baseline   {b:?}");
+        use clap::ValueEnum as _;
+        let name = b
+            .to_possible_value()
+            .map(|v| v.get_name().to_string())
+            .unwrap_or_default();
+        out!("baseline   {name}");
     }
     out!(
         "success    {}/{} = {:.1}% (95% CI {:.1}-{:.1}%, Wilson)",
