@@ -32,24 +32,7 @@ fn registry(cell: &SharedCell) -> Registry {
 }
 
 fn add_standard(set: &mut PluginSet) {
-    for (table, name) in [
-        (primitive_approach::bt_plugin_table(), "primitive-approach"),
-        (
-            primitive_contact_hold::bt_plugin_table(),
-            "primitive-contact-hold",
-        ),
-        (primitive_grasp::bt_plugin_table(), "primitive-grasp"),
-        (
-            primitive_slide_explore::bt_plugin_table(),
-            "primitive-slide-explore",
-        ),
-        (primitive_insert::bt_plugin_table(), "primitive-insert"),
-        (primitive_release::bt_plugin_table(), "primitive-release"),
-        (
-            primitive_edge_midline::bt_plugin_table(),
-            "primitive-edge-midline",
-        ),
-    ] {
+    for (table, name) in primitives_standard::tables() {
         set.add_static(table, name).expect("add");
     }
 }

@@ -53,8 +53,6 @@ trees:
               approach_speed: 0.01
               max_travel: 0.03
               hold_ms: 100
-              tare: false
-              contact_threshold: 1.5
           # Both at once: the hold runs until the grasp succeeds, then the Parallel halts it,
           # which releases the force control.
           - Parallel:

@@ -28,14 +28,23 @@ trees:
       Sequence:
         name: insert_pin
         children:
-          - Switch:
-              name: strategy
-              variable: "{strategy}"
-              cases: [explore, direct]
+          # Both hands must keep their objects while the pin explores and goes in. The two
+          # conditions are re-checked every tick: if either object slips out, the running
+          # primitive is halted (motion stopped, force control released) and the task fails
+          # saying which gripper lost what, instead of exploring with an empty hand.
+          - ReactiveSequence:
+              name: while_holding
               children:
-                - SubTree: {name: explore, tree: ExploreAndInsert}
-                - SubTree: {name: direct, tree: DirectInsert}
-                - AlwaysFailure: {name: unknown_strategy, description: "strategy must be explore or direct"}
+                - Holding: {name: left_holds_pin, arm: left, min_width: 0.006}
+                - Holding: {name: right_holds_stick, arm: right, min_width: 0.045}
+                - Switch:
+                    name: strategy
+                    variable: "{strategy}"
+                    cases: [explore, direct]
+                    children:
+                      - SubTree: {name: explore, tree: ExploreAndInsert}
+                      - SubTree: {name: direct, tree: DirectInsert}
+                      - AlwaysFailure: {name: unknown_strategy, description: "strategy must be explore or direct"}
           # Open to 30 mm (11 mm clear of the pin each side), then straight up along the pin
           # (tool y), clear of the stick.
           - Release:
@@ -84,8 +93,6 @@ trees:
               approach_speed: 0.01
               max_travel: 0.025
               hold_ms: 100
-              tare: false
-              contact_threshold: 1.5
           - SlideExplore:
               name: detect_first_edge
               taxonomy: 16
@@ -127,8 +134,6 @@ trees:
                     approach_speed: 0.01
                     max_travel: 0.025
                     hold_ms: 100
-                    tare: false
-                    contact_threshold: 1.5
           - SlideExplore:
               name: detect_second_edge
               taxonomy: 16
@@ -184,8 +189,6 @@ trees:
                         approach_speed: 0.01
                         max_travel: 0.025
                         hold_ms: 100
-                        tare: false
-                        contact_threshold: 1.5
                     # Scratch along the axis: the hole is 3-9 mm ahead.
                     - SlideExplore:
                         name: find_hole
@@ -237,8 +240,6 @@ trees:
               approach_speed: 0.01
               max_travel: 0.025
               hold_ms: 100
-              tare: false
-              contact_threshold: 1.5
           - Insert:
               name: insert
               taxonomy: 14

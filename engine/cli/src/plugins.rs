@@ -11,31 +11,6 @@ use crate::Cli;
 use anyhow::Context;
 use bt_core::Registry;
 use bt_host::{LoadError, PluginSearch, PluginSet, SharedCell};
-use bt_plugin_api::abi::BtPluginTable;
-
-/// The standard primitives' tables, by crate name.
-fn standard_tables() -> Vec<(&'static BtPluginTable, &'static str)> {
-    vec![
-        (primitive_approach::bt_plugin_table(), "primitive-approach"),
-        (
-            primitive_contact_hold::bt_plugin_table(),
-            "primitive-contact-hold",
-        ),
-        (primitive_grasp::bt_plugin_table(), "primitive-grasp"),
-        (
-            primitive_slide_explore::bt_plugin_table(),
-            "primitive-slide-explore",
-        ),
-        (primitive_insert::bt_plugin_table(), "primitive-insert"),
-        (primitive_release::bt_plugin_table(), "primitive-release"),
-        (primitive_extract::bt_plugin_table(), "primitive-extract"),
-        (primitive_holding::bt_plugin_table(), "primitive-holding"),
-        (
-            primitive_edge_midline::bt_plugin_table(),
-            "primitive-edge-midline",
-        ),
-    ]
-}
 
 /// Loads plugins and returns the registry (with every kind) and the plugin set.
 pub fn registry(cli: &Cli, cell: Option<SharedCell>) -> anyhow::Result<(Registry, PluginSet)> {
@@ -49,7 +24,7 @@ pub fn registry(cli: &Cli, cell: Option<SharedCell>) -> anyhow::Result<(Registry
     }
     let mut set = search.load().map_err(explain)?;
     if !cli.no_standard_primitives {
-        for (table, name) in standard_tables() {
+        for (table, name) in primitives_standard::tables() {
             match set.add_static(table, name) {
                 // A discovered library already provides it: that one wins.
                 Ok(()) | Err(LoadError::DuplicatePrimitive { .. }) => {}
