@@ -132,6 +132,8 @@ pub struct ArmSlot {
     controller: ForceController,
     active: Option<ActiveForce>,
     last_stop: Option<StopInfo>,
+    /// A latched protective stop (the wrist sensor saturated): why, and the arm refuses to move.
+    overload: Option<String>,
 }
 
 /// Why a force task stopped, as the primitive reads it.
@@ -266,6 +268,7 @@ impl Cell {
             controller,
             active: None,
             last_stop: None,
+            overload: None,
         });
     }
 
@@ -385,6 +388,7 @@ impl Cell {
         target: &Pose,
         profile: &bt_plugin_api::abi::BtCartesianProfile,
     ) -> HostResult<CommandId> {
+        self.check_overload(role)?;
         let slot = self.arm_slot(role)?;
         if slot.active.is_some() {
             return Err(HostError::new(
@@ -455,6 +459,7 @@ impl Cell {
         velocity_scaling: f64,
         acceleration_scaling: f64,
     ) -> HostResult<CommandId> {
+        self.check_overload(role)?;
         let slot = self.arm_slot(role)?;
         if slot.active.is_some() {
             return Err(HostError::new(
@@ -477,6 +482,7 @@ impl Cell {
     /// One servo setpoint. Refused during a force task (the host servoes then), outside the
     /// workspace, or if reaching it within one control period would exceed the speed limit.
     pub fn arm_servo(&mut self, role: &str, setpoint: &Pose) -> HostResult<()> {
+        self.check_overload(role)?;
         let period = self.control_period.as_secs_f64();
         let slot = self.arm_slot(role)?;
         if slot.active.is_some() {
@@ -507,7 +513,34 @@ impl Cell {
         role: &str,
         id: CommandId,
     ) -> HostResult<driver_api::CommandStatus> {
-        Ok(self.arm_slot(role)?.arm.status(id))
+        let slot = self.arm_slot(role)?;
+        if let Some(why) = &slot.overload {
+            return Ok(driver_api::CommandStatus::Failed(DeviceError::Fault(
+                why.clone(),
+            )));
+        }
+        Ok(slot.arm.status(id))
+    }
+
+    /// Why the arm of `role` is in a protective stop, if it is.
+    pub fn overload(&self, role: &str) -> Option<String> {
+        self.arm_ref(role).ok().and_then(|s| s.overload.clone())
+    }
+
+    /// Leaves a protective stop (an operator's decision, after the cause is removed).
+    pub fn clear_overload(&mut self, role: &str) -> HostResult<()> {
+        self.arm_slot(role)?.overload = None;
+        Ok(())
+    }
+
+    /// Refuses motion while the arm is in a protective stop.
+    fn check_overload(&mut self, role: &str) -> HostResult<()> {
+        match &self.arm_slot(role)?.overload {
+            Some(why) => Err(HostError::safety(format!(
+                "arm `{role}` is in a protective stop: {why}"
+            ))),
+            None => Ok(()),
+        }
     }
 
     pub fn arm_stop(&mut self, role: &str) -> HostResult<()> {
@@ -653,6 +686,7 @@ impl Cell {
     /// or the cell's limits are refused; speed saturations are clamped down to the arm's declared
     /// Cartesian speed; the task's force limit is capped at the cell's force limit.
     pub fn force_start(&mut self, role: &str, t: &BtForceTask) -> HostResult<()> {
+        self.check_overload(role)?;
         let caps = self.force_caps(role);
         let max_force = self.limits.max_force.min(caps[0].max(caps[1]).max(caps[2]));
         let slot = self.arm_slot(role)?;
@@ -880,6 +914,35 @@ impl Cell {
         self.arm_ref(role).is_ok_and(|s| s.active.is_some())
     }
 
+    /// The sensor watchdog, every control step and in every mode: a saturated wrist sensor
+    /// means a collision or an overload beyond what the sensor can measure, so the arm is stopped,
+    /// its force control released, and a protective stop latched. The running primitive sees its
+    /// command fail with the reason; the task fails.
+    fn watch_sensors(&mut self) {
+        for k in 0..self.arms.len() {
+            if self.arms[k].overload.is_some() {
+                continue;
+            }
+            let role = self.arms[k].role.clone();
+            let Some(status) = self
+                .sensors
+                .iter()
+                .find(|(r, _)| *r == role)
+                .and_then(|(_, s)| s.read().ok())
+                .map(|r| r.status)
+            else {
+                continue;
+            };
+            if let driver_api::SensorStatus::Saturated(axes) = status {
+                let why =
+                    format!("F/T sensor `{role}` saturated ({axes:?}): overload or collision");
+                tracing::error!(target: "bt_host", "{why}; stopping arm `{role}`");
+                self.make_safe(&role);
+                self.arms[k].overload = Some(why);
+            }
+        }
+    }
+
     /// Makes an arm safe: releases its force task and stops it. Errors are ignored (best effort:
     /// this runs after a fault).
     pub fn make_safe(&mut self, role: &str) {
@@ -891,6 +954,7 @@ impl Cell {
     /// F/T sensor, updates, and servoes its arm. A sensor or arm fault, a controller fault or a
     /// commanded pose outside the workspace stops the arm and latches a stop reason.
     pub fn step(&mut self, now: Duration) {
+        self.watch_sensors();
         let period = self.control_period;
         for k in 0..self.arms.len() {
             let role = self.arms[k].role.clone();

@@ -61,7 +61,7 @@ impl Primitive for TooStrong {
     }
 }
 
-bt_plugin_api::export_primitives!(Panicky, TooStrong);
+bt_plugin_api::export_primitives!(Panicky, TooStrong, SlowLift);
 
 fn host() -> (MockCell, TestHost) {
     let mock = MockCell::new();
@@ -120,11 +120,98 @@ fn list_primitives_shows_manifests() {
     let l = set.list_primitives();
     assert_eq!(
         l.iter().map(|p| p.name.as_str()).collect::<Vec<_>>(),
-        ["Panicky", "TooStrong"]
+        ["Panicky", "SlowLift", "TooStrong"]
     );
     assert_eq!(l[0].control_mode, Some("compliant"));
     assert_eq!(
-        bt_host::PrimitiveInfo::default_text(&l[1].ports[0]),
+        bt_host::PrimitiveInfo::default_text(&l[2].ports[0]),
         "-150.0"
+    );
+}
+
+/// Moves the left tool 10 cm up at 1 cm/s and waits for the move to finish.
+#[derive(Default)]
+struct SlowLift {
+    id: Option<CommandId>,
+}
+
+impl Primitive for SlowLift {
+    fn manifest() -> Manifest {
+        Manifest::action("SlowLift")
+    }
+    fn create(_: &Config) -> Result<Self, String> {
+        Ok(SlowLift::default())
+    }
+    fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
+        let arm = ctx.arm("left");
+        let id = match self.id {
+            Some(id) => id,
+            None => {
+                let mut target = arm.tool_pose().unwrap();
+                target.position.z += 0.1;
+                match arm.move_cartesian(&target, &CartesianProfile::speed(0.01)) {
+                    Ok(id) => {
+                        self.id = Some(id);
+                        return Status::Running;
+                    }
+                    Err(e) => {
+                        ctx.error(&e.to_string());
+                        return Status::Failure;
+                    }
+                }
+            }
+        };
+        match arm.status(id) {
+            Ok(CommandStatus::Done) => Status::Success,
+            Ok(CommandStatus::Failed(e)) => {
+                ctx.error(&format!("lift failed: {e}"));
+                Status::Failure
+            }
+            Ok(s) if !s.is_finished() => Status::Running,
+            other => {
+                ctx.error(&format!("lift ended: {other:?}"));
+                Status::Failure
+            }
+        }
+    }
+}
+
+#[test]
+fn a_saturated_sensor_stops_the_arm_in_any_mode_and_latches_a_protective_stop() {
+    let mock = MockCell::new();
+    // A collision during a plain position move: the wrist sensor saturates on Fz at 2 s.
+    let t = mock.now() + std::time::Duration::from_secs(2);
+    mock.ft(Side::Left).inject(
+        driver_mock::Trigger::At(t),
+        driver_mock::SensorFault::Saturated(driver_api::AxisMask(0b100)),
+    );
+    let mut h = TestHost::new(mock.clone()).with_plugin(bt_plugin_table(), "slow-lift");
+    let (out, ev) = h.run_node(NodeDef::new("SlowLift"));
+    assert_eq!(out.status, CoreStatus::Failure);
+    let errors = TestHost::errors(&ev);
+    assert!(
+        errors
+            .iter()
+            .any(|e| e.contains("saturated") && e.contains("overload or collision")),
+        "{errors:?}"
+    );
+    // Stopped at the collision, well before the 10 s the lift would take.
+    assert!(
+        out.time < std::time::Duration::from_secs(3),
+        "{:?}",
+        out.time
+    );
+    let last = mock.arm(Side::Left).last_command().expect("commands");
+    assert!(matches!(last.command, ArmCommand::Stop), "{last:?}");
+    // Latched: a new move is refused until someone clears it.
+    mock.ft(Side::Left).clear_faults();
+    let (again, ev) = h.run_node(NodeDef::new("SlowLift"));
+    assert_eq!(again.status, CoreStatus::Failure);
+    assert!(
+        TestHost::errors(&ev)
+            .iter()
+            .any(|e| e.contains("protective stop")),
+        "{:?}",
+        TestHost::errors(&ev)
     );
 }
