@@ -1,0 +1,1 @@
+//! ATI Net F/T driver (work in progress).
