@@ -102,3 +102,85 @@ pub fn make_safe(ctx: &PrimitiveContext<'_>, arm: &str) {
 pub fn mm(x: f64) -> f64 {
     x * 1000.0
 }
+
+/// What a compliant action does with its arm when it ends well.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OnSuccess {
+    /// Release force control and let position control hold the commanded pose.
+    ReleaseForce,
+    /// Release force control and stop the arm where the event happened (a slide that found an
+    /// edge must not drift on).
+    ReleaseAndStop,
+}
+
+/// A compliant action in the shape of BehaviorTree.CPP's `StatefulActionNode`: `start` on the
+/// first tick, `poll` on the following ones. [`tick`] and [`halt`] do the bookkeeping every
+/// compliant primitive needs: a failure makes the arm safe and is reported as `NAME: message`;
+/// success releases force control; a halt makes the arm safe.
+pub trait CompliantAction {
+    /// What a run remembers between ticks.
+    type Run;
+    /// The primitive's name in its failure messages.
+    const NAME: &'static str;
+    const ON_SUCCESS: OnSuccess = OnSuccess::ReleaseForce;
+    /// The arm role a run commands.
+    fn arm(run: &Self::Run) -> &str;
+    /// Reads the ports and starts the action (typically a force task).
+    fn start(ctx: &mut PrimitiveContext<'_>) -> Result<Self::Run, String>;
+    /// Advances the action: `Ok(Running)`, `Ok(Success | Failure)`, or `Err(why it failed)`.
+    fn poll(ctx: &mut PrimitiveContext<'_>, run: &mut Self::Run) -> Result<crate::Status, String>;
+}
+
+/// One tick of a compliant action kept in `run`.
+pub fn tick<A: CompliantAction>(
+    run: &mut Option<A::Run>,
+    ctx: &mut PrimitiveContext<'_>,
+) -> crate::Status {
+    use crate::Status;
+    let fail = |ctx: &PrimitiveContext<'_>, msg: &str| {
+        ctx.error(&format!("{}: {msg}", A::NAME));
+        Status::Failure
+    };
+    let Some(r) = run else {
+        return match A::start(ctx) {
+            Ok(r) => {
+                *run = Some(r);
+                Status::Running
+            }
+            Err(msg) => {
+                if let Ok(arm) = ctx.input_str("arm") {
+                    make_safe(ctx, &arm);
+                }
+                fail(ctx, &msg)
+            }
+        };
+    };
+    match A::poll(ctx, r) {
+        Ok(Status::Running) => Status::Running,
+        Ok(st) => {
+            let arm = A::arm(r).to_string();
+            match A::ON_SUCCESS {
+                OnSuccess::ReleaseForce => {
+                    let _ = ctx.force(&arm).release();
+                }
+                OnSuccess::ReleaseAndStop => make_safe(ctx, &arm),
+            }
+            *run = None;
+            st
+        }
+        Err(msg) => {
+            let arm = A::arm(r).to_string();
+            make_safe(ctx, &arm);
+            *run = None;
+            fail(ctx, &msg)
+        }
+    }
+}
+
+/// Halts a running compliant action: the motion stops and force control is released.
+pub fn halt<A: CompliantAction>(run: &mut Option<A::Run>, ctx: &mut PrimitiveContext<'_>) {
+    if let Some(r) = run.take() {
+        make_safe(ctx, A::arm(&r));
+        ctx.debug("halted: force control released, arm stopped");
+    }
+}

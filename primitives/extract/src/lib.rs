@@ -11,7 +11,7 @@
 //! the force control; halt releases it and stops the arm.
 
 use bt_plugin_api::compliant::{
-    check_sensor, force_limits as limits, frame_for_axis, make_safe, mm, stop_message,
+    self, CompliantAction, check_sensor, force_limits as limits, frame_for_axis, mm, stop_message,
 };
 use bt_plugin_api::prelude::*;
 use std::time::Duration;
@@ -22,8 +22,9 @@ pub struct Extract {
     run: Option<Run>,
 }
 
+/// The state of a running action, between ticks.
 #[derive(Debug)]
-struct Run {
+pub struct Run {
     arm: String,
     distance: f64,
     force_limit: f64,
@@ -32,12 +33,14 @@ struct Run {
     peak: f64,
 }
 
-fn fail(ctx: &PrimitiveContext<'_>, msg: &str) -> Status {
-    ctx.error(&format!("extract: {msg}"));
-    Status::Failure
-}
+impl CompliantAction for Extract {
+    type Run = Run;
+    const NAME: &'static str = "extract";
 
-impl Extract {
+    fn arm(run: &Run) -> &str {
+        &run.arm
+    }
+
     fn start(ctx: &mut PrimitiveContext<'_>) -> Result<Run, String> {
         let e = |x: ApiError| x.to_string();
         let arm = ctx.input_str("arm").map_err(e)?;
@@ -173,40 +176,11 @@ impl Primitive for Extract {
     }
 
     fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
-        let Some(r) = &mut self.run else {
-            return match Self::start(ctx) {
-                Ok(r) => {
-                    self.run = Some(r);
-                    Status::Running
-                }
-                Err(msg) => {
-                    if let Ok(arm) = ctx.input_str("arm") {
-                        make_safe(ctx, &arm);
-                    }
-                    fail(ctx, &msg)
-                }
-            };
-        };
-        match Self::poll(ctx, r) {
-            Ok(Status::Running) => Status::Running,
-            Ok(st) => {
-                let _ = ctx.force(&r.arm).release();
-                self.run = None;
-                st
-            }
-            Err(msg) => {
-                make_safe(ctx, &r.arm);
-                self.run = None;
-                fail(ctx, &msg)
-            }
-        }
+        compliant::tick::<Self>(&mut self.run, ctx)
     }
 
     fn halt(&mut self, ctx: &mut PrimitiveContext<'_>) {
-        if let Some(r) = self.run.take() {
-            make_safe(ctx, &r.arm);
-            ctx.debug("halted: force control released, arm stopped");
-        }
+        compliant::halt::<Self>(&mut self.run, ctx);
     }
 }
 

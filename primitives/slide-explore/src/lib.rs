@@ -19,7 +19,9 @@
 //! Force alone cannot tell a hole from an edge whose drop exceeds `hole_depth`; the paper's tree
 //! finds the edges first, then scratches along the middle axis between them.
 
-use bt_plugin_api::compliant::{check_sensor, force_limits as limits, make_safe, mm, stop_message};
+use bt_plugin_api::compliant::{
+    self, CompliantAction, OnSuccess, check_sensor, force_limits as limits, mm, stop_message,
+};
 use bt_plugin_api::prelude::*;
 use std::time::Duration;
 
@@ -46,8 +48,9 @@ enum Phase {
     Probing { n0: f64, s0: f64 },
 }
 
+/// The state of a running action, between ticks.
 #[derive(Debug)]
-struct Run {
+pub struct Run {
     arm: String,
     event: Event,
     force: f64,
@@ -62,12 +65,40 @@ struct Run {
     phase: Phase,
 }
 
-fn fail(ctx: &PrimitiveContext<'_>, msg: &str) -> Status {
-    ctx.error(&format!("slide-explore: {msg}"));
-    Status::Failure
+impl SlideExplore {
+    fn report(
+        ctx: &mut PrimitiveContext<'_>,
+        r: &Run,
+        what: &str,
+        slid: f64,
+    ) -> Result<Status, String> {
+        let pose = ctx
+            .arm(&r.arm)
+            .tool_pose()
+            .map_err(|e| format!("arm fault: {e}"))?;
+        let _ = ctx.output("event_pose", pose);
+        let _ = ctx.output("event_position", pose.position);
+        let _ = ctx.output("distance", slid);
+        ctx.info(&format!(
+            "{what} after {:.1} mm at ({:.4}, {:.4}, {:.4})",
+            mm(slid),
+            pose.position.x,
+            pose.position.y,
+            pose.position.z
+        ));
+        Ok(Status::Success)
+    }
 }
 
-impl SlideExplore {
+impl CompliantAction for SlideExplore {
+    type Run = Run;
+    const NAME: &'static str = "slide-explore";
+    const ON_SUCCESS: OnSuccess = OnSuccess::ReleaseAndStop;
+
+    fn arm(run: &Run) -> &str {
+        &run.arm
+    }
+
     fn start(ctx: &mut PrimitiveContext<'_>) -> Result<Run, String> {
         let e = |x: ApiError| x.to_string();
         let arm = ctx.input_str("arm").map_err(e)?;
@@ -154,29 +185,6 @@ impl SlideExplore {
             deadline: ctx.now() + Duration::from_millis(timeout_ms.max(0) as u64),
             phase: Phase::Contacting,
         })
-    }
-
-    fn report(
-        ctx: &mut PrimitiveContext<'_>,
-        r: &Run,
-        what: &str,
-        slid: f64,
-    ) -> Result<Status, String> {
-        let pose = ctx
-            .arm(&r.arm)
-            .tool_pose()
-            .map_err(|e| format!("arm fault: {e}"))?;
-        let _ = ctx.output("event_pose", pose);
-        let _ = ctx.output("event_position", pose.position);
-        let _ = ctx.output("distance", slid);
-        ctx.info(&format!(
-            "{what} after {:.1} mm at ({:.4}, {:.4}, {:.4})",
-            mm(slid),
-            pose.position.x,
-            pose.position.y,
-            pose.position.z
-        ));
-        Ok(Status::Success)
     }
 
     fn poll(ctx: &mut PrimitiveContext<'_>, r: &mut Run) -> Result<Status, String> {
@@ -342,41 +350,11 @@ impl Primitive for SlideExplore {
     }
 
     fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
-        let Some(r) = &mut self.run else {
-            return match Self::start(ctx) {
-                Ok(r) => {
-                    self.run = Some(r);
-                    Status::Running
-                }
-                Err(msg) => {
-                    if let Ok(arm) = ctx.input_str("arm") {
-                        make_safe(ctx, &arm);
-                    }
-                    fail(ctx, &msg)
-                }
-            };
-        };
-        match Self::poll(ctx, r) {
-            Ok(Status::Running) => Status::Running,
-            Ok(st) => {
-                // Stop where the event happened, then hand the arm back to position control.
-                make_safe(ctx, &r.arm);
-                self.run = None;
-                st
-            }
-            Err(msg) => {
-                make_safe(ctx, &r.arm);
-                self.run = None;
-                fail(ctx, &msg)
-            }
-        }
+        compliant::tick::<Self>(&mut self.run, ctx)
     }
 
     fn halt(&mut self, ctx: &mut PrimitiveContext<'_>) {
-        if let Some(r) = self.run.take() {
-            make_safe(ctx, &r.arm);
-            ctx.debug("halted: force control released, arm stopped");
-        }
+        compliant::halt::<Self>(&mut self.run, ctx);
     }
 }
 
