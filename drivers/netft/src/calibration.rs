@@ -373,9 +373,7 @@ pub fn xml_element<'a>(xml: &'a str, tag: &str) -> Option<&'a str> {
             continue;
         };
         // `<tag>` or `<tag attr=..>`, not `<tagx>`.
-        let Some(first) = after.chars().next() else {
-            return None;
-        };
+        let first = after.chars().next()?;
         if first != '>' && !first.is_whitespace() {
             continue;
         }
