@@ -439,3 +439,29 @@ fn dropping_the_sensor_stops_the_stream() {
     std::thread::sleep(Duration::from_millis(20));
     assert_eq!(emu.sent().0, datagrams, "nothing is sent after the stop");
 }
+
+#[test]
+fn the_emulator_honours_the_extended_request() {
+    use std::net::{SocketAddr, SocketAddrV4, UdpSocket};
+    let emu = emulator(Calibration::si(1_000_000, 1_000_000));
+    let commander = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let listener = UdpSocket::bind("127.0.0.1:0").unwrap();
+    listener
+        .set_read_timeout(Some(Duration::from_secs(2)))
+        .unwrap();
+    let SocketAddr::V4(dest) = listener.local_addr().unwrap() else {
+        unreachable!("bound to IPv4")
+    };
+    let start = Request::start_counted(3).to(SocketAddrV4::new(*dest.ip(), dest.port()));
+    assert_eq!(start.encode().len(), 14);
+    commander.send_to(&start.encode(), emu.rdt_addr()).unwrap();
+    let mut buf = [0u8; 64];
+    for seq in 1..=3 {
+        let (n, from) = listener.recv_from(&mut buf).unwrap();
+        assert_eq!(from, emu.rdt_addr());
+        let records = driver_netft::protocol::decode_datagram(&buf[..n]).unwrap();
+        assert_eq!(records[0].rdt_sequence, seq);
+    }
+    eventually("the counted stream to end", || !emu.streaming());
+    assert_eq!(emu.requests(), vec![start]);
+}
