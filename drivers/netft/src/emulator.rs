@@ -10,6 +10,20 @@
 //!
 //! Pacing uses `std::time::Instant`: the emulator plays a device with its own clock, it is not a
 //! driver.
+//!
+//! ```
+//! use driver_api::{ForceTorqueSensor, WallClock, Wrench};
+//! use driver_netft::{emulator::NetFtEmulator, NetFtSensor};
+//! use nalgebra::Vector3;
+//! use std::{sync::Arc, time::Duration};
+//!
+//! let emu = NetFtEmulator::start()?;
+//! emu.set_wrench(&Wrench::new(Vector3::new(0.0, 0.0, -5.0), Vector3::zeros()));
+//! let ft = NetFtSensor::connect(emu.sensor_config(), Arc::new(WallClock::new()))?;
+//! let r = ft.wait_for_record(Duration::from_secs(2))?;
+//! assert!((r.wrench.force.z + 5.0).abs() < 1e-6);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 use crate::calibration::{CALINFO_REQUEST_LEN, Calibration, READCALINFO};
 use crate::protocol::{Command, RECORD_LEN, RdtStatus, Record, Request};
