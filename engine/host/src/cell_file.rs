@@ -77,7 +77,7 @@ pub enum Driver {
     DensoBcap,
     /// Robotiq 2F-85 over Modbus RTU (not built yet).
     RobotiqModbus,
-    /// ATI Net F/T over RDT/UDP (not built yet).
+    /// ATI Net F/T over RDT/UDP (the driver is `driver-netft`; not wired into cell files yet).
     AtiNetft,
     /// OptiTrack over NatNet (not built yet).
     OptitrackNatnet,
@@ -189,6 +189,11 @@ impl CellFile {
             ("tracker", d.tracker),
         ];
         for (dev, drv) in all {
+            if drv == Driver::AtiNetft {
+                return Err(format!(
+                    "devices.{dev}: the `ati_netft` driver exists (driver-netft) but cell files cannot select it yet; use `sim` or `mock`"
+                ));
+            }
             if !matches!(drv, Driver::Sim | Driver::Mock) {
                 return Err(format!(
                     "devices.{dev}: the `{}` driver is not built yet; use `sim` or `mock`",
