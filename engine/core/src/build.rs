@@ -21,6 +21,10 @@ use std::time::Duration;
 /// The largest `status*N` repeat a Scripted leaf accepts (a guard against huge allocations).
 pub const MAX_SCRIPT_REPEAT: usize = 1_000_000;
 
+/// The most nodes a tree may have after its subtrees are instantiated: a guard against a DAG of
+/// subtrees that multiplies into billions of nodes.
+pub const MAX_NODES: usize = 100_000;
+
 /// A mistake in a tree definition.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BuildError {
@@ -106,6 +110,7 @@ pub fn build(registry: &Registry, lib: &TreeLibrary) -> Result<BuildOutput, Vec<
         slot_types: Vec::new(),
         stack: Vec::new(),
         deferred: Vec::new(),
+        too_many_nodes: false,
     };
     let mut names: HashMap<&str, &TreeDef> = HashMap::new();
     for t in &lib.trees {
@@ -210,6 +215,8 @@ struct Builder<'a> {
     slot_types: Vec<Option<(ValueType, String)>>,
     stack: Vec<String>,
     deferred: Vec<Deferred>,
+    /// Set once [`MAX_NODES`] is reached (reported once).
+    too_many_nodes: bool,
 }
 
 impl Builder<'_> {
@@ -328,6 +335,19 @@ impl Builder<'_> {
             );
             return None;
         };
+        if self.tree.nodes.len() >= MAX_NODES {
+            if !self.too_many_nodes {
+                self.too_many_nodes = true;
+                self.err(
+                    def,
+                    &path,
+                    None,
+                    format!("the tree has more than {MAX_NODES} nodes once its subtrees are instantiated"),
+                    Some("a subtree used many times by subtrees used many times multiplies; share it less".into()),
+                );
+            }
+            return None;
+        }
         let id = NodeId(self.tree.nodes.len() as u32);
         let taxonomy = if def.taxonomy.is_empty() {
             kind.meta.taxonomy.clone()
@@ -1091,10 +1111,22 @@ impl Builder<'_> {
             } else {
                 match Value::from_literal(lit, ty) {
                     Ok(v) => {
-                        let slot = self.new_slot(child_scope, port, ty);
-                        if ty == ValueType::Any {
-                            self.tree.blackboard.set_type(slot, v.value_type());
-                        }
+                        // The entry's type is recorded like a port's, so a use inside the
+                        // subtree that disagrees is a load error, not a tick-time one.
+                        let slot = self.new_slot(child_scope, port, ValueType::Any);
+                        let t = if ty == ValueType::Any {
+                            v.value_type()
+                        } else {
+                            ty
+                        };
+                        let _ = self.unify(
+                            slot,
+                            t,
+                            format!(
+                                "the value `{port}: {}` given to subtree `{path}`",
+                                literal_text(lit)
+                            ),
+                        );
                         self.tree.blackboard.set_initial(slot, v);
                     }
                     Err(e) => self.err(
@@ -1114,7 +1146,12 @@ impl Builder<'_> {
             match &spec.default {
                 PortDefault::Literal(l) => match Value::from_literal(l, spec.ty) {
                     Ok(v) => {
-                        let slot = self.new_slot(child_scope, &spec.name, spec.ty);
+                        let slot = self.new_slot(child_scope, &spec.name, ValueType::Any);
+                        let _ = self.unify(
+                            slot,
+                            spec.ty,
+                            format!("the declaration of port `{}` of tree `{name}`", spec.name),
+                        );
                         self.tree.blackboard.set_initial(slot, v);
                     }
                     Err(e) => self.err(
@@ -1127,6 +1164,13 @@ impl Builder<'_> {
                 },
                 PortDefault::Key(k) => {
                     let slot = self.lookup(scope, k);
+                    let who = format!(
+                        "the default `{{{k}}}` of port `{}` of tree `{name}`",
+                        spec.name
+                    );
+                    if let Err(m) = self.unify(slot, spec.ty, who) {
+                        self.err(def, path, None, m, None);
+                    }
                     self.scopes[child_scope].map.insert(spec.name.clone(), slot);
                 }
                 PortDefault::Optional => {}

@@ -626,17 +626,19 @@ impl Exec<'_> {
                 leaf.tick(&mut ctx)
             }
         }));
-        match result {
-            Ok(st) => st,
-            Err(p) => {
-                let msg = format!(
-                    "leaf panicked during {}: {}",
-                    if halt { "halt" } else { "tick" },
-                    panic_message(&*p)
-                );
-                self.fail(id, &msg)
-            }
+        let Err(p) = result else {
+            return result.unwrap_or(Status::Failure);
+        };
+        let mut msg = format!(
+            "leaf panicked during {}: {}",
+            if halt { "halt" } else { "tick" },
+            panic_message(&*p)
+        );
+        // A leaf that panicked mid-tick may have started something: ask it to stop, once.
+        if !halt && catch_unwind(AssertUnwindSafe(|| leaf.halt(&mut ctx))).is_err() {
+            msg.push_str("; its halt panicked too");
         }
+        self.fail(id, &msg)
     }
 
     /// Halts a running node (children first), then leaves it Idle.
@@ -646,10 +648,21 @@ impl Exec<'_> {
             let c = self.child(id, i);
             self.halt_child(c);
         }
-        let node = &mut self.nodes[id.index()];
-        node.halts += 1;
-        // Reset per-run state; RunOnce keeps what it remembers.
-        match &mut node.state {
+        self.nodes[id.index()].halts += 1;
+        self.reset_state(id);
+        if let NodeState::Leaf { idx } = self.nodes[id.index()].state {
+            self.call_leaf(id, idx as usize, true);
+        }
+        if self.mask.halt {
+            self.emit(id, EventKind::Halt);
+        }
+        self.set_status(id, Status::Idle);
+    }
+
+    /// Clears a node's per-run state (indices, counters, timers); RunOnce keeps what it
+    /// remembers.
+    fn reset_state(&mut self, id: NodeId) {
+        match &mut self.nodes[id.index()].state {
             NodeState::Sequence { idx, skipped }
             | NodeState::SequenceWithMemory { idx, skipped }
             | NodeState::Fallback { idx, skipped } => {
@@ -675,13 +688,15 @@ impl Exec<'_> {
             | NodeState::Sleep { started } => *started = None,
             _ => {}
         }
-        if let NodeState::Leaf { idx } = node.state {
-            self.call_leaf(id, idx as usize, true);
-        }
-        if self.mask.halt {
-            self.emit(id, EventKind::Halt);
-        }
-        self.set_status(id, Status::Idle);
+    }
+
+    /// A control node or decorator that cannot go on (a port it reads is unset or invalid):
+    /// its running children are halted first, so that nothing keeps running unpolled, then it
+    /// fails with an error event.
+    fn fail_halting(&mut self, id: NodeId, message: &str) -> Status {
+        self.reset_children(id);
+        self.reset_state(id);
+        self.fail(id, message)
     }
 
     /// BT.CPP's haltChild: halt it if running, then reset it to Idle.
@@ -911,11 +926,11 @@ impl Exec<'_> {
         let n = self.n_children(id);
         let (sraw, fraw) = match (self.int_port(id, 0), self.int_port(id, 1)) {
             (Ok(s), Ok(f)) => (s, f),
-            (Err(e), _) | (_, Err(e)) => return self.fail(id, &e),
+            (Err(e), _) | (_, Err(e)) => return self.fail_halting(id, &e),
         };
         let (need_s, need_f) = (Self::threshold(sraw, n), Self::threshold(fraw, n));
         if need_s > n || need_f > n {
-            return self.fail(
+            return self.fail_halting(
                 id,
                 &format!("thresholds (success {sraw}, failure {fraw}) exceed the {n} children"),
             );
@@ -966,7 +981,7 @@ impl Exec<'_> {
         let n = self.n_children(id);
         let max_f = match self.int_port(id, 0) {
             Ok(m) => Self::threshold(m, n),
-            Err(e) => return self.fail(id, &e),
+            Err(e) => return self.fail_halting(id, &e),
         };
         let mut skipped = 0;
         let mut completed = 0;
@@ -1199,7 +1214,7 @@ impl Exec<'_> {
         };
         let cycles = match self.int_port(id, 0) {
             Ok(c) => c,
-            Err(e) => return self.fail(id, &e),
+            Err(e) => return self.fail_halting(id, &e),
         };
         let c = self.child(id, 0);
         let mut do_loop = count < cycles || cycles == -1;
@@ -1242,7 +1257,7 @@ impl Exec<'_> {
         };
         let mut attempts = match self.int_port(id, 0) {
             Ok(c) => c,
-            Err(e) => return self.fail(id, &e),
+            Err(e) => return self.fail_halting(id, &e),
         };
         let c = self.child(id, 0);
         let mut do_loop = count < attempts || attempts == -1;
@@ -1289,7 +1304,7 @@ impl Exec<'_> {
         };
         let msec = match self.int_port(id, 0) {
             Ok(m) => m.max(0) as u64,
-            Err(e) => return self.fail(id, &e),
+            Err(e) => return self.fail_halting(id, &e),
         };
         let c = self.child(id, 0);
         if let Some(t0) = started
@@ -1320,7 +1335,7 @@ impl Exec<'_> {
         };
         let msec = match self.int_port(id, 0) {
             Ok(m) => m.max(0) as u64,
-            Err(e) => return self.fail(id, &e),
+            Err(e) => return self.fail_halting(id, &e),
         };
         let t0 = started.unwrap_or(self.now);
         if self.now.saturating_sub(t0) < Duration::from_millis(msec) {
