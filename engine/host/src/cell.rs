@@ -622,6 +622,13 @@ impl Cell {
                 .bias()
                 .map_err(|e| HostError::device(&format!("F/T sensor `{role}` bias"), &e));
         }
+        if self.force_active(role) {
+            // Re-taring under a running task would step the measured force.
+            return Err(HostError::new(
+                BtCode::REFUSED,
+                format!("F/T sensor `{role}`: cannot tare while a force task runs"),
+            ));
+        }
         let reading = self
             .ft(role)?
             .read()
@@ -690,6 +697,13 @@ impl Cell {
         let caps = self.force_caps(role);
         let max_force = self.limits.max_force.min(caps[0].max(caps[1]).max(caps[2]));
         let slot = self.arm_slot(role)?;
+        // One force task per arm: a second would silently take over the first leaf's.
+        if slot.active.is_some() {
+            return Err(HostError::new(
+                BtCode::REFUSED,
+                format!("arm `{role}`: a force task is already running; release it first"),
+            ));
+        }
         let frame = pose_from_bt(&t.frame).ok_or_else(|| {
             HostError::new(BtCode::BAD_ARGUMENT, "task frame is not a finite pose")
         })?;
@@ -1001,6 +1015,21 @@ impl Cell {
                 let out = slot
                     .controller
                     .update(now, &reading.wrench, &sensor_pose, &a.reference);
+                // The speed limit holds under force control too: a reference that jumps (a
+                // primitive's `set_reference`) must not become a jump of the servo stream.
+                let h = dt.max(period.as_secs_f64());
+                let lin = (out.commanded_pose.translation.vector - a.commanded.translation.vector)
+                    .norm()
+                    / h;
+                let ang = out.commanded_pose.rotation.angle_to(&a.commanded.rotation) / h;
+                let l = &slot.limits;
+                // A margin for the controller's own rounding; real violations are jumps.
+                if lin > 1.5 * l.max_linear_speed || ang > 1.5 * l.max_angular_speed {
+                    return Err(format!(
+                        "the commanded pose would move at {lin:.3} m/s, {ang:.3} rad/s, beyond the declared {} m/s, {} rad/s",
+                        l.max_linear_speed, l.max_angular_speed
+                    ));
+                }
                 a.state = out.state;
                 a.commanded = out.commanded_pose;
                 if let Some(reason) = out.stop {

@@ -15,6 +15,8 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 #[derive(Debug, Default, Clone)]
 struct Used {
     arms: Vec<String>,
+    /// Arms on which this leaf started a force task.
+    force: Vec<String>,
     device_fault: Option<String>,
 }
 
@@ -22,6 +24,12 @@ impl Used {
     fn arm(&mut self, role: &str) {
         if !self.arms.iter().any(|r| r == role) {
             self.arms.push(role.to_string());
+        }
+    }
+
+    fn force(&mut self, role: &str) {
+        if !self.force.iter().any(|r| r == role) {
+            self.force.push(role.to_string());
         }
     }
 }
@@ -465,7 +473,9 @@ unsafe extern "C" fn cb_force_start(
         let role = s(&role);
         let t = *inp(t)?;
         h.used.arm(&role);
-        cell(h)?.force_start(&role, &t)
+        cell(h)?.force_start(&role, &t)?;
+        h.used.force(&role);
+        Ok(())
     })
 }
 
@@ -670,6 +680,36 @@ impl PluginLeaf {
     }
 }
 
+impl PluginLeaf {
+    /// The host never trusts a plugin to clean up: a force task this leaf started and left
+    /// active when it finished is released here, and its arm stopped.
+    fn release_leftover_force(&mut self, leaf: &mut LeafContext<'_>) {
+        let arms = std::mem::take(&mut self.used.force);
+        let Some(cell) = &self.cell else {
+            return;
+        };
+        let mut left = Vec::new();
+        {
+            let mut c = lock_cell(cell);
+            for r in &arms {
+                if c.force_active(r) {
+                    c.make_safe(r);
+                    left.push(r.clone());
+                }
+            }
+        }
+        if !left.is_empty() {
+            leaf.log(
+                Level::Warn,
+                &format!(
+                    "the primitive finished with its force task still active on arm(s) {}; the host released it and stopped the arm",
+                    left.join(", ")
+                ),
+            );
+        }
+    }
+}
+
 impl Leaf for PluginLeaf {
     fn tick(&mut self, leaf: &mut LeafContext<'_>) -> Status {
         if !self.running {
@@ -704,6 +744,7 @@ impl Leaf for PluginLeaf {
         };
         if status != Status::Running {
             self.running = false;
+            self.release_leftover_force(leaf);
         }
         status
     }

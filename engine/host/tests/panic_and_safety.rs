@@ -61,7 +61,7 @@ impl Primitive for TooStrong {
     }
 }
 
-bt_plugin_api::export_primitives!(Panicky, TooStrong, SlowLift);
+bt_plugin_api::export_primitives!(Panicky, TooStrong, SlowLift, Jumper, Forgetful);
 
 fn host() -> (MockCell, TestHost) {
     let mock = MockCell::new();
@@ -120,11 +120,11 @@ fn list_primitives_shows_manifests() {
     let l = set.list_primitives();
     assert_eq!(
         l.iter().map(|p| p.name.as_str()).collect::<Vec<_>>(),
-        ["Panicky", "SlowLift", "TooStrong"]
+        ["Forgetful", "Jumper", "Panicky", "SlowLift", "TooStrong"]
     );
-    assert_eq!(l[0].control_mode, Some("compliant"));
+    assert_eq!(l[2].control_mode, Some("compliant"));
     assert_eq!(
-        bt_host::PrimitiveInfo::default_text(&l[2].ports[0]),
+        bt_host::PrimitiveInfo::default_text(&l[4].ports[0]),
         "-150.0"
     );
 }
@@ -214,4 +214,108 @@ fn a_saturated_sensor_stops_the_arm_in_any_mode_and_latches_a_protective_stop() 
         "{:?}",
         TestHost::errors(&ev)
     );
+}
+
+/// Starts a force task, then on the next tick moves its reference 0.3 m at once.
+#[derive(Default)]
+struct Jumper {
+    ticks: u32,
+}
+
+impl Primitive for Jumper {
+    fn manifest() -> Manifest {
+        Manifest::action("Jumper")
+    }
+    fn create(_: &Config) -> Result<Self, String> {
+        Ok(Jumper::default())
+    }
+    fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
+        self.ticks += 1;
+        let force = ctx.force("left");
+        match self.ticks {
+            1 => {
+                let frame = ctx.arm("left").tool_pose().unwrap();
+                force.start(&ForceTask::new(frame).force(2, -2.0)).unwrap();
+                Status::Running
+            }
+            2 => {
+                let mut far = ctx.arm("left").tool_pose().unwrap();
+                far.position.x += 0.3;
+                // Inside the workspace box, so only the speed check can catch it.
+                force.set_reference(&far).unwrap();
+                Status::Running
+            }
+            _ => {
+                let st = force.state().unwrap();
+                if st.stop == BtStopKind::HOST_SAFETY {
+                    ctx.error("stopped by the host");
+                    Status::Failure
+                } else if self.ticks > 50 {
+                    Status::Success
+                } else {
+                    Status::Running
+                }
+            }
+        }
+    }
+}
+
+/// Starts a force task and returns Success without releasing it.
+struct Forgetful;
+
+impl Primitive for Forgetful {
+    fn manifest() -> Manifest {
+        Manifest::action("Forgetful")
+    }
+    fn create(_: &Config) -> Result<Self, String> {
+        Ok(Forgetful)
+    }
+    fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
+        let frame = ctx.arm("left").tool_pose().unwrap();
+        ctx.force("left")
+            .start(&ForceTask::new(frame).force(2, -2.0))
+            .unwrap();
+        Status::Success
+    }
+}
+
+#[test]
+fn a_reference_jump_under_force_control_is_stopped_by_the_speed_check() {
+    let mock = MockCell::new();
+    let mut h = TestHost::new(mock.clone()).with_plugin(bt_plugin_table(), "test");
+    let (out, ev) = h.run_node(NodeDef::new("Jumper"));
+    assert_eq!(
+        out.status,
+        CoreStatus::Failure,
+        "{:?}",
+        TestHost::errors(&ev)
+    );
+    // No servo setpoint ever jumped: each one is within the arm's speed over a control period.
+    let servo: Vec<_> = mock
+        .arm(Side::Left)
+        .commands()
+        .into_iter()
+        .filter_map(|c| match c.command {
+            ArmCommand::Servo { setpoint } => Some(setpoint.translation.vector),
+            _ => None,
+        })
+        .collect();
+    for w in servo.windows(2) {
+        assert!(
+            (w[1] - w[0]).norm() < 0.001,
+            "a servo step of {} m",
+            (w[1] - w[0]).norm()
+        );
+    }
+}
+
+#[test]
+fn a_force_task_left_behind_by_a_finished_primitive_is_released_by_the_host() {
+    let mock = MockCell::new();
+    let mut h = TestHost::new(mock.clone()).with_plugin(bt_plugin_table(), "test");
+    let (out, ev) = h.run_node(NodeDef::new("Forgetful"));
+    assert_eq!(out.status, CoreStatus::Success);
+    let warned = ev.events.iter().any(|e| matches!(&e.kind, RecordedKind::Log { message, .. } if message.contains("still active")));
+    assert!(warned, "the host says what it cleaned up");
+    assert!(!bt_host::lock_cell(&h.cell).force_active("left"));
 }

@@ -147,12 +147,9 @@ pub fn tick<A: CompliantAction>(
                 *run = Some(r);
                 Status::Running
             }
-            Err(msg) => {
-                if let Ok(arm) = ctx.input_str("arm") {
-                    make_safe(ctx, &arm);
-                }
-                fail(ctx, &msg)
-            }
+            // Nothing was started (a failed start is the last thing `start` does), so there is
+            // nothing to make safe, and another leaf's task on the same arm is left alone.
+            Err(msg) => fail(ctx, &msg),
         };
     };
     match A::poll(ctx, r) {
