@@ -172,6 +172,27 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     let path = cli.tree.as_ref().context("no tree file given")?;
+    run::check_rate(cli.rate)?;
+    if let Some(n) = cli.trials
+        && cli.seed.checked_add(n as u64).is_none()
+    {
+        anyhow::bail!(
+            "--seed {} with --trials {n} runs past the largest seed",
+            cli.seed
+        );
+    }
+    if cli.trials.is_some() {
+        for (set, flag) in [
+            (cli.events.is_some(), "--events"),
+            (cli.trace.is_some(), "--trace"),
+            (cli.timeline.is_some(), "--timeline"),
+            (cli.clock == ClockKind::Wall, "--clock wall"),
+        ] {
+            if set {
+                anyhow::bail!("{flag} records one run; it cannot be combined with --trials");
+            }
+        }
+    }
     if cli.validate && cli.main.is_none() && cli.dot.is_none() {
         return Ok(match bt_yaml::validate_file(path, &registry) {
             Ok(trees) => {

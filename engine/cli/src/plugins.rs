@@ -2,15 +2,18 @@
 //! and plugin libraries found on the search path.
 //!
 //! The standard primitives are linked in through the same C ABI adapter as a dlopen'd plugin
-//! (`PluginSet::add_static`), so `cargo run -p bt-run` works from a fresh clone. A discovered
-//! library that provides a primitive of the same name replaces the linked-in one (so an
-//! integrator can ship a fixed `Insert` without rebuilding `bt-run`); two discovered libraries
-//! with one name are an error naming both.
+//! (`PluginSet::add_static`), so `cargo run -p bt-run` works from a fresh clone. Precedence:
+//! 1. libraries asked for (`--plugin-path`, `BT_PLUGIN_PATH`, `--plugin`): one that provides a
+//!    primitive of a standard name replaces the linked-in one (so an integrator can ship a fixed
+//!    `Insert` without rebuilding `bt-run`); two of them with one name are an error naming both;
+//! 2. the linked-in standard primitives;
+//! 3. libraries beside the `bt-run` executable, for primitives not already known. They never
+//!    replace a linked-in one: in a cargo target directory those files may be stale builds.
 
 use crate::Cli;
 use anyhow::Context;
 use bt_core::Registry;
-use bt_host::{LoadError, PluginSearch, PluginSet, SharedCell};
+use bt_host::{LoadError, PluginSearch, PluginSet, SharedCell, is_library};
 
 /// Loads plugins and returns the registry (with every kind) and the plugin set.
 pub fn registry(cli: &Cli, cell: Option<SharedCell>) -> anyhow::Result<(Registry, PluginSet)> {
@@ -19,6 +22,7 @@ pub fn registry(cli: &Cli, cell: Option<SharedCell>) -> anyhow::Result<(Registry
     } else {
         PluginSearch::standard(&cli.plugin_path)
     };
+    let exe_dir = search.exe_dir.take();
     for f in &cli.plugin {
         search = search.file(f);
     }
@@ -26,8 +30,30 @@ pub fn registry(cli: &Cli, cell: Option<SharedCell>) -> anyhow::Result<(Registry
     if !cli.no_standard_primitives {
         for (table, name) in primitives_standard::tables() {
             match set.add_static(table, name) {
-                // A discovered library already provides it: that one wins.
+                // A library the user asked for already provides it: that one wins.
                 Ok(()) | Err(LoadError::DuplicatePrimitive { .. }) => {}
+                Err(e) => return Err(explain(e)),
+            }
+        }
+    }
+    if let Some(dir) = exe_dir {
+        let mut files: Vec<_> = std::fs::read_dir(&dir)
+            .map(|rd| {
+                rd.filter_map(|e| e.ok().map(|e| e.path()))
+                    .filter(|p| is_library(p))
+                    .collect()
+            })
+            .unwrap_or_default();
+        files.sort();
+        for f in files {
+            match set.load_file(&f) {
+                Ok(()) | Err(LoadError::MissingSymbol { .. }) => {}
+                Err(LoadError::DuplicatePrimitive { name, .. }) => {
+                    tracing::debug!(
+                        "{}: `{name}` is already loaded; this copy is not used",
+                        f.display()
+                    );
+                }
                 Err(e) => return Err(explain(e)),
             }
         }

@@ -121,6 +121,19 @@ fn cell_file(cli: &Cli) -> anyhow::Result<bt_host::cell_file::CellFile> {
     }
 }
 
+/// Checks `--rate`: the tree ticks every whole number of 1 ms control periods.
+pub fn check_rate(rate: f64) -> anyhow::Result<()> {
+    let periods = 1000.0 / rate;
+    if !(rate.is_finite() && rate > 0.0 && rate <= 1000.0)
+        || (periods - periods.round()).abs() > 1e-9
+    {
+        bail!(
+            "--rate {rate}: the tree ticks every whole number of 1 ms control periods, so the rate must be 1000/N Hz (1000, 500, 250, 200, 125, 100, 50, 20, 10, ...)"
+        );
+    }
+    Ok(())
+}
+
 /// Between ticks: stop on Ctrl-C, pace wall-clock runs, sample the arms' signals for the trace.
 struct Hooks {
     stop: Arc<AtomicBool>,
@@ -154,12 +167,6 @@ impl bt_host::RunHooks for Hooks {
 }
 
 pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<ExitCode> {
-    if !(cli.rate.is_finite() && cli.rate > 0.0 && cli.rate <= 1000.0) {
-        bail!(
-            "--rate must be a tick rate in Hz from 0 to 1000 (the control rate), not {}",
-            cli.rate
-        );
-    }
     if let Err(e) = apply_sets(cli, &mut loaded) {
         eprintln!("error: {e:#}");
         return Ok(ExitCode::from(2));
