@@ -57,8 +57,8 @@ pub struct Cli {
     /// Run (or validate) this tree of the file instead of its `main:`.
     #[arg(long, value_name = "NAME")]
     pub main: Option<String>,
-    /// Check the tree and exit: 0 if valid, 2 with diagnostics if not. A library file without
-    /// `main:` has each of its trees checked.
+    /// Check the file and exit: 0 if valid, 2 with diagnostics if not. Every tree the file
+    /// defines is checked (and its main tree, which may come from an include).
     #[arg(long)]
     pub validate: bool,
     /// Write the tree as Graphviz DOT to FILE (`-` for stdout) and exit.

@@ -152,7 +152,7 @@ fn status_out(cs: CommandStatus, h: &mut HostCtx<'_, '_>) -> BtCommandStatus {
             h.last_error = e.to_string();
             if matches!(
                 code,
-                BtCode::DEVICE_FAULT | BtCode::NOT_CONNECTED | BtCode::TIMEOUT
+                BtCode::DEVICE_FAULT | BtCode::NOT_CONNECTED | BtCode::TIMEOUT | BtCode::PROTOCOL
             ) && h.used.device_fault.is_none()
             {
                 h.used.device_fault = Some(e.to_string());
