@@ -777,13 +777,21 @@ impl Cell {
         if s.contact_threshold_off > 0.0 {
             task.contact.threshold_off = s.contact_threshold_off;
         }
+        // Durations from a plugin are untrusted: NaN, infinite or huge ones are a bad argument.
+        let secs = |x: f64, what: &str| {
+            Duration::try_from_secs_f64(x.max(0.0)).map_err(|_| {
+                HostError::new(
+                    BtCode::BAD_ARGUMENT,
+                    format!("force task: `{what}` = {x} s is not a duration"),
+                )
+            })
+        };
         if s.contact_dwell_s > 0.0 {
-            task.contact.dwell = Duration::from_secs_f64(s.contact_dwell_s);
+            task.contact.dwell = secs(s.contact_dwell_s, "contact_dwell_s")?;
         }
-        let secs = |x: f64| Duration::from_secs_f64(x.max(0.0));
         task.stop.force_reached = (s.force_reached != 0).then_some(ForceReached {
             tolerance: s.force_reached_tolerance,
-            hold: secs(s.force_reached_hold_s),
+            hold: secs(s.force_reached_hold_s, "force_reached_hold_s")?,
         });
         task.stop.displacement = (s.displacement != 0).then_some(DisplacementReached {
             direction: crate::convert::vec3_from_bt(&s.displacement_direction),
@@ -806,7 +814,11 @@ impl Cell {
         } else {
             max_force
         });
-        task.stop.timeout = (s.timeout_s > 0.0).then_some(secs(s.timeout_s));
+        task.stop.timeout = if s.timeout_s > 0.0 {
+            Some(secs(s.timeout_s, "timeout_s")?)
+        } else {
+            None
+        };
         let vel = Vector6::from_column_slice(&t.reference_velocity);
         if !vel.iter().all(|v| v.is_finite()) {
             return Err(HostError::new(
