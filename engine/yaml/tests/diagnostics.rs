@@ -212,13 +212,27 @@ fn rendering_shows_the_line_and_a_caret() {
 #[test]
 fn a_literal_given_to_a_subtree_is_type_checked_against_its_uses() {
     // No declaration: the literal's own type (a string) meets the int port inside.
-    let d = one("main: Main\ntrees:\n  Main:\n    root: {SubTree: {tree: Inner, wait: fast}}\n  Inner:\n    root: {Sleep: {msec: \"{wait}\"}}\n");
-    assert!(d.message.contains("as int here, but as string by the value `wait: fast`"), "{d}");
+    let d = one(
+        "main: Main\ntrees:\n  Main:\n    root: {SubTree: {tree: Inner, wait: fast}}\n  Inner:\n    root: {Sleep: {msec: \"{wait}\"}}\n",
+    );
+    assert!(
+        d.message
+            .contains("as int here, but as string by the value `wait: fast`"),
+        "{d}"
+    );
     // Declared float, used as an int inside: the declaration and the use disagree.
-    let d = one("main: Main\ntrees:\n  Main:\n    root: {SubTree: {tree: Inner, wait: 5.0}}\n  Inner:\n    ports: {wait: {type: float}}\n    root: {Sleep: {msec: \"{wait}\"}}\n");
+    let d = one(
+        "main: Main\ntrees:\n  Main:\n    root: {SubTree: {tree: Inner, wait: 5.0}}\n  Inner:\n    ports: {wait: {type: float}}\n    root: {Sleep: {msec: \"{wait}\"}}\n",
+    );
     assert!(d.message.contains("as int here, but as float"), "{d}");
-    let d = one("main: Main\ntrees:\n  Main:\n    root: {SubTree: {tree: Inner}}\n  Inner:\n    ports: {wait: {type: float, default: 5.0}}\n    root: {Sleep: {msec: \"{wait}\"}}\n");
-    assert!(d.message.contains("as int here, but as float by the declaration"), "{d}");
+    let d = one(
+        "main: Main\ntrees:\n  Main:\n    root: {SubTree: {tree: Inner}}\n  Inner:\n    ports: {wait: {type: float, default: 5.0}}\n    root: {Sleep: {msec: \"{wait}\"}}\n",
+    );
+    assert!(
+        d.message
+            .contains("as int here, but as float by the declaration"),
+        "{d}"
+    );
 }
 
 #[test]
@@ -233,5 +247,10 @@ fn a_subtree_dag_that_multiplies_is_refused_not_built() {
     }
     text.push_str("  T30:\n    root: AlwaysSuccess\n");
     let d = errors(&text);
-    assert!(d.iter().any(|d| d.message.contains("more than 100000 nodes")), "{}", bt_yaml::render(&d));
+    assert!(
+        d.iter()
+            .any(|d| d.message.contains("more than 100000 nodes")),
+        "{}",
+        bt_yaml::render(&d)
+    );
 }
