@@ -43,6 +43,7 @@ pub mod export;
 pub mod json;
 pub mod math;
 pub mod primitive;
+pub mod stateful;
 
 pub use math::{Pose, Quat, Vec3, Wrench};
 pub use primitive::*;

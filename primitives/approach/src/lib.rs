@@ -15,6 +15,7 @@
 //! an arm fault. Halt stops the arm.
 
 use bt_plugin_api::prelude::*;
+use bt_plugin_api::stateful::{self, StatefulAction};
 use std::time::Duration;
 
 /// The approach primitive.
@@ -24,7 +25,8 @@ pub struct Approach {
 }
 
 #[derive(Debug)]
-struct Motion {
+/// The state of a running approach, between ticks.
+pub struct Motion {
     arm: String,
     id: CommandId,
     target: Pose,
@@ -33,10 +35,45 @@ struct Motion {
     angle_tolerance: f64,
 }
 
-impl Approach {
-    fn fail(ctx: &PrimitiveContext<'_>, msg: &str) -> Status {
-        ctx.error(&format!("approach: {msg}"));
-        Status::Failure
+impl StatefulAction for Approach {
+    type Run = Motion;
+    const NAME: &'static str = "approach";
+
+    fn stop(ctx: &mut PrimitiveContext<'_>, m: &Motion) {
+        let _ = ctx.arm(&m.arm).stop();
+    }
+
+    fn poll(ctx: &mut PrimitiveContext<'_>, m: &mut Motion) -> Result<Status, String> {
+        let status = ctx
+            .arm(&m.arm)
+            .status(m.id)
+            .map_err(|e| format!("arm fault: {e}"))?;
+        match status {
+            CommandStatus::Pending | CommandStatus::Running => {
+                if ctx.now() >= m.deadline {
+                    return Err("timed out before reaching the target".into());
+                }
+                Ok(Status::Running)
+            }
+            CommandStatus::Done => {
+                let pose = ctx
+                    .arm(&m.arm)
+                    .tool_pose()
+                    .map_err(|e| format!("arm fault: {e}"))?;
+                let (d, a) = (pose.distance_to(&m.target), pose.angle_to(&m.target));
+                let _ = ctx.output("reached", pose);
+                if d <= m.tolerance && a <= m.angle_tolerance {
+                    Ok(Status::Success)
+                } else {
+                    Err(format!(
+                        "stopped {:.2} mm / {a:.4} rad from the target",
+                        d * 1000.0
+                    ))
+                }
+            }
+            CommandStatus::Failed(e) => Err(format!("arm fault: {e}")),
+            CommandStatus::Cancelled => Err("the motion was cancelled".into()),
+        }
     }
 
     fn start(ctx: &mut PrimitiveContext<'_>) -> Result<Motion, String> {
@@ -136,59 +173,11 @@ impl Primitive for Approach {
     }
 
     fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
-        let Some(m) = &self.motion else {
-            return match Self::start(ctx) {
-                Ok(m) => {
-                    self.motion = Some(m);
-                    Status::Running
-                }
-                Err(msg) => Self::fail(ctx, &msg),
-            };
-        };
-        let arm = ctx.arm(&m.arm);
-        let status = match arm.status(m.id) {
-            Ok(s) => s,
-            Err(e) => {
-                let _ = arm.stop();
-                self.motion = None;
-                return Self::fail(ctx, &format!("arm fault: {e}"));
-            }
-        };
-        let m = self.motion.take().expect("checked");
-        match status {
-            CommandStatus::Pending | CommandStatus::Running => {
-                if ctx.now() >= m.deadline {
-                    let _ = ctx.arm(&m.arm).stop();
-                    return Self::fail(ctx, "timed out before reaching the target");
-                }
-                self.motion = Some(m);
-                Status::Running
-            }
-            CommandStatus::Done => {
-                let pose = match ctx.arm(&m.arm).tool_pose() {
-                    Ok(p) => p,
-                    Err(e) => return Self::fail(ctx, &format!("arm fault: {e}")),
-                };
-                let (d, a) = (pose.distance_to(&m.target), pose.angle_to(&m.target));
-                let _ = ctx.output("reached", pose);
-                if d <= m.tolerance && a <= m.angle_tolerance {
-                    Status::Success
-                } else {
-                    Self::fail(
-                        ctx,
-                        &format!("stopped {:.2} mm / {a:.4} rad from the target", d * 1000.0),
-                    )
-                }
-            }
-            CommandStatus::Failed(e) => Self::fail(ctx, &format!("arm fault: {e}")),
-            CommandStatus::Cancelled => Self::fail(ctx, "the motion was cancelled"),
-        }
+        stateful::tick::<Self>(&mut self.motion, ctx)
     }
 
     fn halt(&mut self, ctx: &mut PrimitiveContext<'_>) {
-        if let Some(m) = self.motion.take() {
-            let _ = ctx.arm(&m.arm).stop();
-        }
+        stateful::halt::<Self>(&mut self.motion, ctx);
     }
 }
 

@@ -13,9 +13,10 @@
 //! stops the arm.
 
 use bt_plugin_api::compliant::{
-    self, CompliantAction, check_sensor, force_limits as limits, frame_for_axis, stop_message,
+    check_sensor, force_limits as limits, frame_for_axis, make_safe, stop_message,
 };
 use bt_plugin_api::prelude::*;
+use bt_plugin_api::stateful::{self, StatefulAction};
 use std::time::Duration;
 
 /// The contact-hold primitive.
@@ -37,12 +38,16 @@ pub struct Run {
     contact_at: Option<Duration>,
 }
 
-impl CompliantAction for ContactHold {
+impl StatefulAction for ContactHold {
     type Run = Run;
     const NAME: &'static str = "contact-hold";
 
-    fn arm(run: &Run) -> &str {
-        &run.arm
+    fn finish(ctx: &mut PrimitiveContext<'_>, run: &Run) {
+        let _ = ctx.force(&run.arm).release();
+    }
+
+    fn stop(ctx: &mut PrimitiveContext<'_>, run: &Run) {
+        make_safe(ctx, &run.arm);
     }
 
     fn start(ctx: &mut PrimitiveContext<'_>) -> Result<Run, String> {
@@ -214,11 +219,11 @@ impl Primitive for ContactHold {
     }
 
     fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
-        compliant::tick::<Self>(&mut self.run, ctx)
+        stateful::tick::<Self>(&mut self.run, ctx)
     }
 
     fn halt(&mut self, ctx: &mut PrimitiveContext<'_>) {
-        compliant::halt::<Self>(&mut self.run, ctx);
+        stateful::halt::<Self>(&mut self.run, ctx);
     }
 }
 

@@ -11,6 +11,7 @@
 //! fingers.
 
 use bt_plugin_api::prelude::*;
+use bt_plugin_api::stateful::{self, StatefulAction};
 use std::time::Duration;
 
 /// The grasp primitive.
@@ -20,19 +21,22 @@ pub struct Grasp {
 }
 
 #[derive(Debug)]
-struct Motion {
+/// The state of a running grasp, between ticks.
+pub struct Motion {
     gripper: String,
     id: CommandId,
     deadline: Duration,
     min_width: f64,
 }
 
-fn fail(ctx: &PrimitiveContext<'_>, msg: &str) -> Status {
-    ctx.error(&format!("grasp: {msg}"));
-    Status::Failure
-}
+impl StatefulAction for Grasp {
+    type Run = Motion;
+    const NAME: &'static str = "grasp";
 
-impl Grasp {
+    fn stop(ctx: &mut PrimitiveContext<'_>, m: &Motion) {
+        let _ = ctx.gripper(&m.gripper).stop();
+    }
+
     fn start(ctx: &mut PrimitiveContext<'_>) -> Result<Motion, String> {
         let e = |x: ApiError| x.to_string();
         let gripper = ctx.input_str("arm").map_err(e)?;
@@ -58,7 +62,7 @@ impl Grasp {
         })
     }
 
-    fn poll(ctx: &mut PrimitiveContext<'_>, m: &Motion) -> Result<Status, String> {
+    fn poll(ctx: &mut PrimitiveContext<'_>, m: &mut Motion) -> Result<Status, String> {
         let g = ctx.gripper(&m.gripper);
         let status = g.status(m.id).map_err(|x| format!("gripper fault: {x}"))?;
         match status {
@@ -140,32 +144,11 @@ impl Primitive for Grasp {
     }
 
     fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
-        let Some(m) = &self.motion else {
-            return match Self::start(ctx) {
-                Ok(m) => {
-                    self.motion = Some(m);
-                    Status::Running
-                }
-                Err(msg) => fail(ctx, &msg),
-            };
-        };
-        match Self::poll(ctx, m) {
-            Ok(Status::Running) => Status::Running,
-            Ok(st) => {
-                self.motion = None;
-                st
-            }
-            Err(msg) => {
-                self.motion = None;
-                fail(ctx, &msg)
-            }
-        }
+        stateful::tick::<Self>(&mut self.motion, ctx)
     }
 
     fn halt(&mut self, ctx: &mut PrimitiveContext<'_>) {
-        if let Some(m) = self.motion.take() {
-            let _ = ctx.gripper(&m.gripper).stop();
-        }
+        stateful::halt::<Self>(&mut self.motion, ctx);
     }
 }
 

@@ -12,9 +12,10 @@
 //! stop. Success and failure release the force control; halt releases it and stops the arm.
 
 use bt_plugin_api::compliant::{
-    self, CompliantAction, check_sensor, force_limits as limits, frame_for_axis, mm, stop_message,
+    check_sensor, force_limits as limits, frame_for_axis, make_safe, mm, stop_message,
 };
 use bt_plugin_api::prelude::*;
+use bt_plugin_api::stateful::{self, StatefulAction};
 use std::time::Duration;
 
 /// Progress below this is no progress (m).
@@ -39,12 +40,16 @@ pub struct Run {
     last_progress: Duration,
 }
 
-impl CompliantAction for Insert {
+impl StatefulAction for Insert {
     type Run = Run;
     const NAME: &'static str = "insert";
 
-    fn arm(run: &Run) -> &str {
-        &run.arm
+    fn finish(ctx: &mut PrimitiveContext<'_>, run: &Run) {
+        let _ = ctx.force(&run.arm).release();
+    }
+
+    fn stop(ctx: &mut PrimitiveContext<'_>, run: &Run) {
+        make_safe(ctx, &run.arm);
     }
 
     fn start(ctx: &mut PrimitiveContext<'_>) -> Result<Run, String> {
@@ -200,11 +205,11 @@ impl Primitive for Insert {
     }
 
     fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
-        compliant::tick::<Self>(&mut self.run, ctx)
+        stateful::tick::<Self>(&mut self.run, ctx)
     }
 
     fn halt(&mut self, ctx: &mut PrimitiveContext<'_>) {
-        compliant::halt::<Self>(&mut self.run, ctx);
+        stateful::halt::<Self>(&mut self.run, ctx);
     }
 }
 

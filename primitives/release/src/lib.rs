@@ -10,6 +10,7 @@
 //! `timeout_ms`. Halt stops the fingers and the arm.
 
 use bt_plugin_api::prelude::*;
+use bt_plugin_api::stateful::{self, StatefulAction};
 use std::time::Duration;
 
 /// The release primitive.
@@ -25,36 +26,14 @@ enum Phase {
 }
 
 #[derive(Debug)]
-struct Run {
+/// The state of a running release, between ticks.
+pub struct Run {
     arm: String,
     phase: Phase,
     deadline: Duration,
 }
 
-fn fail(ctx: &PrimitiveContext<'_>, msg: &str) -> Status {
-    ctx.error(&format!("release: {msg}"));
-    Status::Failure
-}
-
 impl Release {
-    fn start(ctx: &mut PrimitiveContext<'_>) -> Result<Run, String> {
-        let e = |x: ApiError| x.to_string();
-        let arm = ctx.input_str("arm").map_err(e)?;
-        let width = ctx.input_f64("width").map_err(e)?;
-        let speed = ctx.input_f64("speed").map_err(e)?;
-        let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
-        // The 2F-85 takes a force even to open; the smallest one.
-        let id = ctx
-            .gripper(&arm)
-            .move_to(width, speed, 20.0)
-            .map_err(|x| format!("gripper refused the command: {x}"))?;
-        Ok(Run {
-            arm,
-            phase: Phase::Opening(id),
-            deadline: ctx.now() + Duration::from_millis(timeout_ms.max(0) as u64),
-        })
-    }
-
     fn retract(ctx: &mut PrimitiveContext<'_>, arm: &str) -> Result<CommandId, String> {
         let e = |x: ApiError| x.to_string();
         let distance = ctx.input_f64("distance").map_err(e)?;
@@ -74,6 +53,34 @@ impl Release {
         ctx.arm(arm)
             .move_cartesian(&target, &CartesianProfile::speed(retract_speed))
             .map_err(|x| format!("retract refused: {x}"))
+    }
+}
+
+impl StatefulAction for Release {
+    type Run = Run;
+    const NAME: &'static str = "release";
+
+    fn stop(ctx: &mut PrimitiveContext<'_>, r: &Run) {
+        let _ = ctx.gripper(&r.arm).stop();
+        let _ = ctx.arm(&r.arm).stop();
+    }
+
+    fn start(ctx: &mut PrimitiveContext<'_>) -> Result<Run, String> {
+        let e = |x: ApiError| x.to_string();
+        let arm = ctx.input_str("arm").map_err(e)?;
+        let width = ctx.input_f64("width").map_err(e)?;
+        let speed = ctx.input_f64("speed").map_err(e)?;
+        let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
+        // The 2F-85 takes a force even to open; the smallest one.
+        let id = ctx
+            .gripper(&arm)
+            .move_to(width, speed, 20.0)
+            .map_err(|x| format!("gripper refused the command: {x}"))?;
+        Ok(Run {
+            arm,
+            phase: Phase::Opening(id),
+            deadline: ctx.now() + Duration::from_millis(timeout_ms.max(0) as u64),
+        })
     }
 
     fn poll(ctx: &mut PrimitiveContext<'_>, r: &mut Run) -> Result<Status, String> {
@@ -169,33 +176,11 @@ impl Primitive for Release {
     }
 
     fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
-        let Some(r) = &mut self.run else {
-            return match Self::start(ctx) {
-                Ok(r) => {
-                    self.run = Some(r);
-                    Status::Running
-                }
-                Err(msg) => fail(ctx, &msg),
-            };
-        };
-        match Self::poll(ctx, r) {
-            Ok(Status::Running) => Status::Running,
-            Ok(st) => {
-                self.run = None;
-                st
-            }
-            Err(msg) => {
-                self.run = None;
-                fail(ctx, &msg)
-            }
-        }
+        stateful::tick::<Self>(&mut self.run, ctx)
     }
 
     fn halt(&mut self, ctx: &mut PrimitiveContext<'_>) {
-        if let Some(r) = self.run.take() {
-            let _ = ctx.gripper(&r.arm).stop();
-            let _ = ctx.arm(&r.arm).stop();
-        }
+        stateful::halt::<Self>(&mut self.run, ctx);
     }
 }
 

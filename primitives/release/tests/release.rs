@@ -80,7 +80,14 @@ fn gripper_fault_fails_without_moving_the_arm() {
         GripperMockFault::Fault(GripperFault::Overcurrent),
     );
     fails_with(&mut h, NodeDef::new("Release"), "gripper fault");
-    assert_eq!(mock.arm(Side::Left).command_count(), 0);
+    // No motion was commanded (a failure stops the arm, which is harmless when it is still).
+    let moves = mock
+        .arm(Side::Left)
+        .commands()
+        .into_iter()
+        .filter(|c| !matches!(c.command, driver_mock::ArmCommand::Stop))
+        .count();
+    assert_eq!(moves, 0);
 }
 
 #[test]

@@ -19,10 +19,9 @@
 //! Force alone cannot tell a hole from an edge whose drop exceeds `hole_depth`; the paper's tree
 //! finds the edges first, then scratches along the middle axis between them.
 
-use bt_plugin_api::compliant::{
-    self, CompliantAction, OnSuccess, check_sensor, force_limits as limits, mm, stop_message,
-};
+use bt_plugin_api::compliant::{check_sensor, force_limits as limits, make_safe, mm, stop_message};
 use bt_plugin_api::prelude::*;
+use bt_plugin_api::stateful::{self, StatefulAction};
 use std::time::Duration;
 
 /// The slide-explore primitive.
@@ -90,13 +89,17 @@ impl SlideExplore {
     }
 }
 
-impl CompliantAction for SlideExplore {
+impl StatefulAction for SlideExplore {
     type Run = Run;
     const NAME: &'static str = "slide-explore";
-    const ON_SUCCESS: OnSuccess = OnSuccess::ReleaseAndStop;
 
-    fn arm(run: &Run) -> &str {
-        &run.arm
+    /// Stop where the event happened, then hand the arm back to position control.
+    fn finish(ctx: &mut PrimitiveContext<'_>, run: &Run) {
+        make_safe(ctx, &run.arm);
+    }
+
+    fn stop(ctx: &mut PrimitiveContext<'_>, run: &Run) {
+        make_safe(ctx, &run.arm);
     }
 
     fn start(ctx: &mut PrimitiveContext<'_>) -> Result<Run, String> {
@@ -350,11 +353,11 @@ impl Primitive for SlideExplore {
     }
 
     fn tick(&mut self, ctx: &mut PrimitiveContext<'_>) -> Status {
-        compliant::tick::<Self>(&mut self.run, ctx)
+        stateful::tick::<Self>(&mut self.run, ctx)
     }
 
     fn halt(&mut self, ctx: &mut PrimitiveContext<'_>) {
-        compliant::halt::<Self>(&mut self.run, ctx);
+        stateful::halt::<Self>(&mut self.run, ctx);
     }
 }
 
