@@ -17,6 +17,8 @@ struct Used {
     arms: Vec<String>,
     /// Arms on which this leaf started a force task.
     force: Vec<String>,
+    /// Grippers this leaf commanded.
+    grippers: Vec<String>,
     device_fault: Option<String>,
 }
 
@@ -24,6 +26,12 @@ impl Used {
     fn arm(&mut self, role: &str) {
         if !self.arms.iter().any(|r| r == role) {
             self.arms.push(role.to_string());
+        }
+    }
+
+    fn gripper(&mut self, role: &str) {
+        if !self.grippers.iter().any(|r| r == role) {
+            self.grippers.push(role.to_string());
         }
     }
 
@@ -369,7 +377,9 @@ unsafe extern "C" fn cb_gripper_move_to(
     id: *mut u64,
 ) -> BtCode {
     run(ctx, |h| {
-        let c = cell(h)?.gripper_move_to(&s(&role), w, v, f)?;
+        let role = s(&role);
+        h.used.gripper(&role);
+        let c = cell(h)?.gripper_move_to(&role, w, v, f)?;
         out(id, c.0)
     })
 }
@@ -662,10 +672,14 @@ impl PluginLeaf {
     /// Stops every arm this leaf used and releases their force control.
     fn make_safe(&mut self, leaf: &mut LeafContext<'_>, why: &str) {
         let arms = std::mem::take(&mut self.used.arms);
+        let grippers = std::mem::take(&mut self.used.grippers);
         if let Some(cell) = &self.cell {
             let mut c = lock_cell(cell);
             for r in &arms {
                 c.make_safe(r);
+            }
+            for g in &grippers {
+                let _ = c.gripper_stop(g);
             }
         }
         let list = if arms.is_empty() {
@@ -754,13 +768,17 @@ impl Leaf for PluginLeaf {
         self.call(leaf, |vt, p, ctx| unsafe {
             (vt.halt)(p, &HOST_VTABLE, ctx)
         });
-        // Safety net: whatever the primitive did in its halt, force control it started ends and
-        // the arms it commanded stop.
+        // Safety net: whatever the primitive did in its halt, force control it started ends, and
+        // the arms and grippers it commanded stop.
         let arms = std::mem::take(&mut self.used.arms);
+        let grippers = std::mem::take(&mut self.used.grippers);
         if let Some(cell) = &self.cell {
             let mut c = lock_cell(cell);
             for r in &arms {
                 c.make_safe(r);
+            }
+            for g in &grippers {
+                let _ = c.gripper_stop(g);
             }
         }
         self.running = false;
