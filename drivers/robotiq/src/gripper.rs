@@ -90,17 +90,14 @@ impl From<LinkError> for DeviceError {
         match e {
             LinkError::Timeout { waited, .. } => DeviceError::Timeout { waited },
             LinkError::Frame(f) => DeviceError::Protocol(format!("Robotiq Modbus RTU: {f}")),
-            LinkError::Io { kind, .. }
-                if matches!(
-                    kind,
+            LinkError::Io {
+                kind:
                     io::ErrorKind::BrokenPipe
-                        | io::ErrorKind::NotConnected
-                        | io::ErrorKind::ConnectionReset
-                        | io::ErrorKind::UnexpectedEof
-                ) =>
-            {
-                DeviceError::NotConnected
-            }
+                    | io::ErrorKind::NotConnected
+                    | io::ErrorKind::ConnectionReset
+                    | io::ErrorKind::UnexpectedEof,
+                ..
+            } => DeviceError::NotConnected,
             LinkError::Io { kind, message } => {
                 DeviceError::Protocol(format!("Robotiq transport: {kind:?}: {message}"))
             }
