@@ -24,8 +24,10 @@ trees:
           # Pre-shape the hand to 30 mm (pin 8 mm + 2 x 11 mm for the +-3 mm tracker error).
           # From 85 mm the tips would advance 14 mm while closing, up to 24 mm/s: faster than
           # the force controller may follow in contact (10 mm/s). From 30 mm they move < 0.2 mm.
+          # A helper step Table II does not list: `taxonomy: []` keeps it out of the table.
           - Release:
               name: preshape_hand
+              taxonomy: []
               description: "left: open the gripper to 30 mm"
               arm: left
               width: 0.03

@@ -349,11 +349,10 @@ impl Builder<'_> {
             return None;
         }
         let id = NodeId(self.tree.nodes.len() as u32);
-        let taxonomy = if def.taxonomy.is_empty() {
-            kind.meta.taxonomy.clone()
-        } else {
-            def.taxonomy.clone()
-        };
+        let taxonomy = def
+            .taxonomy
+            .clone()
+            .unwrap_or_else(|| kind.meta.taxonomy.clone());
         self.tree.info.push(NodeInfo {
             path: path.clone(),
             name: def.name.clone(),

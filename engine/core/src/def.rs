@@ -45,7 +45,9 @@ pub struct NodeDef {
     pub kind: String,
     pub name: Option<String>,
     pub description: Option<String>,
-    pub taxonomy: Vec<u32>,
+    /// The paper's primitive numbers this node performs. `None`: the kind's; `Some(vec![])`:
+    /// none (a helper step that Table II does not list).
+    pub taxonomy: Option<Vec<u32>>,
     /// Port values in file order. A string `{key}` is a blackboard reference.
     pub ports: Vec<(String, Literal)>,
     pub guards: Vec<(GuardKind, String)>,

@@ -561,14 +561,11 @@ impl<'r> Loader<'r> {
                 },
                 "taxonomy" => match fv {
                     Y::Number(n) if n.as_u64().is_some() => {
-                        def.taxonomy = vec![n.as_u64().unwrap_or(0) as u32]
+                        def.taxonomy = Some(vec![n.as_u64().unwrap_or(0) as u32])
                     }
                     Y::Sequence(items) if items.iter().all(|i| i.as_u64().is_some()) => {
-                        def.taxonomy = items
-                            .iter()
-                            .filter_map(Y::as_u64)
-                            .map(|n| n as u32)
-                            .collect();
+                        def.taxonomy =
+                            Some(items.iter().filter_map(Y::as_u64).map(|n| n as u32).collect());
                     }
                     other => self.error_at(
                         file,
@@ -577,7 +574,7 @@ impl<'r> Loader<'r> {
                             "`taxonomy` must be a number or a list of numbers, found {}",
                             describe(other)
                         ),
-                        Some("the paper's primitive numbers, e.g. `taxonomy: 16`".into()),
+                        Some("the paper's primitive numbers, e.g. `taxonomy: 16`; `taxonomy: []` for none".into()),
                     ),
                 },
                 "children" => {
