@@ -9,12 +9,15 @@
 //!   poll stamped on the injected clock and a bounded `activate()`.
 //! - [`emulator::GripperEmulator`]: a 2F-85 on the other end of a transport, for tests.
 //!
-//! No serial-port constructor yet: wrap the port in a [`Transport`] (see `docs/drivers.md`).
+//! - `serial::SerialTransport` (Unix): a tty opened raw at 115200 8N1 through rustix termios, and
+//!   `serial::pty_pair` for tests over a pseudo-terminal.
 
 pub mod emulator;
 mod gripper;
 pub mod protocol;
 pub mod registers;
+#[cfg(unix)]
+pub mod serial;
 mod transport;
 
 pub use gripper::{LinkError, RobotiqConfig, RobotiqGripper, RobotiqStats, StatusRead};
