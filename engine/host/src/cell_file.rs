@@ -75,7 +75,7 @@ pub enum Driver {
     Mock,
     /// Denso RC8 over b-CAP (not built yet).
     DensoBcap,
-    /// Robotiq 2F-85 over Modbus RTU (not built yet).
+    /// Robotiq 2F-85 over Modbus RTU (the driver is `driver-robotiq`; not wired into cell files yet).
     RobotiqModbus,
     /// ATI Net F/T over RDT/UDP (the driver is `driver-netft`; not wired into cell files yet).
     AtiNetft,
@@ -189,9 +189,14 @@ impl CellFile {
             ("tracker", d.tracker),
         ];
         for (dev, drv) in all {
-            if drv == Driver::AtiNetft {
+            if let Some(krate) = match drv {
+                Driver::AtiNetft => Some("driver-netft"),
+                Driver::RobotiqModbus => Some("driver-robotiq"),
+                _ => None,
+            } {
                 return Err(format!(
-                    "devices.{dev}: the `ati_netft` driver exists (driver-netft) but cell files cannot select it yet; use `sim` or `mock`"
+                    "devices.{dev}: the `{}` driver exists ({krate}) but cell files cannot select it yet; use `sim` or `mock`",
+                    drv.name()
                 ));
             }
             if !matches!(drv, Driver::Sim | Driver::Mock) {
