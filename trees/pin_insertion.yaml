@@ -22,10 +22,26 @@ trees:
     description: Bimanual pin insertion - grasp the pin (left), place the stick (right), insert (left).
     ports:
       strategy: {type: string, default: explore, doc: "explore (edges, middle axis, hole search) or direct (baseline: insert at the perceived hole)"}
+      coordinated: {type: bool, default: false, doc: "grasp the pin and place the stick at the same time (the paper's future work), instead of one after the other as in Table II"}
     root:
       Sequence:
         name: pin_insertion
         children:
-          - SubTree: {name: compliant_grasp, tree: CompliantGrasp}
-          - SubTree: {name: pick_and_place, tree: PickAndPlace}
+          # The paper moves the arms one after the other; its future work names that as lost
+          # time. The two sub-tasks use different arms and parts far apart, so they can run at
+          # once: `--set coordinated=true`.
+          - IfThenElse:
+              name: grasp_and_place
+              children:
+                - Check: {name: coordinated, expr: "{coordinated}"}
+                - Parallel:
+                    name: both_arms
+                    children:
+                      - SubTree: {name: compliant_grasp, tree: CompliantGrasp}
+                      - SubTree: {name: pick_and_place, tree: PickAndPlace}
+                - Sequence:
+                    name: one_after_the_other
+                    children:
+                      - SubTree: {name: compliant_grasp, tree: CompliantGrasp}
+                      - SubTree: {name: pick_and_place, tree: PickAndPlace}
           - SubTree: {name: compliant_insertion, tree: CompliantInsertion, strategy: "{strategy}"}

@@ -185,10 +185,11 @@ impl TimelineSink {
                 } else {
                     (0.0, "#d6e2f5")
                 };
-                let stroke = if r.outcome == "success" {
-                    "#333"
-                } else {
-                    "#c00"
+                // Halted runs (a held contact ended by its Parallel) are dashed; failures red.
+                let stroke = match r.outcome {
+                    "failure" => r##"#c00" stroke-width="2"##,
+                    "halted" => r##"#333" stroke-dasharray="4 2"##,
+                    _ => "#333",
                 };
                 let nums: Vec<String> = r.taxonomy.iter().map(u32::to_string).collect();
                 let _ = writeln!(
