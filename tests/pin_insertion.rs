@@ -174,6 +174,26 @@ fn fixed_seeds_succeed_on_the_paper_cell() {
     }
 }
 
+/// Both arms at once (`coordinated: true`, the paper's future work): same result, sooner.
+#[test]
+fn coordinated_arms_insert_the_pin_sooner() {
+    let one_after = run(1);
+    let both = run_with(
+        &trees().join("pin_insertion.yaml"),
+        SimConfig::paper(),
+        1,
+        &[("coordinated", Value::Bool(true))],
+    );
+    assert_eq!(both.status, Status::Success, "{:?}", both.errors);
+    assert_inserted(&both, false);
+    assert!(
+        both.time + Duration::from_secs(3) < one_after.time,
+        "coordinated {:?} vs one after the other {:?}",
+        both.time,
+        one_after.time
+    );
+}
+
 /// Same seed, same events (ticks, status changes, every log line with its numbers), byte for
 /// byte.
 #[test]
