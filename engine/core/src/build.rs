@@ -581,14 +581,7 @@ impl Builder<'_> {
             };
             let spec = &kind.ports[i];
             shown.push((name.clone(), literal_text(lit)));
-            match self.bind_one(
-                matches!(kind.imp, KindImpl::Builtin(Builtin::Check)),
-                def,
-                spec,
-                lit,
-                scope,
-                &path,
-            ) {
+            match self.bind_one(def, spec, lit, scope, &path) {
                 Some(b) => bound[i] = Some(b),
                 None => bound[i] = Some(PortBinding::Unset),
             }
@@ -638,20 +631,17 @@ impl Builder<'_> {
             .extend(bound.into_iter().map(|b| b.unwrap_or(PortBinding::Unset)));
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn bind_one(
         &mut self,
-        kind_is_check: bool,
         def: &NodeDef,
         spec: &PortSpec,
         lit: &Literal,
         scope: usize,
         path: &str,
     ) -> Option<PortBinding> {
-        // A Check's `expr` is a condition text: `{done}` there is a condition, not a binding.
-        let condition_text = kind_is_check && spec.name == "expr";
+        // A literal-only port (a Check's condition text): `{done}` there is text, not a binding.
         if let Literal::Str(s) = lit
-            && !condition_text
+            && !spec.literal_only
             && let Some(key) = parse_key_ref(s)
         {
             if !is_valid_key(key) {

@@ -59,6 +59,8 @@ pub struct PortSpec {
     pub direction: PortDirection,
     pub default: PortDefault,
     pub doc: String,
+    /// The value is always a literal: a `{...}` string is text (a condition), not a key.
+    pub literal_only: bool,
 }
 
 impl PortSpec {
@@ -69,6 +71,7 @@ impl PortSpec {
             direction: PortDirection::Input,
             default: PortDefault::Required,
             doc: String::new(),
+            literal_only: false,
         }
     }
 
@@ -79,6 +82,7 @@ impl PortSpec {
             direction: PortDirection::Output,
             default: PortDefault::Optional,
             doc: String::new(),
+            literal_only: false,
         }
     }
 
@@ -101,6 +105,12 @@ impl PortSpec {
 
     pub fn optional(mut self) -> Self {
         self.default = PortDefault::Optional;
+        self
+    }
+
+    /// Marks the port as taking only literals (see [`PortSpec::literal_only`]).
+    pub fn literal(mut self) -> Self {
+        self.literal_only = true;
         self
     }
 

@@ -368,6 +368,7 @@ fn builtin_kinds() -> Vec<NodeKind> {
           ], "Writes a value to the blackboard and succeeds."),
         k("Check", B::Check, N::Condition, C::None, vec![
             PortSpec::input("expr", ValueType::STRING)
+                .literal()
                 .doc("a comparison like `{force} >= 5.0`, `{done}` or `!{done}`"),
           ], "Succeeds when the blackboard comparison holds, fails otherwise."),
         k("Scripted", B::Scripted, N::Action, C::None, vec![

@@ -426,6 +426,7 @@ pub fn leaf_decl(info: &PrimitiveInfo) -> LeafKindDecl {
                 direction: p.direction,
                 default: PortDefault::Required,
                 doc: p.doc.clone(),
+                literal_only: false,
             };
             spec.default = match &p.default {
                 bt_plugin_api::PortDefault::Required => PortDefault::Required,

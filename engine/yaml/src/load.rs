@@ -441,6 +441,7 @@ impl<'r> Loader<'r> {
                 direction,
                 default,
                 doc: d.doc.clone().unwrap_or_default(),
+                literal_only: false,
             });
         }
         out
