@@ -98,6 +98,7 @@ pub fn build(registry: &Registry, lib: &TreeLibrary) -> Result<BuildOutput, Vec<
             info: Vec::new(),
             tick_count: 0,
             last_now: Duration::ZERO,
+            preempt: Vec::new(),
         },
         errors: Vec::new(),
         warnings: Vec::new(),
@@ -145,6 +146,19 @@ pub fn build(registry: &Registry, lib: &TreeLibrary) -> Result<BuildOutput, Vec<
     b.build_node(&main.root, 0, root_seg, None, 0);
     b.check_deferred();
     if b.errors.is_empty() {
+        // At most one entry per reactive node is ever waiting, so this never reallocates.
+        let reactive = b
+            .tree
+            .nodes
+            .iter()
+            .filter(|n| {
+                matches!(
+                    n.state,
+                    NodeState::ReactiveSequence { .. } | NodeState::ReactiveFallback { .. }
+                )
+            })
+            .count();
+        b.tree.preempt.reserve_exact(reactive);
         Ok(BuildOutput {
             tree: b.tree,
             warnings: b.warnings,
@@ -448,28 +462,7 @@ impl Builder<'_> {
                     _ => any_child_runs,
                 };
                 if matches!(b, Builtin::ReactiveSequence | Builtin::ReactiveFallback) {
-                    let running: Vec<&str> = child_ids
-                        .iter()
-                        .filter(|c| self.tree.nodes[c.index()].may_run)
-                        .map(|c| self.tree.info[c.index()].path.as_str())
-                        .collect();
-                    if running.len() > 1 {
-                        self.warnings.push(BuildError {
-                            source: def.source,
-                            field: None,
-                            path: path.clone(),
-                            message: format!(
-                                "`{}` has {} children that can run ({}); each restarts the others",
-                                kind.name,
-                                running.len(),
-                                running.join(", ")
-                            ),
-                            help: Some(
-                                "put conditions first and a single action last, or use Sequence"
-                                    .into(),
-                            ),
-                        });
-                    }
+                    self.warn_reactive_restarts(def, &path, &kind.name, &child_ids);
                 }
             }
             KindImpl::Leaf(factory) => {
@@ -506,6 +499,75 @@ impl Builder<'_> {
         node.may_run = may_run;
         self.tree.info[id.index()].children = child_ids;
         Some(id)
+    }
+
+    /// Whether ticking this subtree from idle always starts an action leaf, whatever the
+    /// blackboard says: no guard, condition or branch can decide it first. Such an earlier child
+    /// of a reactive node preempts a later running child on every tick.
+    fn always_starts_action(&self, id: NodeId) -> bool {
+        let n = &self.tree.nodes[id.index()];
+        if n.guards.is_some() {
+            return false;
+        }
+        if n.n_children == 0 {
+            return n.may_run;
+        }
+        let first = self.tree.info[id.index()].children[0];
+        match n.state {
+            NodeState::Sequence { .. }
+            | NodeState::SequenceWithMemory { .. }
+            | NodeState::Fallback { .. }
+            | NodeState::ReactiveSequence { .. }
+            | NodeState::ReactiveFallback { .. }
+            | NodeState::Parallel { .. }
+            | NodeState::ParallelAll { .. }
+            | NodeState::IfThenElse { .. }
+            | NodeState::WhileDoElse
+            | NodeState::TryCatch { .. }
+            | NodeState::Inverter
+            | NodeState::ForceSuccess
+            | NodeState::ForceFailure
+            | NodeState::SubTree
+            | NodeState::Repeat { .. }
+            | NodeState::Retry { .. }
+            | NodeState::KeepRunningUntilFailure
+            | NodeState::Timeout { .. } => self.always_starts_action(first),
+            _ => false,
+        }
+    }
+
+    /// Warns about a reactive node whose earlier child starts an action on every tick while a
+    /// later child can run: the later child would be halted and restarted each tick.
+    fn warn_reactive_restarts(&mut self, def: &NodeDef, path: &str, kind: &str, kids: &[NodeId]) {
+        let Some(last_runner) = kids
+            .iter()
+            .rposition(|c| self.tree.nodes[c.index()].may_run)
+        else {
+            return;
+        };
+        let Some(eager) = kids[..last_runner]
+            .iter()
+            .find(|c| self.always_starts_action(**c))
+        else {
+            return;
+        };
+        let message = format!(
+            "`{kind}`: `{}` starts an action on every tick, so `{}` is halted and restarted \
+             each tick and can never finish",
+            self.tree.info[eager.index()].path,
+            self.tree.info[kids[last_runner].index()].path,
+        );
+        self.warnings.push(BuildError {
+            source: def.source,
+            field: None,
+            path: path.to_string(),
+            message,
+            help: Some(
+                "put a condition in front of that action (`Fallback: [condition, action]`), \
+                 guard it with `success_if`/`skip_if`, or use Sequence"
+                    .into(),
+            ),
+        });
     }
 
     /// Children's paths: names (or kinds), with `#i` added where siblings would collide.

@@ -222,6 +222,9 @@ pub struct Tree {
     pub(crate) info: Vec<NodeInfo>,
     pub(crate) tick_count: u64,
     pub(crate) last_now: Duration,
+    /// Running children of reactive nodes that must be halted if an action starts elsewhere
+    /// (the #1031 fix). Reserved at load to the number of reactive nodes, so it never allocates.
+    pub(crate) preempt: Vec<NodeId>,
 }
 
 impl std::fmt::Debug for Tree {
@@ -267,6 +270,7 @@ impl Tree {
             guards: &self.guards,
             bb: &mut self.blackboard,
             info: &self.info,
+            preempt: &mut self.preempt,
             sink,
             mask,
             now,
@@ -335,6 +339,7 @@ struct Exec<'t> {
     guards: &'t [Guards],
     bb: &'t mut Blackboard,
     info: &'t [NodeInfo],
+    preempt: &'t mut Vec<NodeId>,
     sink: &'t mut dyn EventSink,
     mask: EventMask,
     now: Duration,
@@ -446,6 +451,9 @@ impl Exec<'_> {
             }
             return st;
         }
+        if !self.preempt.is_empty() && self.starts_action(id) {
+            self.preempt_running();
+        }
         if self.mask.enter {
             self.emit(id, EventKind::Enter);
         }
@@ -469,6 +477,25 @@ impl Exec<'_> {
         st
     }
 
+    /// Whether ticking this node now starts an action: an action leaf (not a condition, not a
+    /// synchronous-only built-in) that is idle. Guards have already been passed.
+    fn starts_action(&self, id: NodeId) -> bool {
+        let n = &self.nodes[id.index()];
+        n.n_children == 0
+            && n.may_run
+            && n.status == Status::Idle
+            && !matches!(n.state, NodeState::SubTree)
+    }
+
+    /// An action is about to start: halt every reactive node's running child that is waiting
+    /// to be preempted, innermost first. Popping before halting keeps a halt that ticks (a
+    /// TryCatch `catch_on_halt`) from halting the same child twice.
+    fn preempt_running(&mut self) {
+        while let Some(r) = self.preempt.pop() {
+            self.halt_child(r);
+        }
+    }
+
     /// Evaluates guards; `Some(status)` means the node is not ticked.
     fn check_guards(&mut self, id: NodeId, g: usize) -> Option<Status> {
         let guards = &self.guards[g];
@@ -486,6 +513,11 @@ impl Exec<'_> {
                     Some(Err(e)) => return Some(self.fail(id, &format!("guard: {e}"))),
                 }
             }
+        }
+        // As BT.CPP's checkPreConditions: a node still holding Success or Failure (a
+        // WhileDoElse condition, re-ticked before its parent resets it) is ticked unguarded.
+        if self.nodes[id.index()].status.is_completed() {
+            return None;
         }
         match eval(&guards.while_, self.bb) {
             Some(Ok(false)) => {
@@ -864,17 +896,30 @@ impl Exec<'_> {
         let mut all_skipped = true;
         for i in 0..n {
             let c = self.child(id, i);
-            // The fix for BT.CPP #1031: halt the running child *before* ticking another child that
-            // could start an action, so that two actions never run at once.
-            if let Some(r) = running
-                && r != i
-                && self.nodes[c.index()].may_run
-            {
-                let rc = self.child(id, r);
-                self.halt_child(rc);
+            // The fix for BT.CPP #1031, done lazily: while another child is ticked, the running
+            // child waits on the preempt stack. It is halted only if an action leaf starts from
+            // idle somewhere below (`Exec::tick`), or if this child returns Running (below). A
+            // condition, a Fallback that succeeds through its condition, and a guarded action
+            // that does not start leave it running.
+            let waiting = match running {
+                Some(r) if r != i => {
+                    let rc = self.child(id, r);
+                    self.preempt.push(rc);
+                    Some(self.preempt.len())
+                }
+                _ => None,
+            };
+            let st = self.tick(c);
+            if let Some(depth) = waiting {
+                if self.preempt.len() >= depth {
+                    // Not preempted: take our entry back off the stack.
+                    self.preempt.truncate(depth - 1);
+                } else {
+                    running = None;
+                }
+            } else if running == Some(i) && st != Status::Running {
                 running = None;
             }
-            let st = self.tick(c);
             all_skipped &= st == Status::Skipped;
             match (st, seq) {
                 (Status::Running, _) => {

@@ -254,3 +254,37 @@ fn a_subtree_dag_that_multiplies_is_refused_not_built() {
         bt_yaml::render(&d)
     );
 }
+
+fn warnings(text: &str) -> Vec<Diagnostic> {
+    match load_str(text, "t.yaml", &Registry::with_builtins()) {
+        Ok(loaded) => loaded.warnings,
+        Err(d) => panic!("{}", bt_yaml::render(&d)),
+    }
+}
+
+#[test]
+fn reactive_recovery_pattern_loads_without_warning() {
+    let w = warnings(
+        "trees:\n  Main:\n    ports: {ok: {type: bool, default: true}}\n    root:\n      ReactiveSequence:\n        children:\n          - Fallback: {children: [{Check: {expr: \"{ok}\"}}, {Sleep: {msec: 10}}]}\n          - Sleep: {name: go, msec: 30}\n",
+    );
+    assert!(w.is_empty(), "{}", bt_yaml::render(&w));
+}
+
+#[test]
+fn reactive_child_that_starts_every_tick_is_warned_about() {
+    let w = warnings(
+        "trees:\n  Main:\n    root:\n      ReactiveSequence:\n        children:\n          - Sequence: {name: eager, children: [{Sleep: {msec: 0}}]}\n          - Check: {expr: \"true\"}\n          - Sleep: {name: go, msec: 30}\n",
+    );
+    assert_eq!(w.len(), 1, "{}", bt_yaml::render(&w));
+    assert_eq!(
+        w[0].message,
+        "`ReactiveSequence`: `ReactiveSequence/eager` starts an action on every tick, so \
+         `ReactiveSequence/go` is halted and restarted each tick and can never finish"
+    );
+    assert_eq!((w[0].line, w[0].col), (4, 7));
+    // A guard on the eager child makes the start conditional: no warning.
+    let guarded = warnings(
+        "trees:\n  Main:\n    root:\n      ReactiveSequence:\n        children:\n          - Sleep: {msec: 0, skip_if: \"{done} == true\"}\n          - Sleep: {name: go, msec: 30}\n",
+    );
+    assert!(guarded.is_empty(), "{}", bt_yaml::render(&guarded));
+}

@@ -7,10 +7,11 @@ trees:
           - Scripted: {name: second, statuses: [running]}
 expect:
   doc: >
-    DIFFERENCE (consequence of the #1031 fix): an earlier child that *can* run is treated as a
-    possible action start, so the running later child is halted before it is ticked, even when it
-    then succeeds synchronously; the later child restarts. BT.CPP would let `second` continue.
-    The loader warns about such a ReactiveSequence ("each restarts the others").
+    DIFFERENCE (the #1031 fix): `first` is an action leaf; on tick 2 it starts again from idle,
+    so the running `second` is halted before `first` is entered, even though `first` then
+    succeeds synchronously, and `second` restarts. BT.CPP would let `second` continue (and two
+    actions would overlap). The loader warns when an earlier child starts an action on every
+    tick.
   ticks:
     - root: running
     - root: running

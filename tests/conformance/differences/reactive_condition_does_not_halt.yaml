@@ -7,9 +7,9 @@ trees:
           - Scripted: {name: action, statuses: [running, running, success]}
 expect:
   doc: >
-    The #1031 fix halts the running child early only before a child that can run (decided at
-    load: conditions and synchronous-only subtrees cannot). A condition in front of the action
-    is re-ticked without disturbing it, exactly as in BT.CPP.
+    A condition in front of the action is re-ticked without disturbing it, exactly as in BT.CPP:
+    the #1031 fix halts the running child only when an action leaf starts from idle elsewhere, or
+    when another child returns Running.
   set: {go: true}
   ticks:
     - root: running

@@ -8,7 +8,7 @@ trees:
 expect:
   doc: >
     DIFFERENCE (BT.CPP #1031), ReactiveFallback: the running second child is halted before the
-    first child, which can run, is ticked again.
+    first child, an action starting from idle, is entered.
   ticks:
     - root: running
     - root: running

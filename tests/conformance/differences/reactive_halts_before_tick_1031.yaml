@@ -7,9 +7,9 @@ trees:
           - Scripted: {name: second, statuses: [running]}
 expect:
   doc: >
-    DIFFERENCE (BT.CPP #1031): when an earlier child that can run becomes active again, the
-    previously running child is halted *before* the earlier child is ticked, so two actions never
-    run at once. BT.CPP 4.10 ticks `first` (starting it) and only then halts `second`.
+    DIFFERENCE (BT.CPP #1031): when an earlier action leaf starts from idle, the previously
+    running child is halted *before* the earlier one is entered, so two actions never run at
+    once. BT.CPP 4.10 ticks `first` (starting it) and only then halts `second`.
   ticks:
     - root: running
       nodes: {ReactiveSequence/second: {status: running}}
