@@ -1,5 +1,6 @@
 //! A loopback Net F/T box for tests: RDT over UDP, READCALINFO over TCP, `netftapi2.xml` over
-//! HTTP, all on 127.0.0.1 ephemeral ports.
+//! HTTP, on 127.0.0.1 ephemeral ports ([`NetFtEmulator::start`]) or on the ports a caller names
+//! ([`NetFtEmulator::bind`], for a cell file's `emulate`).
 //!
 //! The emulator keeps the box's behaviour that the driver depends on: it streams to the address
 //! that sent the last start command (or the extended request's destination), numbers records
@@ -37,8 +38,33 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+/// What the emulated box reports about itself in `netftapi2.xml` (see [`crate::info`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EmulatorIdentity {
+    /// `mfgdigsn`.
+    pub serial_number: String,
+    /// `mfgdigver`.
+    pub firmware_version: String,
+    /// `cfgnam`.
+    pub configuration_name: String,
+    /// `cfgcalsn`.
+    pub calibration_serial: String,
+}
+
+impl Default for EmulatorIdentity {
+    /// Names that say they are emulated, so a probe cannot mistake them for a real box.
+    fn default() -> Self {
+        Self {
+            serial_number: "EMULATED".into(),
+            firmware_version: "emulator-0.1".into(),
+            configuration_name: "emulated".into(),
+            calibration_serial: "FT-EMU".into(),
+        }
+    }
+}
+
 /// How the emulated box is set up.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct EmulatorConfig {
     /// The calibration it reports and scales scripted wrenches with.
     pub calibration: Calibration,
@@ -50,6 +76,33 @@ pub struct EmulatorConfig {
     pub serve_calinfo: bool,
     /// Serve `/netftapi2.xml` over HTTP; when false every path is a 404.
     pub serve_xml: bool,
+    /// Serial number, firmware and names in `netftapi2.xml`.
+    pub identity: EmulatorIdentity,
+}
+
+/// Where the emulator listens: one address, three ports (0 = an ephemeral port).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EmulatorBind {
+    /// 127.0.0.1 by default. Another address exposes the emulator on that interface.
+    pub ip: IpAddr,
+    /// RDT, UDP (the box's is 49152).
+    pub rdt_port: u16,
+    /// READCALINFO, TCP (49151).
+    pub calinfo_port: u16,
+    /// HTTP `netftapi2.xml` (80).
+    pub http_port: u16,
+}
+
+impl Default for EmulatorBind {
+    /// 127.0.0.1, ephemeral ports.
+    fn default() -> Self {
+        Self {
+            ip: LOOPBACK,
+            rdt_port: 0,
+            calinfo_port: 0,
+            http_port: 0,
+        }
+    }
 }
 
 impl Default for EmulatorConfig {
@@ -61,6 +114,7 @@ impl Default for EmulatorConfig {
             buffer_size: 4,
             serve_calinfo: true,
             serve_xml: true,
+            identity: EmulatorIdentity::default(),
         }
     }
 }
@@ -118,6 +172,10 @@ pub struct NetFtEmulator {
 }
 
 const LOOPBACK: IpAddr = IpAddr::V4(Ipv4Addr::LOCALHOST);
+/// The longest lateness the RDT pacing catches up on.
+const CATCH_UP_LIMIT: Duration = Duration::from_millis(100);
+/// Most datagrams sent in one wakeup of the RDT loop.
+const MAX_BURST: u32 = 64;
 /// Most requests kept in the log.
 const MAX_LOGGED: usize = 10_000;
 
@@ -127,10 +185,17 @@ impl NetFtEmulator {
         Self::with_config(EmulatorConfig::default())
     }
 
+    /// An emulator on 127.0.0.1 ephemeral ports.
     pub fn with_config(config: EmulatorConfig) -> std::io::Result<Self> {
-        let udp = UdpSocket::bind((LOOPBACK, 0))?;
-        let calinfo = TcpListener::bind((LOOPBACK, 0))?;
-        let http = TcpListener::bind((LOOPBACK, 0))?;
+        Self::bind(EmulatorBind::default(), config)
+    }
+
+    /// An emulator on the given address and ports. Fails (`AddrInUse`, `PermissionDenied` for a
+    /// port below 1024 without privilege, ...) before any thread starts.
+    pub fn bind(at: EmulatorBind, config: EmulatorConfig) -> std::io::Result<Self> {
+        let udp = UdpSocket::bind((at.ip, at.rdt_port))?;
+        let calinfo = TcpListener::bind((at.ip, at.calinfo_port))?;
+        let http = TcpListener::bind((at.ip, at.http_port))?;
         calinfo.set_nonblocking(true)?;
         http.set_nonblocking(true)?;
         let (rdt_addr, calinfo_addr, http_addr) =
@@ -192,21 +257,26 @@ impl NetFtEmulator {
         self.http
     }
 
-    /// A driver configuration pointed at this emulator (loopback, its ports, automatic
-    /// calibration, a 127.0.0.1 local socket).
+    /// A driver configuration pointed at this emulator (its address, or loopback when it listens
+    /// on every interface; its ports; automatic calibration; a local socket on that address).
     pub fn sensor_config(&self) -> NetFtConfig {
+        let ip = if self.rdt.ip().is_unspecified() {
+            LOOPBACK
+        } else {
+            self.rdt.ip()
+        };
         NetFtConfig {
             rdt_port: self.rdt.port(),
             calinfo_port: self.calinfo.port(),
             http_port: self.http.port(),
             calibration: CalibrationSetting::Auto,
-            local: SocketAddr::new(LOOPBACK, 0),
-            ..NetFtConfig::new(LOOPBACK)
+            local: SocketAddr::new(ip, 0),
+            ..NetFtConfig::new(ip)
         }
     }
 
     pub fn config(&self) -> EmulatorConfig {
-        self.shared.config
+        self.shared.config.clone()
     }
 
     /// The raw gauge reading, in SI, turned into counts with the emulator's calibration.
@@ -329,12 +399,19 @@ fn rdt_loop(socket: UdpSocket, shared: &EmuShared) {
             }
         }
         let now = Instant::now();
-        if now < next_send {
-            continue;
+        // Every period that has passed is due: socket timeouts are coarse (a jiffy, 4 ms on many
+        // kernels) and the host may be loaded, so one datagram per wakeup would fall short of
+        // `rate_hz`. A long stall is skipped rather than sent as a burst.
+        let mut due = 0u32;
+        while next_send <= now && due < MAX_BURST {
+            next_send += period;
+            due += 1;
         }
-        next_send += period;
-        if next_send < now {
+        if now.saturating_duration_since(next_send) > CATCH_UP_LIMIT {
             next_send = now + period;
+        }
+        if due == 0 {
+            continue;
         }
         let mut st = shared.lock();
         if st.silent {
@@ -346,8 +423,10 @@ fn rdt_loop(socket: UdpSocket, shared: &EmuShared) {
         while let Some(raw) = st.raw.pop_front() {
             let _ = socket.send_to(&raw, client);
         }
-        if let Some(datagram) = next_datagram(&mut st, shared.config.buffer_size) {
-            let _ = socket.send_to(&datagram, client);
+        for _ in 0..due {
+            if let Some(datagram) = next_datagram(&mut st, shared.config.buffer_size) {
+                let _ = socket.send_to(&datagram, client);
+            }
         }
     }
 }
@@ -498,10 +577,7 @@ fn serve_http(mut stream: TcpStream, shared: &EmuShared) {
         return;
     }
     let reply = if shared.config.serve_xml && path == "/netftapi2.xml" {
-        let body = shared.config.calibration.to_netftapi2_xml(
-            shared.config.rate_hz.round() as u32,
-            shared.config.buffer_size,
-        );
+        let body = netftapi2_xml(&shared.config);
         format!(
             "HTTP/1.0 200 OK\r\nContent-Type: text/xml\r\nContent-Length: {}\r\n\r\n{body}",
             body.len()
@@ -510,4 +586,30 @@ fn serve_http(mut stream: TcpStream, shared: &EmuShared) {
         "HTTP/1.0 404 Not Found\r\nContent-Length: 0\r\n\r\n".to_string()
     };
     let _ = stream.write_all(reply.as_bytes());
+}
+
+/// The document the emulator serves: the calibration's elements and the identity's.
+fn netftapi2_xml(config: &EmulatorConfig) -> String {
+    let calibration = config
+        .calibration
+        .to_netftapi2_xml(config.rate_hz.round() as u32, config.buffer_size);
+    let id = &config.identity;
+    let identity = format!(
+        "<setcfgsel>0</setcfgsel>\r\n<cfgnam>{}</cfgnam>\r\n<cfgcalsn>{}</cfgcalsn>\r\n\
+         <comrdte>Enabled</comrdte>\r\n<runrate>7000</runrate>\r\n<runstat>0x00000000</runstat>\r\n\
+         <mfgdigsn>{}</mfgdigsn>\r\n<mfgdigver>{}</mfgdigver>\r\n</netft>",
+        escape(&id.configuration_name),
+        escape(&id.calibration_serial),
+        escape(&id.serial_number),
+        escape(&id.firmware_version),
+    );
+    calibration.replacen("</netft>", &identity, 1)
+}
+
+/// Keeps a caller's name from breaking the document (`<`, `>` and `&` are dropped, not escaped:
+/// the reader does not decode entities).
+fn escape(s: &str) -> String {
+    s.chars()
+        .filter(|c| !matches!(c, '<' | '>' | '&'))
+        .collect()
 }

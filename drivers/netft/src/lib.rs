@@ -6,7 +6,10 @@
 //!   READCALINFO or, as the fallback, from `GET /netftapi2.xml`; never hard-coded.
 //! - [`NetFtSensor`]: `driver_api::ForceTorqueSensor` with a background receiver thread, drop and
 //!   out-of-order counters, staleness on the injected clock and the box's software bias.
-//! - [`emulator::NetFtEmulator`]: a loopback box for tests (127.0.0.1, ephemeral ports).
+//! - [`info`]: the box's identity (serial number, firmware, configuration, calibration, RDT
+//!   rate) from `netftapi2.xml`; [`NetFtSensor::measure_rate`] for the rate that arrives.
+//! - [`emulator::NetFtEmulator`]: a loopback box for tests and `emulate` (127.0.0.1, ephemeral or
+//!   chosen ports).
 //!
 //! ```no_run
 //! use driver_api::{ForceTorqueSensor, SharedClock, WallClock};
@@ -26,11 +29,13 @@
 
 pub mod calibration;
 pub mod emulator;
+pub mod info;
 pub mod protocol;
 mod sensor;
 
 pub use calibration::{Calibration, CalibrationError, CalibrationSource, ForceUnit, TorqueUnit};
+pub use info::{NetFtInfo, read_info};
 pub use protocol::{Command, DecodeError, RdtStatus, Record, Request, StatusClass};
 pub use sensor::{
-    CalibrationSetting, NetFtConfig, NetFtError, NetFtSensor, NetFtStats, StreamMode,
+    CalibrationSetting, NetFtConfig, NetFtError, NetFtSensor, NetFtStats, StreamMode, StreamRate,
 };

@@ -1,6 +1,7 @@
 //! `NetFtSensor`: the `ForceTorqueSensor` over RDT.
 
 use crate::calibration::{Calibration, CalibrationError, read_calinfo, read_netftapi2_xml};
+use crate::info::{NetFtInfo, read_info};
 use crate::protocol::{
     CALIBRATION_PORT, RDT_PORT, RdtStatus, Record, Request, SequenceStep, StatusClass,
     decode_datagram, sequence_step,
@@ -15,7 +16,7 @@ use std::net::{IpAddr, Ipv4Addr, SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// How the driver learns counts-per-force and counts-per-torque.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -113,6 +114,17 @@ impl NetFtConfig {
     }
 }
 
+impl NetFtConfig {
+    /// Reads the box's identity and settings from `netftapi2.xml` on `http_port` (bounded by
+    /// `io_timeout` per step). Needs no stream: a probe can call it before or without connecting.
+    pub fn read_info(&self) -> Result<NetFtInfo, CalibrationError> {
+        read_info(
+            SocketAddr::new(self.address, self.http_port),
+            self.io_timeout,
+        )
+    }
+}
+
 /// Why the driver could not start.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum NetFtError {
@@ -133,6 +145,21 @@ impl From<NetFtError> for DeviceError {
             NetFtError::Socket(_) => DeviceError::Fault(e.to_string()),
         }
     }
+}
+
+/// What arrived over one interval ([`NetFtSensor::measure_rate`], [`NetFtStats::rate_since`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StreamRate {
+    /// The wall time the counts cover.
+    pub interval: Duration,
+    /// Records accepted in the interval.
+    pub records: u64,
+    /// Datagrams received in the interval (fewer than records in buffered mode).
+    pub datagrams: u64,
+    /// Records lost (sequence gaps) in the interval.
+    pub dropped: u64,
+    /// Records accepted per second of wall time.
+    pub records_per_second: f64,
 }
 
 /// What the receiver has seen since the driver started.
@@ -156,6 +183,26 @@ pub struct NetFtStats {
     pub starts_sent: u64,
     /// Socket errors while receiving (e.g. ICMP port unreachable), not fatal.
     pub receive_errors: u64,
+}
+
+impl NetFtStats {
+    /// The rate between an earlier snapshot and this one, `interval` apart (for a caller that
+    /// samples `stats()` itself rather than blocking in [`NetFtSensor::measure_rate`]).
+    pub fn rate_since(&self, earlier: &NetFtStats, interval: Duration) -> StreamRate {
+        let records = self.records.saturating_sub(earlier.records);
+        let secs = interval.as_secs_f64();
+        StreamRate {
+            interval,
+            records,
+            datagrams: self.datagrams.saturating_sub(earlier.datagrams),
+            dropped: self.dropped.saturating_sub(earlier.dropped),
+            records_per_second: if secs > 0.0 {
+                records as f64 / secs
+            } else {
+                0.0
+            },
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -329,6 +376,18 @@ impl NetFtSensor {
         } else {
             Err(DeviceError::Timeout { waited: timeout })
         }
+    }
+
+    /// Counts what arrives for `interval` (wall time; this call sleeps that long) and returns
+    /// the rate. The box's set rate is `comrdtrate` ([`NetFtConfig::read_info`]); this is what
+    /// reaches this host. Call it after a first record (e.g. [`NetFtSensor::wait_for_record`])
+    /// so start-up is not counted as silence.
+    pub fn measure_rate(&self, interval: Duration) -> StreamRate {
+        let before = self.stats();
+        let start = Instant::now();
+        std::thread::sleep(interval);
+        let elapsed = start.elapsed();
+        self.stats().rate_since(&before, elapsed)
     }
 
     /// Sends start again (e.g. after a counted stream ended, or another client took the

@@ -5,10 +5,11 @@ use driver_api::{
     AxisMask, DeviceError, ForceTorqueSensor, SensorStatus, SharedClock, SimClock, WallClock,
     Wrench,
 };
-use driver_netft::emulator::{EmulatorConfig, NetFtEmulator};
+use driver_netft::emulator::{EmulatorBind, EmulatorConfig, EmulatorIdentity, NetFtEmulator};
 use driver_netft::{
     Calibration, CalibrationError, CalibrationSetting, CalibrationSource, Command, ForceUnit,
-    NetFtConfig, NetFtSensor, RdtStatus, Request, StreamMode, TorqueUnit,
+    NetFtConfig, NetFtInfo, NetFtSensor, NetFtStats, RdtStatus, Request, StreamMode, TorqueUnit,
+    read_info,
 };
 use nalgebra::Vector3;
 use std::sync::Arc;
@@ -464,4 +465,142 @@ fn the_emulator_honours_the_extended_request() {
     }
     eventually("the counted stream to end", || !emu.streaming());
     assert_eq!(emu.requests(), vec![start]);
+}
+
+/// Binds the emulator on ports chosen here (not by the kernel at bind time), retrying if another
+/// process takes a port between the probe and the bind.
+fn emulator_on_fixed_ports() -> (NetFtEmulator, EmulatorBind) {
+    use std::net::{Ipv4Addr, TcpListener, UdpSocket};
+    for _ in 0..20 {
+        let free_udp = UdpSocket::bind((Ipv4Addr::LOCALHOST, 0)).and_then(|s| s.local_addr());
+        let free_tcp = || TcpListener::bind((Ipv4Addr::LOCALHOST, 0)).and_then(|s| s.local_addr());
+        let (Ok(rdt), Ok(cal), Ok(http)) = (free_udp, free_tcp(), free_tcp()) else {
+            continue;
+        };
+        let at = EmulatorBind {
+            rdt_port: rdt.port(),
+            calinfo_port: cal.port(),
+            http_port: http.port(),
+            ..EmulatorBind::default()
+        };
+        if let Ok(emu) = NetFtEmulator::bind(at, EmulatorConfig::default()) {
+            return (emu, at);
+        }
+    }
+    panic!("no free loopback ports in 20 tries");
+}
+
+#[test]
+fn the_emulator_serves_the_ports_it_is_given() {
+    let (emu, at) = emulator_on_fixed_ports();
+    assert_eq!(emu.rdt_addr().port(), at.rdt_port);
+    assert_eq!(emu.calinfo_addr().port(), at.calinfo_port);
+    assert_eq!(emu.http_addr().port(), at.http_port);
+    assert!(emu.rdt_addr().ip().is_loopback());
+
+    // A driver configured by hand from those ports (as a cell file would) streams.
+    let config = NetFtConfig {
+        rdt_port: at.rdt_port,
+        calinfo_port: at.calinfo_port,
+        http_port: at.http_port,
+        local: "127.0.0.1:0".parse().unwrap(),
+        stale_after: Duration::from_millis(500),
+        ..NetFtConfig::new("127.0.0.1".parse().unwrap())
+    };
+    let ft = NetFtSensor::connect(config, wall()).expect("connect on the fixed ports");
+    ft.wait_for_record(WAIT).expect("a record");
+
+    // A second emulator on the same ports is refused, not silently moved.
+    let clash = NetFtEmulator::bind(at, EmulatorConfig::default());
+    assert!(clash.is_err());
+    drop(ft);
+    drop(emu);
+}
+
+#[test]
+fn identity_is_read_from_the_emulator() {
+    let emu = NetFtEmulator::with_config(EmulatorConfig {
+        calibration: imperial(),
+        rate_hz: 500.0,
+        buffer_size: 2,
+        identity: EmulatorIdentity {
+            serial_number: "LOT9".into(),
+            firmware_version: "2.2.59".into(),
+            configuration_name: "wrist <left>".into(),
+            calibration_serial: "FT1234".into(),
+        },
+        ..EmulatorConfig::default()
+    })
+    .unwrap();
+    let info: NetFtInfo = emu.sensor_config().read_info().expect("info");
+    assert_eq!(info.serial_number.as_deref(), Some("LOT9"));
+    assert_eq!(info.firmware_version.as_deref(), Some("2.2.59"));
+    assert_eq!(info.configuration_name.as_deref(), Some("wrist left"));
+    assert_eq!(info.calibration_serial.as_deref(), Some("FT1234"));
+    assert_eq!(info.configuration_index, Some(0));
+    assert_eq!(info.calibration_index, Some(0));
+    assert_eq!(info.rdt_rate_hz, Some(500));
+    assert_eq!(info.rdt_buffer_size, Some(2));
+    assert_eq!(info.rdt_enabled, Some(true));
+    assert_eq!(info.status, Some(RdtStatus(0)));
+    let cal = info.calibration.expect("calibration");
+    assert_eq!(
+        (cal.force_unit, cal.torque_unit),
+        (ForceUnit::Lbf, TorqueUnit::LbfIn)
+    );
+    assert_eq!(cal.source, CalibrationSource::Xml);
+
+    // No XML served: an error, not a panic or an empty info.
+    let quiet = NetFtEmulator::with_config(EmulatorConfig {
+        serve_xml: false,
+        ..EmulatorConfig::default()
+    })
+    .unwrap();
+    assert!(matches!(
+        quiet.sensor_config().read_info(),
+        Err(CalibrationError::Http(_))
+    ));
+    // Nothing listening: an I/O error within the timeout.
+    let http = quiet.http_addr();
+    drop(quiet);
+    let started = Instant::now();
+    assert!(matches!(
+        read_info(http, Duration::from_millis(300)),
+        Err(CalibrationError::Io { .. })
+    ));
+    assert!(started.elapsed() < WAIT);
+}
+
+#[test]
+fn the_stream_rate_is_measured_over_an_interval() {
+    let emu = NetFtEmulator::with_config(EmulatorConfig {
+        rate_hz: 500.0,
+        ..EmulatorConfig::default()
+    })
+    .unwrap();
+    let ft = connect(&emu);
+    let rate = ft.measure_rate(Duration::from_millis(400));
+    assert!(rate.interval >= Duration::from_millis(400));
+    assert_eq!(
+        rate.datagrams, rate.records,
+        "real-time: one record per datagram"
+    );
+    // 500 Hz nominal; a loaded machine may lose pace, so only a loose bound.
+    assert!(
+        (150.0..=650.0).contains(&rate.records_per_second),
+        "{rate:?}"
+    );
+
+    let before = ft.stats();
+    let later = NetFtStats {
+        records: before.records + 10,
+        ..before.clone()
+    };
+    let r = later.rate_since(&before, Duration::from_millis(100));
+    assert_eq!(r.records, 10);
+    assert!((r.records_per_second - 100.0).abs() < 1e-9);
+    assert_eq!(
+        before.rate_since(&later, Duration::ZERO).records_per_second,
+        0.0
+    );
 }
