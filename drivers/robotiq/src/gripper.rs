@@ -345,6 +345,38 @@ impl<T: Transport> Shared<T> {
     }
 }
 
+/// What can be known of a gripper over its Modbus register map ([`RobotiqGripper::info`]).
+///
+/// Not available: a firmware version, a serial number or the model. protocols.md §2 lists only
+/// the three output registers at 0x03E8 and the three status registers at 0x07D0, and none of
+/// them identifies the device, so a 2F-85 and a 2F-140 look the same here. The stroke and the
+/// limits in use are the configured ones ([`RobotiqConfig::calibration`], `limits`), not read.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotiqInfo {
+    /// The slave id that answered.
+    pub slave_id: u8,
+    /// The register blocks in use.
+    pub output_base: u16,
+    pub input_base: u16,
+    /// The newest status, decoded: gACT, gGTO, gSTA, gOBJ, gFLT, kFLT, gPR, gPO, gCU
+    /// (`None`: no good read yet).
+    pub status: Option<GripperStatus>,
+    /// gFLT as a fault (`None`: no fault, or no status).
+    pub fault: Option<GripperFault>,
+    /// The wall time the counts cover.
+    pub interval: Duration,
+    /// Status reads sent in the interval.
+    pub polls: u64,
+    /// Good status replies in the interval.
+    pub statuses: u64,
+    /// Failed exchanges in the interval (timeouts, CRC, exceptions, others).
+    pub errors: u64,
+    /// Good status replies per second: the rate `state()` is refreshed at.
+    pub status_rate_hz: f64,
+    /// The last failed exchange, if any (from connect on).
+    pub last_error: Option<LinkError>,
+}
+
 /// A Robotiq 2F-85 on Modbus RTU over `T`.
 ///
 /// A background thread reads the status block every `poll_interval` and caches it, stamped on
@@ -440,6 +472,40 @@ impl<T: Transport> RobotiqGripper<T> {
             (false, None) => Err(DeviceError::Timeout {
                 waited: self.shared.config.activation_timeout,
             }),
+        }
+    }
+
+    /// Counts the status polls for `interval` (wall time; this call sleeps that long) and
+    /// returns what the register map tells: see [`RobotiqInfo`] for what it cannot.
+    pub fn info(&self, interval: Duration) -> RobotiqInfo {
+        let (stats_before, seq_before) = {
+            let c = lock(&self.shared.cache);
+            (c.stats, c.status_seq)
+        };
+        let started = Instant::now();
+        std::thread::sleep(interval);
+        let elapsed = started.elapsed();
+        let c = lock(&self.shared.cache);
+        let errors = |s: &RobotiqStats| s.timeouts + s.crc_errors + s.exceptions + s.other_errors;
+        let statuses = c.status_seq.saturating_sub(seq_before);
+        let secs = elapsed.as_secs_f64();
+        let status = c.status.map(|(s, _)| s);
+        RobotiqInfo {
+            slave_id: self.shared.config.slave_id,
+            output_base: self.shared.config.output_base,
+            input_base: self.shared.config.input_base,
+            status,
+            fault: status.and_then(|s| s.gripper_fault()),
+            interval: elapsed,
+            polls: c.stats.polls.saturating_sub(stats_before.polls),
+            statuses,
+            errors: errors(&c.stats).saturating_sub(errors(&stats_before)),
+            status_rate_hz: if secs > 0.0 {
+                statuses as f64 / secs
+            } else {
+                0.0
+            },
+            last_error: c.last_error.as_ref().map(|(_, e)| e.clone()),
         }
     }
 

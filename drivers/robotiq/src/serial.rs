@@ -1,6 +1,7 @@
 //! A serial port (or pty) as a [`Transport`]: raw termios, 8N1, the given baud rate, `poll`
 //! for the read timeout. Unix only; rustix's termios, so no libudev.
 
+use crate::emulator::{EmulatorConfig, GripperEmulator};
 use crate::transport::Transport;
 use rustix::event::{PollFd, PollFlags, Timespec, poll};
 use rustix::fd::{AsFd, OwnedFd};
@@ -121,14 +122,64 @@ impl Transport for SerialTransport {
 /// A pseudo-terminal pair: `(master, slave)`, both raw 8N1 at `baud`. The slave stands in for
 /// the gripper's serial port; the master is the wire's far end (e.g. for the emulator).
 pub fn pty_pair(baud: u32) -> io::Result<(SerialTransport, SerialTransport)> {
+    pty_pair_with_path(baud).map(|(master, slave, _)| (master, slave))
+}
+
+/// As [`pty_pair`], with the slave's path (`/dev/pts/N`), which another process (or a cell
+/// file's `serial_device`) can open with [`SerialTransport::open`].
+pub fn pty_pair_with_path(
+    baud: u32,
+) -> io::Result<(SerialTransport, SerialTransport, std::path::PathBuf)> {
     use rustix::pty::{OpenptFlags, grantpt, openpt, ptsname, unlockpt};
     use std::os::unix::ffi::OsStrExt;
     let master = openpt(OpenptFlags::RDWR | OpenptFlags::NOCTTY | OpenptFlags::CLOEXEC)?;
     grantpt(&master)?;
     unlockpt(&master)?;
     let name = ptsname(&master, Vec::new())?;
-    let path = Path::new(std::ffi::OsStr::from_bytes(name.to_bytes()));
-    let slave = SerialTransport::open(path, baud)?;
+    let path = Path::new(std::ffi::OsStr::from_bytes(name.to_bytes())).to_path_buf();
+    let slave = SerialTransport::open(&path, baud)?;
     let master = SerialTransport::from_fd(master, baud)?;
-    Ok((master, slave))
+    Ok((master, slave, path))
+}
+
+/// A [`GripperEmulator`] on the master side of a pty, until dropped; a driver opens
+/// [`PtyEmulatorServer::slave_path`] as if it were `/dev/ttyUSB0`.
+///
+/// It keeps its own descriptor of the slave open and never reads it: on Linux a master whose
+/// slave has no open descriptor reads `EIO`, which would end the emulator between two drivers.
+/// It dereferences to the emulator for scripting.
+pub struct PtyEmulatorServer {
+    emulator: GripperEmulator,
+    slave_path: std::path::PathBuf,
+    _slave_held_open: SerialTransport,
+}
+
+impl PtyEmulatorServer {
+    /// The path a driver opens (`/dev/pts/N`).
+    pub fn slave_path(&self) -> &Path {
+        &self.slave_path
+    }
+
+    pub fn emulator(&self) -> &GripperEmulator {
+        &self.emulator
+    }
+}
+
+impl std::ops::Deref for PtyEmulatorServer {
+    type Target = GripperEmulator;
+    fn deref(&self) -> &GripperEmulator {
+        &self.emulator
+    }
+}
+
+impl GripperEmulator {
+    /// Opens a pty at `baud` and serves the emulator on its master.
+    pub fn serve_pty(baud: u32, config: EmulatorConfig) -> io::Result<PtyEmulatorServer> {
+        let (master, slave, slave_path) = pty_pair_with_path(baud)?;
+        Ok(PtyEmulatorServer {
+            emulator: GripperEmulator::with_config(master, config),
+            slave_path,
+            _slave_held_open: slave,
+        })
+    }
 }
