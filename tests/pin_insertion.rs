@@ -5,7 +5,7 @@
 //! time, so the default set keeps to a handful of runs. `--ignored` has the heavier ones.
 
 use bt_core::{Recorder, Registry, Status, Value};
-use bt_host::{Cell, PluginSet, RunConfig, SafetyLimits, SharedCell, World};
+use bt_host::{PluginSet, RunConfig, SafetyLimits, SharedCell, World};
 use driver_sim::Side;
 use driver_sim::{ObjectId, SimCell, SimConfig};
 use std::path::{Path, PathBuf};
@@ -89,7 +89,7 @@ struct Trial {
 /// `sets` applied to the root blackboard (like `bt-run --set`).
 fn run_with(tree: &Path, config: SimConfig, seed: u64, sets: &[(&str, Value)]) -> Trial {
     let sim = SimCell::new(config, seed).expect("sim config");
-    let mut cell = Cell::from_sim(&sim);
+    let mut cell = cell_assembly::cell_from_sim(&sim);
     // The paper cell file's limits (trees/cells/paper_sim.yaml).
     cell.set_limits(SafetyLimits {
         max_force: 30.0,

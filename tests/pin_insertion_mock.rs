@@ -12,7 +12,7 @@
 //! tests check the real 0.5 mm behaviour).
 
 use bt_core::{Recorder, Registry, Status};
-use bt_host::{Cell, PluginSet, RunConfig, SharedCell, Workspace};
+use bt_host::{PluginSet, RunConfig, SharedCell, Workspace};
 use driver_api::{ObjectDetection, Pose, Wrench, pose_from_xyz_rpy};
 use driver_mock::{ArmCommand, MockCell, Side, WrenchScript};
 use driver_sim::SimConfig;
@@ -269,7 +269,7 @@ struct Outcome {
 }
 
 fn run(mock: &MockCell) -> Outcome {
-    let mut cell = Cell::from_mock(mock);
+    let mut cell = cell_assembly::cell_from_mock(mock);
     // The arms' reach in their base frames, with room below the table top for the fingertips
     // pressed onto it (the simulator's box, moved into each base frame).
     for role in ["left", "right"] {

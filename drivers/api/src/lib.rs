@@ -18,6 +18,7 @@ mod ft;
 mod gripper;
 mod tracker;
 mod values;
+mod world;
 
 pub use arm::*;
 pub use clock::*;
@@ -27,6 +28,7 @@ pub use ft::*;
 pub use gripper::*;
 pub use tracker::*;
 pub use values::*;
+pub use world::World;
 
 #[cfg(test)]
 mod object_safety {

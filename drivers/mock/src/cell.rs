@@ -68,6 +68,16 @@ impl Default for MockCell {
     }
 }
 
+impl driver_api::World for MockCell {
+    fn now(&self) -> Duration {
+        MockCell::now(self)
+    }
+
+    fn advance(&mut self, dt: Duration) {
+        MockCell::advance(self, dt);
+    }
+}
+
 impl MockCell {
     /// The cell at t = 0, each tool at [`MockCell::home_pose`], grippers open, sensors reading zero.
     pub fn new() -> Self {

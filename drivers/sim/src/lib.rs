@@ -92,6 +92,16 @@ impl fmt::Debug for SimCell {
     }
 }
 
+impl driver_api::World for SimCell {
+    fn now(&self) -> Duration {
+        SimCell::now(self)
+    }
+
+    fn advance(&mut self, dt: Duration) {
+        SimCell::advance(self, dt);
+    }
+}
+
 impl SimCell {
     /// Builds the cell at t = 0: arms at their home poses, grippers open, objects at their
     /// configured poses. Per-trial random figures (sensor offsets, tracker errors) are drawn

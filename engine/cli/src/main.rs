@@ -153,12 +153,31 @@ fn main() -> ExitCode {
 
 fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
     if cli.cell_schema {
-        outp!("{}", bt_host::cell_file::cell_schema_text());
+        outp!("{}", cell_assembly::cell_schema_text());
         return Ok(ExitCode::SUCCESS);
     }
     // The cell exists before the kinds are registered: primitives reach devices through it.
-    let cell = run::Cell::new(cli)?;
-    let (registry, plugins) = plugins::registry(cli, Some(cell.shared.clone()))?;
+    // Only a run connects to devices: listing, validating and drawing only check the cell file,
+    // so `--validate` works away from the cell; trials build a fresh cell per trial.
+    let connects = !(cli.validate
+        || cli.dot.is_some()
+        || cli.list_primitives
+        || cli.list_kinds
+        || cli.schema
+        || cli.trials.is_some());
+    let cell = if connects {
+        Some(run::Cell::new(cli)?)
+    } else {
+        let file = run::cell_file(cli)?;
+        if cli.trials.is_some() && !file.is_simulated() {
+            anyhow::bail!(
+                "--trials needs a simulated cell; `{}` has real or mock devices",
+                file.name
+            );
+        }
+        None
+    };
+    let (registry, plugins) = plugins::registry(cli, cell.as_ref().map(|c| c.shared.clone()))?;
     if cli.list_primitives {
         plugins::print_primitives(&plugins);
         return Ok(ExitCode::SUCCESS);
@@ -243,5 +262,6 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
         }
         return trials::run_trials(cli, &loaded.library, n);
     }
+    let cell = cell.context("the cell is built for a run")?;
     run::run(cli, loaded, cell)
 }

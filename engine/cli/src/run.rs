@@ -114,10 +114,10 @@ impl Cell {
     }
 }
 
-fn cell_file(cli: &Cli) -> anyhow::Result<bt_host::cell_file::CellFile> {
+pub fn cell_file(cli: &Cli) -> anyhow::Result<cell_assembly::CellFile> {
     match &cli.cell {
-        Some(p) => bt_host::cell_file::CellFile::load(p).map_err(|e| anyhow::anyhow!("{e}")),
-        None => Ok(bt_host::cell_file::CellFile::paper()),
+        Some(p) => cell_assembly::CellFile::load(p).map_err(|e| anyhow::anyhow!("{e}")),
+        None => Ok(cell_assembly::CellFile::paper()),
     }
 }
 

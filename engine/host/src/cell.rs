@@ -229,24 +229,6 @@ impl Cell {
         }
     }
 
-    /// The paper's bimanual cell on a [`driver_mock::MockCell`]: roles `left` and `right`.
-    pub fn from_mock(mock: &driver_mock::MockCell) -> Self {
-        use driver_mock::{MockCell, Side};
-        let mut c = Cell::new(mock.shared_clock());
-        for (role, side) in [("left", Side::Left), ("right", Side::Right)] {
-            c.add_ft(role, mock.boxed_ft(side));
-            c.add_arm(
-                role,
-                mock.boxed_arm(side),
-                MockCell::base_pose(side),
-                Workspace::vs060_default(),
-            );
-            c.add_gripper(role, mock.boxed_gripper(side));
-        }
-        c.set_tracker(mock.boxed_tracker());
-        c
-    }
-
     /// Adds an arm. Add its F/T sensor (same role) first, so the controller gets its range.
     pub fn add_arm(&mut self, role: &str, arm: Box<dyn Arm>, base: Pose, workspace: Workspace) {
         let mut config = ControllerConfig {

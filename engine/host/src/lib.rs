@@ -6,25 +6,24 @@
 //!   manifests, and register them into a `bt_core::Registry` ([`PluginSet::register_into`]).
 //! - [`Cell`]: the only code that touches devices. Every limit is enforced here.
 //! - [`run`]: steps a [`World`] in control periods, steps the cell, ticks the tree.
-//! - [`testing::TestHost`]: in-process primitive tests against `driver-mock`.
+//!
+//! Cells are assembled from cell files by `cell-assembly`, which also has the test host.
 //!
 //! See `docs/plugins.md`.
 
 pub mod cell;
-pub mod cell_file;
 mod convert;
 pub mod leaf;
 pub mod loader;
 pub mod runner;
-mod sim;
-pub mod testing;
 
 pub use cell::{
     ArmSignals, Cell, ForceSnapshot, HostError, HostResult, SafetyLimits, SharedCell, StopInfo,
     Workspace, lock_cell,
 };
+pub use driver_api::World;
 pub use loader::{
     LoadError, PluginSearch, PluginSet, PortInfo, PrimitiveInfo, crate_name_of, is_library,
     leaf_decl,
 };
-pub use runner::{EndReason, NoHooks, RunConfig, RunHooks, RunOutcome, World, run, run_with_hooks};
+pub use runner::{EndReason, NoHooks, RunConfig, RunHooks, RunOutcome, run, run_with_hooks};

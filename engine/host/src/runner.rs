@@ -3,25 +3,8 @@
 
 use crate::cell::{SharedCell, lock_cell};
 use bt_core::{EventSink, Status, Tree};
+use driver_api::World;
 use std::time::Duration;
-
-/// Something that steps a simulated world (the mock cell now, the simulator later).
-pub trait World {
-    /// The world's clock reading.
-    fn now(&self) -> Duration;
-    /// Advances the world (clock, devices, physics) by `dt`.
-    fn advance(&mut self, dt: Duration);
-}
-
-impl World for driver_mock::MockCell {
-    fn now(&self) -> Duration {
-        driver_mock::MockCell::now(self)
-    }
-
-    fn advance(&mut self, dt: Duration) {
-        driver_mock::MockCell::advance(self, dt);
-    }
-}
 
 /// Rates and limits of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]

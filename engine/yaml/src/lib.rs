@@ -15,4 +15,4 @@ pub use load::{
     Loaded, SourceFile, SourceMap, literal, literal_from_str, load_file, load_file_with_main,
     load_str, parse_library, validate_file,
 };
-pub use locate::Seg;
+pub use locate::{Seg, locate};

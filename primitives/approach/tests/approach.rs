@@ -1,7 +1,7 @@
 //! Approach against the mocks, in-process through the rlib.
 
 use bt_core::{Literal, NodeDef, Status};
-use bt_host::testing::TestHost;
+use cell_assembly::testing::TestHost;
 use driver_api::{DeviceError, pose_from_xyz_rpy};
 use driver_mock::{ArmCommand, ArmFault, MockCell, Side, TrackerFault, Trigger};
 use std::time::Duration;

@@ -6,14 +6,14 @@
 //! in `target/<profile>/` (and `deps/`), next to this test executable's `deps/` directory.
 
 use bt_core::{Literal, NodeDef, Status};
-use bt_host::testing::TestHost;
 use bt_host::{LoadError, PluginSearch, PluginSet};
+use cell_assembly::testing::TestHost;
 use driver_api::pose_from_xyz_rpy;
 use driver_mock::{MockCell, Side};
 use std::path::PathBuf;
 
 fn cdylib() -> PathBuf {
-    bt_host::testing::built_cdylib("primitive_approach")
+    cell_assembly::testing::built_cdylib("primitive_approach")
 }
 
 #[test]

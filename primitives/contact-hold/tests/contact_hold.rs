@@ -1,7 +1,7 @@
 //! ContactHold against the mocks, in-process through the rlib.
 
 use bt_core::{Literal, NodeDef, Registry, Status};
-use bt_host::testing::TestHost;
+use cell_assembly::testing::TestHost;
 use driver_api::{AxisMask, DeviceError, Wrench};
 use driver_mock::{ArmCommand, MockCell, SensorFault, Side, Spring, Trigger, WrenchFrame};
 use nalgebra::Vector3;

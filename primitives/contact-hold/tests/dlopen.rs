@@ -3,12 +3,12 @@
 
 use bt_core::{Literal, NodeDef, Status};
 use bt_host::PluginSearch;
-use bt_host::testing::TestHost;
+use cell_assembly::testing::TestHost;
 use driver_mock::{MockCell, Side, Spring, WrenchFrame};
 use std::path::PathBuf;
 
 fn cdylib() -> PathBuf {
-    bt_host::testing::built_cdylib("primitive_contact_hold")
+    cell_assembly::testing::built_cdylib("primitive_contact_hold")
 }
 
 #[test]

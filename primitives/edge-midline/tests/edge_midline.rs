@@ -2,7 +2,7 @@
 
 use bt_core::{Status, Value};
 use bt_host::PluginSearch;
-use bt_host::testing::TestHost;
+use cell_assembly::testing::TestHost;
 use driver_mock::MockCell;
 
 fn host() -> TestHost {

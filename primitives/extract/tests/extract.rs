@@ -1,7 +1,7 @@
 //! Extract against the mocks, in-process through the rlib.
 
 use bt_core::{Literal, NodeDef, Status};
-use bt_host::testing::TestHost;
+use cell_assembly::testing::TestHost;
 use driver_api::{AxisMask, Wrench};
 use driver_mock::{ArmCommand, MockCell, SensorFault, Side, Trigger, WrenchScript};
 use nalgebra::Vector3;

@@ -1,7 +1,7 @@
 //! Grasp against the mocks, in-process through the rlib, and the compliant grasp composition.
 
 use bt_core::{Literal, NodeDef, Status};
-use bt_host::testing::TestHost;
+use cell_assembly::testing::TestHost;
 use driver_api::GripperFault;
 use driver_mock::{
     ArmCommand, GripperCommand, GripperMockFault, MockCell, Side, Spring, Trigger, WrenchFrame,

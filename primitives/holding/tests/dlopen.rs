@@ -4,7 +4,7 @@ use bt_host::PluginSearch;
 
 #[test]
 fn loads_the_cdylib() {
-    let lib = bt_host::testing::built_cdylib("primitive-holding");
+    let lib = cell_assembly::testing::built_cdylib("primitive-holding");
     let set = PluginSearch::only(&[]).file(&lib).load().expect("load");
     let list = set.list_primitives();
     assert_eq!(list.len(), 1);

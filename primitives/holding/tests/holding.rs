@@ -1,7 +1,7 @@
 //! Holding against the mock gripper, alone and as a reactive guard.
 
 use bt_core::{Literal, NodeDef, Status};
-use bt_host::testing::TestHost;
+use cell_assembly::testing::TestHost;
 use driver_mock::{MockCell, Side};
 use std::time::Duration;
 

@@ -3,14 +3,14 @@
 
 use bt_core::{Literal, NodeDef, Status};
 use bt_host::PluginSearch;
-use bt_host::testing::TestHost;
+use cell_assembly::testing::TestHost;
 use driver_api::Wrench;
 use driver_mock::{MockCell, Side, WrenchScript};
 use nalgebra::Vector3;
 use std::path::PathBuf;
 
 fn cdylib() -> PathBuf {
-    bt_host::testing::built_cdylib("primitive_insert")
+    cell_assembly::testing::built_cdylib("primitive_insert")
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! Release against the mocks, in-process through the rlib.
 
 use bt_core::{Literal, NodeDef, Status};
-use bt_host::testing::TestHost;
+use cell_assembly::testing::TestHost;
 use driver_api::{DeviceError, GripperFault};
 use driver_mock::{
     ArmCommand, ArmFault, GripperCommand, GripperMockFault, MockCell, Side, Trigger,

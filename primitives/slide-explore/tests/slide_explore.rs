@@ -1,7 +1,7 @@
 //! SlideExplore against the mocks, in-process through the rlib.
 
 use bt_core::{Literal, NodeDef, Status};
-use bt_host::testing::TestHost;
+use cell_assembly::testing::TestHost;
 use driver_api::{DeviceError, Wrench, pose_from_xyz_rpy};
 use driver_mock::{
     ArmCommand, MockCell, SensorFault, Side, Spring, Trigger, WrenchFrame, WrenchScript,

@@ -1,25 +1,13 @@
-//! The simulated cell (`driver-sim`) as a host cell and a steppable world.
+//! The `sim` backend: the deterministic simulated cell (`driver-sim`) as a host cell.
 
-use crate::cell::{Cell, Workspace};
-use crate::runner::World;
+use bt_host::{Cell, Workspace};
 use driver_api::Pose;
 use driver_sim::{Side, SimCell};
 use force_control::Payload;
 use nalgebra::{Point3, Vector3};
-use std::time::Duration;
-
-impl World for SimCell {
-    fn now(&self) -> Duration {
-        SimCell::now(self)
-    }
-
-    fn advance(&mut self, dt: Duration) {
-        SimCell::advance(self, dt);
-    }
-}
 
 /// The world-frame box of the simulator as an axis-aligned box in an arm's base frame.
-fn workspace_in_base(base: &Pose, min: [f64; 3], max: [f64; 3]) -> Workspace {
+pub(crate) fn workspace_in_base(base: &Pose, min: [f64; 3], max: [f64; 3]) -> Workspace {
     let mut lo = Vector3::repeat(f64::INFINITY);
     let mut hi = Vector3::repeat(f64::NEG_INFINITY);
     for i in 0..8 {
@@ -35,43 +23,43 @@ fn workspace_in_base(base: &Pose, min: [f64; 3], max: [f64; 3]) -> Workspace {
     Workspace { min: lo, max: hi }
 }
 
-impl Cell {
-    /// The paper's bimanual cell on a [`SimCell`]: roles `left` and `right`, the tracker, the
-    /// simulator's workspace box, and each force controller told the tool stack and the
-    /// end-effector's mass, so that gravity is compensated as on the real cell.
-    pub fn from_sim(sim: &SimCell) -> Self {
-        let cfg = sim.config();
-        let mut c = Cell::new(sim.shared_clock());
-        for (role, side) in [("left", Side::Left), ("right", Side::Right)] {
-            let base = sim.base_pose(side);
-            c.add_ft(role, sim.boxed_ft(side));
-            c.add_arm(
-                role,
-                sim.boxed_arm(side),
-                base,
-                workspace_in_base(&base, cfg.workspace.min, cfg.workspace.max),
-            );
-            c.add_gripper(role, sim.boxed_gripper(side));
-            let tcp_in_sensor = sim.tcp_in_sensor();
-            let com = Vector3::from(cfg.ft.end_effector_com);
-            let mass = cfg.ft.end_effector_mass;
-            // The configuration is the simulator's own: valid by construction.
-            let _ = c.configure_force(role, |fc| {
-                fc.tcp_in_sensor = tcp_in_sensor;
-                fc.compensator.payload = Payload {
-                    mass,
-                    com_in_sensor: com,
-                };
-            });
-        }
-        c.set_tracker(sim.boxed_tracker());
-        c
+/// The paper's bimanual cell on a [`SimCell`]: roles `left` and `right`, the tracker, the
+/// simulator's workspace box, and each force controller told the tool stack and the
+/// end-effector's mass, so that gravity is compensated as on the real cell.
+pub fn cell_from_sim(sim: &SimCell) -> Cell {
+    let cfg = sim.config();
+    let mut c = Cell::new(sim.shared_clock());
+    for (role, side) in [("left", Side::Left), ("right", Side::Right)] {
+        let base = sim.base_pose(side);
+        c.add_ft(role, sim.boxed_ft(side));
+        c.add_arm(
+            role,
+            sim.boxed_arm(side),
+            base,
+            workspace_in_base(&base, cfg.workspace.min, cfg.workspace.max),
+        );
+        c.add_gripper(role, sim.boxed_gripper(side));
+        let tcp_in_sensor = sim.tcp_in_sensor();
+        let com = Vector3::from(cfg.ft.end_effector_com);
+        let mass = cfg.ft.end_effector_mass;
+        // The configuration is the simulator's own: valid by construction.
+        let _ = c.configure_force(role, |fc| {
+            fc.tcp_in_sensor = tcp_in_sensor;
+            fc.compensator.payload = Payload {
+                mass,
+                com_in_sensor: com,
+            };
+        });
     }
+    c.set_tracker(sim.boxed_tracker());
+    c
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use driver_api::World;
+    use std::time::Duration;
 
     #[test]
     fn workspace_box_moves_into_the_base_frame() {
@@ -84,7 +72,7 @@ mod tests {
     #[test]
     fn a_tare_removes_the_offset_but_not_the_weight_twice() {
         let mut sim = SimCell::paper(5);
-        let mut cell = Cell::from_sim(&sim);
+        let mut cell = cell_from_sim(&sim);
         World::advance(&mut sim, Duration::from_millis(50));
         cell.ft_bias("left").expect("tare");
         World::advance(&mut sim, Duration::from_millis(20));
@@ -97,7 +85,7 @@ mod tests {
     #[test]
     fn sim_cell_has_both_arms_and_steps() {
         let mut sim = SimCell::paper(3);
-        let cell = Cell::from_sim(&sim);
+        let cell = cell_from_sim(&sim);
         assert_eq!(cell.roles(), vec!["left".to_string(), "right".to_string()]);
         let t0 = World::now(&sim);
         World::advance(&mut sim, Duration::from_millis(5));

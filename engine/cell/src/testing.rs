@@ -8,11 +8,11 @@
 //! assert_eq!(outcome.status, Status::Success);
 //! ```
 
-use crate::cell::{Cell, SharedCell, lock_cell};
-use crate::loader::PluginSet;
-use crate::runner::{RunConfig, RunOutcome, World, run};
+use crate::backends::mock::cell_from_mock;
 use bt_core::{BuildError, NodeDef, Recorder, Registry, Tree, TreeDef, TreeLibrary};
+use bt_host::{PluginSet, RunConfig, RunOutcome, SharedCell, lock_cell, run};
 use bt_plugin_api::abi::BtPluginTable;
+use driver_api::World;
 use driver_mock::MockCell;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -38,7 +38,7 @@ impl TestHost {
     /// A host with the builtin node kinds and the mock cell (roles `left`, `right`). Runs stop
     /// after 60 s of simulated time.
     pub fn new(mock: MockCell) -> Self {
-        let cell = Arc::new(Mutex::new(Cell::from_mock(&mock)));
+        let cell = Arc::new(Mutex::new(cell_from_mock(&mock)));
         Self {
             mock,
             cell,

@@ -1,8 +1,8 @@
 //! Panics, logs and the safety layer, with in-process test primitives.
 
 use bt_core::{Literal, NodeDef, RecordedKind, Status as CoreStatus};
-use bt_host::testing::TestHost;
 use bt_plugin_api::prelude::*;
+use cell_assembly::testing::TestHost;
 use driver_mock::{ArmCommand, MockCell, Side};
 
 /// Starts a force task on the left arm, logs, then panics on its second tick.

@@ -1,0 +1,130 @@
+//! Building the host cell from a parsed cell file: each device from its backend.
+
+use crate::backends::{mock, sim};
+use crate::file::*;
+use crate::wall::WallWorld;
+use crate::{CellFile, CellFileError};
+use bt_host::{Cell, SafetyLimits, SharedCell, Workspace};
+use driver_api::{SharedClock, WallClock, World};
+use driver_mock::MockCell;
+use driver_sim::{SimCell, SimConfig};
+use force_control::Payload;
+use nalgebra::Vector3;
+use std::sync::{Arc, Mutex};
+
+/// A cell ready to run: the host cell, the world that steps it, and what to call it.
+pub struct BuiltCell {
+    pub shared: SharedCell,
+    /// Steps the simulated devices (the simulator or the mocks); with real devices it paces the
+    /// run by the wall clock.
+    pub world: Box<dyn World>,
+    pub label: String,
+    /// True when a device is real hardware: time is the wall clock.
+    pub wall_clock: bool,
+}
+
+impl CellFile {
+    /// Builds the cell: connects to every real device (bounded by each driver's timeouts).
+    /// `seed` draws the simulator's perception errors and noise.
+    pub fn build(&self, seed: u64) -> Result<BuiltCell, CellFileError> {
+        let err = |message: String| CellFileError {
+            file: self.name.clone(),
+            location: None,
+            message,
+        };
+        let mut built = if self.is_simulated() {
+            let config = self.sim.clone().unwrap_or_else(SimConfig::paper);
+            let sim = SimCell::new(config, seed).map_err(|e| err(format!("sim: {e}")))?;
+            BuiltCell {
+                shared: Arc::new(Mutex::new(sim::cell_from_sim(&sim))),
+                world: Box::new(sim),
+                label: format!("{} (seed {seed})", self.name),
+                wall_clock: false,
+            }
+        } else {
+            self.build_devices().map_err(err)?
+        };
+        if let Some(l) = self.limits {
+            bt_host::lock_cell(&built.shared).set_limits(SafetyLimits {
+                max_force: l.max_force,
+                max_torque: l.max_torque,
+            });
+        }
+        if built.wall_clock {
+            built.label = format!("{} (hardware, wall clock)", self.name);
+        }
+        Ok(built)
+    }
+
+    /// Mock and real devices, each from its backend.
+    fn build_devices(&self) -> Result<BuiltCell, String> {
+        let mock = MockCell::new();
+        let wall = self.has_hardware().then(|| Arc::new(WallClock::new()));
+        let clock: SharedClock = match &wall {
+            Some(w) => w.clone(),
+            None => mock.shared_clock(),
+        };
+        let mut cell = Cell::new(clock.clone());
+        for (role, a) in [("left", &self.devices.left), ("right", &self.devices.right)] {
+            let side = mock::side(role);
+            let what = |dev: &str| format!("devices.{role}.{dev}");
+            let ft = match &a.ft {
+                FtBackend::Mock => mock.boxed_ft(side),
+                FtBackend::Netft(s) => s
+                    .connect(clock.clone())
+                    .map_err(|e| format!("{}: {e}", what("ft")))?,
+                FtBackend::Sim => unreachable!("validated: no sim device in a mock/real cell"),
+            };
+            cell.add_ft(role, ft);
+            let arm = match &a.arm {
+                ArmBackend::Mock => mock.boxed_arm(side),
+                ArmBackend::Sim => unreachable!("validated: no sim device in a mock/real cell"),
+            };
+            let base = a
+                .base
+                .map_or_else(|| MockCell::base_pose(side), |b| b.pose());
+            let workspace = a
+                .workspace
+                .map_or_else(Workspace::vs060_default, |w| Workspace {
+                    min: Vector3::from(w.min),
+                    max: Vector3::from(w.max),
+                });
+            cell.add_arm(role, arm, base, workspace);
+            let gripper = match &a.gripper {
+                GripperBackend::Mock => mock.boxed_gripper(side),
+                GripperBackend::Robotiq(s) => s
+                    .connect(clock.clone())
+                    .map_err(|e| format!("{}: {e}", what("gripper")))?,
+                GripperBackend::Sim => unreachable!("validated: no sim device in a mock/real cell"),
+            };
+            cell.add_gripper(role, gripper);
+            if let Some(t) = a.tool {
+                cell.configure_force(role, |fc| {
+                    fc.tcp_in_sensor = t.tcp_in_sensor.pose();
+                    fc.compensator.payload = Payload {
+                        mass: t.mass,
+                        com_in_sensor: Vector3::from(t.com),
+                    };
+                })
+                .map_err(|e| format!("{}: {e}", what("tool")))?;
+            }
+        }
+        match self.devices.tracker {
+            TrackerBackend::Mock => cell.set_tracker(mock.boxed_tracker()),
+            TrackerBackend::Sim => unreachable!("validated: no sim device in a mock/real cell"),
+        }
+        let (world, label): (Box<dyn World>, String) = match wall {
+            Some(w) => (Box::new(WallWorld::new(w, Some(mock))), self.name.clone()),
+            None => (
+                Box::new(mock),
+                format!("{} (scripted mock devices: no physics)", self.name),
+            ),
+        };
+        Ok(BuiltCell {
+            shared: Arc::new(Mutex::new(cell)),
+            world,
+            label,
+            wall_clock: self.has_hardware(),
+        })
+    }
+}

@@ -1,0 +1,306 @@
+//! The cell file's structure as serde types. The schema (`schemas/cell.schema.json`) is
+//! generated from them, so every setting documented here is what an editor completes.
+//!
+//! Each device names its driver backend as a YAML enum: a bare name for a backend without
+//! settings (`arm: sim`), or a one-key map for one with settings
+//! (`ft: {netft: {address: 192.168.1.10}}`). serde_yaml_ng reads externally tagged enums
+//! without buffering, so a misspelt backend or a bad setting is reported at its own line and
+//! column.
+
+use crate::backends::{netft::NetFtSettings, robotiq::RobotiqSettings};
+use driver_sim::{PoseConfig, SimConfig};
+use schemars::JsonSchema;
+use serde::Deserialize;
+use serde::de::{self, MapAccess, Visitor};
+use std::fmt;
+
+/// Deserializes a backend enum from a bare name (`sim`) or a one-key map of a name to its
+/// settings (`{netft: {...}}`), reading straight from the document so errors keep their
+/// positions. (serde_yaml_ng reads derived enums only from YAML tags, `!netft {...}`, which
+/// editors' JSON Schemas do not understand.)
+macro_rules! backend_deserialize {
+    ($ty:ident, units: [$($u:ident = $un:literal),*], settings: [$($s:ident($st:ty) = $sn:literal),*]) => {
+        impl<'de> Deserialize<'de> for $ty {
+            fn deserialize<D: de::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                const NAMES: &[&str] = &[$($un,)* $($sn,)*];
+                struct V;
+                impl<'de> Visitor<'de> for V {
+                    type Value = $ty;
+                    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                        write!(f, "a driver backend: one of {}", NAMES.join(", "))
+                    }
+                    fn visit_str<E: de::Error>(self, name: &str) -> Result<$ty, E> {
+                        match name {
+                            $($un => Ok($ty::$u),)*
+                            $($sn => Err(E::custom(format!(
+                                "the `{}` backend needs its settings: `{{{}: {{...}}}}`", $sn, $sn
+                            ))),)*
+                            other => Err(E::unknown_variant(other, NAMES)),
+                        }
+                    }
+                    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<$ty, A::Error> {
+                        let Some(name) = map.next_key::<String>()? else {
+                            return Err(de::Error::custom(format!(
+                                "an empty map names no backend; use one of {}", NAMES.join(", ")
+                            )));
+                        };
+                        let value = match name.as_str() {
+                            $($sn => $ty::$s(map.next_value::<$st>()?),)*
+                            $($un => {
+                                map.next_value::<de::IgnoredAny>()?;
+                                $ty::$u
+                            })*
+                            other => return Err(de::Error::unknown_variant(other, NAMES)),
+                        };
+                        if let Some(extra) = map.next_key::<String>()? {
+                            return Err(de::Error::custom(format!(
+                                "a device has one backend; `{extra}` is a second one"
+                            )));
+                        }
+                        Ok(value)
+                    }
+                }
+                d.deserialize_any(V)
+            }
+        }
+    };
+}
+
+/// A cell description.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[schemars(title = "Cell description")]
+pub struct CellFile {
+    /// A name for logs and summaries.
+    pub name: String,
+    /// Which driver backend serves each device, with its settings. Every device defaults to the
+    /// simulator.
+    #[serde(default)]
+    pub devices: Devices,
+    /// The simulated devices and scene: arm placement, tool stack, compliance, contact, gripper,
+    /// F/T sensor, tracker error, table, pin and stick. Left out: the paper's cell. Used only
+    /// when the devices are simulated.
+    #[serde(default)]
+    pub sim: Option<SimConfig>,
+    /// Cell-wide safety limits, on top of each device's declared limits.
+    #[serde(default)]
+    pub limits: Option<LimitsConfig>,
+}
+
+/// The devices of the cell, by role. Trees name roles (`left`, `right`), never drivers.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Devices {
+    #[serde(default)]
+    pub left: ArmDevices,
+    #[serde(default)]
+    pub right: ArmDevices,
+    #[serde(default)]
+    pub tracker: TrackerBackend,
+}
+
+/// The devices of one arm, and what the host must know about its tool when the devices are
+/// not simulated (the simulator knows its own).
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ArmDevices {
+    #[serde(default)]
+    pub arm: ArmBackend,
+    #[serde(default)]
+    pub gripper: GripperBackend,
+    #[serde(default)]
+    pub ft: FtBackend,
+    /// The tool stack after the wrist sensor, for gravity compensation and the force
+    /// controller's tool point. Ignored on a simulated arm (the `sim` section says it).
+    #[serde(default)]
+    pub tool: Option<ToolConfig>,
+    /// The arm's base in the world (tracker) frame. Default: the paper's placement for the role.
+    #[serde(default)]
+    pub base: Option<PoseConfig>,
+    /// The box (in the arm's base frame, m) the tool point must stay in. Default: the VS060's.
+    #[serde(default)]
+    pub workspace: Option<BoxConfig>,
+}
+
+/// What is mounted after the wrist sensor.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ToolConfig {
+    /// The tool point (between the fingertips) in the sensor frame.
+    pub tcp_in_sensor: PoseConfig,
+    /// Mass after the sensor (gripper, fingers, adapters), kg.
+    pub mass: f64,
+    /// Its centre of mass in the sensor frame, m.
+    pub com: [f64; 3],
+}
+
+/// An axis-aligned box, m.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BoxConfig {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+/// The arm's driver.
+#[derive(Debug, Clone, PartialEq, Default, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ArmBackend {
+    /// The deterministic simulated cell (`driver-sim`).
+    #[default]
+    Sim,
+    /// The mock arm (`driver-mock`): follows its commands exactly, no physics. For bench tests
+    /// of real grippers and sensors without an arm.
+    Mock,
+}
+
+/// The gripper's driver.
+#[derive(Debug, Clone, PartialEq, Default, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum GripperBackend {
+    /// The simulated 2F-85.
+    #[default]
+    Sim,
+    /// The mock gripper: reaches any commanded width, detects nothing unless scripted.
+    Mock,
+    /// A Robotiq 2F-85 over Modbus RTU (`driver-robotiq`).
+    Robotiq(RobotiqSettings),
+}
+
+/// The wrist F/T sensor's driver.
+#[derive(Debug, Clone, PartialEq, Default, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum FtBackend {
+    /// The simulated ATI Gamma.
+    #[default]
+    Sim,
+    /// The mock sensor: reads zero unless scripted (coupled to a mock arm).
+    Mock,
+    /// An ATI Net F/T box over RDT/UDP (`driver-netft`).
+    Netft(NetFtSettings),
+}
+
+/// The motion-capture tracker's driver.
+#[derive(Debug, Clone, PartialEq, Default, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum TrackerBackend {
+    /// The simulated OptiTrack (50 Hz, seeded perception error).
+    #[default]
+    Sim,
+    /// The mock tracker: knows no bodies unless scripted.
+    Mock,
+}
+
+/// Cell-wide force and torque limits.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsConfig {
+    /// Largest force a force task may command or reach, N (capped by the sensor's range).
+    pub max_force: f64,
+    /// Largest torque a force task may command, N·m (capped by the sensor's range).
+    pub max_torque: f64,
+}
+
+backend_deserialize!(ArmBackend, units: [Sim = "sim", Mock = "mock"], settings: []);
+backend_deserialize!(GripperBackend, units: [Sim = "sim", Mock = "mock"], settings: [Robotiq(RobotiqSettings) = "robotiq"]);
+backend_deserialize!(FtBackend, units: [Sim = "sim", Mock = "mock"], settings: [Netft(NetFtSettings) = "netft"]);
+backend_deserialize!(TrackerBackend, units: [Sim = "sim", Mock = "mock"], settings: []);
+
+/// Which family a backend belongs to: the simulator couples its devices through physics, so it
+/// serves all of them or none; mock and real devices mix freely.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Family {
+    Sim,
+    Mock,
+    Real,
+}
+
+impl ArmBackend {
+    pub fn name(&self) -> &'static str {
+        match self {
+            ArmBackend::Sim => "sim",
+            ArmBackend::Mock => "mock",
+        }
+    }
+
+    pub fn family(&self) -> Family {
+        match self {
+            ArmBackend::Sim => Family::Sim,
+            ArmBackend::Mock => Family::Mock,
+        }
+    }
+}
+
+impl GripperBackend {
+    pub fn name(&self) -> &'static str {
+        match self {
+            GripperBackend::Sim => "sim",
+            GripperBackend::Mock => "mock",
+            GripperBackend::Robotiq(_) => "robotiq",
+        }
+    }
+
+    pub fn family(&self) -> Family {
+        match self {
+            GripperBackend::Sim => Family::Sim,
+            GripperBackend::Mock => Family::Mock,
+            GripperBackend::Robotiq(_) => Family::Real,
+        }
+    }
+}
+
+impl FtBackend {
+    pub fn name(&self) -> &'static str {
+        match self {
+            FtBackend::Sim => "sim",
+            FtBackend::Mock => "mock",
+            FtBackend::Netft(_) => "netft",
+        }
+    }
+
+    pub fn family(&self) -> Family {
+        match self {
+            FtBackend::Sim => Family::Sim,
+            FtBackend::Mock => Family::Mock,
+            FtBackend::Netft(_) => Family::Real,
+        }
+    }
+}
+
+impl TrackerBackend {
+    pub fn name(&self) -> &'static str {
+        match self {
+            TrackerBackend::Sim => "sim",
+            TrackerBackend::Mock => "mock",
+        }
+    }
+
+    pub fn family(&self) -> Family {
+        match self {
+            TrackerBackend::Sim => Family::Sim,
+            TrackerBackend::Mock => Family::Mock,
+        }
+    }
+}
+
+impl Devices {
+    /// Every device with its path in the file (`devices.left.ft`), its backend and family.
+    pub fn all(&self) -> Vec<(String, &'static str, Family)> {
+        let mut v = Vec::new();
+        for (role, a) in [("left", &self.left), ("right", &self.right)] {
+            v.push((format!("devices.{role}.arm"), a.arm.name(), a.arm.family()));
+            v.push((
+                format!("devices.{role}.gripper"),
+                a.gripper.name(),
+                a.gripper.family(),
+            ));
+            v.push((format!("devices.{role}.ft"), a.ft.name(), a.ft.family()));
+        }
+        v.push((
+            "devices.tracker".into(),
+            self.tracker.name(),
+            self.tracker.family(),
+        ));
+        v
+    }
+}

@@ -1,0 +1,316 @@
+//! `cell-assembly`: cell files (`bt-run --cell FILE`) and the host cell built from them.
+//!
+//! A cell file names, per device and role, the driver backend that serves it (`sim`, `mock`,
+//! `netft`, `robotiq`) with that driver's own typed settings. Parsing validates every setting
+//! and reports it at `file:line:col`; building connects to the devices.
+//!
+//! - [`CellFile`]: parse, validate, build ([`CellFile::build`] → [`BuiltCell`]).
+//! - [`backends`]: one module per backend (settings, validation, connection).
+//! - [`testing::TestHost`]: primitives tested in-process against `driver-mock`.
+//!
+//! See `docs/cells.md`.
+
+mod assemble;
+pub mod backends;
+pub mod file;
+pub mod testing;
+mod wall;
+
+pub use assemble::BuiltCell;
+pub use backends::mock::cell_from_mock;
+pub use backends::sim::cell_from_sim;
+pub use file::*;
+pub use wall::WallWorld;
+
+use bt_yaml::Seg;
+use std::path::Path;
+
+/// A cell file that cannot be used, with where and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}{}: {message}", location.map(|(l, c)| format!(":{l}:{c}")).unwrap_or_default())]
+pub struct CellFileError {
+    pub file: String,
+    pub location: Option<(usize, usize)>,
+    pub message: String,
+}
+
+impl CellFile {
+    /// The paper's simulated cell, used when no `--cell` is given.
+    pub fn paper() -> Self {
+        Self {
+            name: "paper bimanual cell (simulated)".into(),
+            devices: Devices::default(),
+            sim: None,
+            limits: None,
+        }
+    }
+
+    pub fn load(path: &Path) -> Result<Self, CellFileError> {
+        let file = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|e| CellFileError {
+            file: file.clone(),
+            location: None,
+            message: format!("cannot read the cell file: {e}"),
+        })?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            let at = e.utf8_error().valid_up_to();
+            let before = &e.as_bytes()[..at];
+            let line = before.iter().filter(|b| **b == b'\n').count() + 1;
+            let col = at
+                - before
+                    .iter()
+                    .rposition(|b| *b == b'\n')
+                    .map_or(0, |p| p + 1)
+                + 1;
+            CellFileError {
+                file: file.clone(),
+                location: Some((line, col)),
+                message: "the cell file is not UTF-8".into(),
+            }
+        })?;
+        Self::parse(&text, &file)
+    }
+
+    /// Parses and validates a cell file's text. Nothing is connected.
+    pub fn parse(text: &str, file: &str) -> Result<Self, CellFileError> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let cell: CellFile = serde_yaml_ng::from_str(text).map_err(|e| CellFileError {
+            file: file.to_string(),
+            location: e.location().map(|l| (l.line(), l.column())),
+            message: without_position(&e.to_string()),
+        })?;
+        cell.validate().map_err(|(path, message)| CellFileError {
+            file: file.to_string(),
+            location: bt_yaml::locate(text, &path),
+            message,
+        })?;
+        Ok(cell)
+    }
+
+    /// What serde cannot check: numbers in range, one simulator for all or none. The error
+    /// carries the document path of the offending value, for locating it.
+    fn validate(&self) -> Result<(), (Vec<Seg>, String)> {
+        let key = |parts: &[&str]| parts.iter().map(|p| Seg::Key(p.to_string())).collect();
+        let pretty = |path: &Vec<Seg>| {
+            path.iter()
+                .map(|s| s.to_string())
+                .collect::<String>()
+                .trim_start_matches('.')
+                .to_string()
+        };
+        for (role, a) in [("left", &self.devices.left), ("right", &self.devices.right)] {
+            if let GripperBackend::Robotiq(s) = &a.gripper {
+                s.validate().map_err(|e| {
+                    let p = key(&["devices", role, "gripper", "robotiq", e.field]);
+                    let msg = format!("{}: {}", pretty(&p), e.reason);
+                    (p, msg)
+                })?;
+            }
+            if let FtBackend::Netft(s) = &a.ft {
+                s.validate().map_err(|e| {
+                    let p = key(&["devices", role, "ft", "netft", e.field]);
+                    let msg = format!("{}: {}", pretty(&p), e.reason);
+                    (p, msg)
+                })?;
+            }
+            if let Some(t) = &a.tool {
+                let finite = t
+                    .tcp_in_sensor
+                    .xyz
+                    .iter()
+                    .chain(&t.tcp_in_sensor.rpy)
+                    .chain(&t.com)
+                    .all(|v| v.is_finite());
+                if !(finite && t.mass.is_finite() && t.mass >= 0.0 && t.mass < 100.0) {
+                    let p = key(&["devices", role, "tool"]);
+                    return Err((
+                        p,
+                        format!(
+                            "devices.{role}.tool: the pose and centre of mass must be finite and the mass in [0, 100) kg"
+                        ),
+                    ));
+                }
+            }
+            if let Some(b) = &a.base
+                && !b
+                    .xyz
+                    .iter()
+                    .chain(&b.rpy)
+                    .all(|v| v.is_finite() && v.abs() < 100.0)
+            {
+                let p = key(&["devices", role, "base"]);
+                return Err((
+                    p,
+                    format!("devices.{role}.base: must be finite, within 100 m and 100 rad"),
+                ));
+            }
+            if let Some(w) = &a.workspace
+                && !(0..3)
+                    .all(|k| w.min[k].is_finite() && w.max[k].is_finite() && w.min[k] < w.max[k])
+            {
+                let p = key(&["devices", role, "workspace"]);
+                return Err((
+                    p,
+                    format!(
+                        "devices.{role}.workspace: min must be below max on every axis, and both finite"
+                    ),
+                ));
+            }
+        }
+        let all = self.devices.all();
+        let sims: Vec<&String> = all
+            .iter()
+            .filter(|(_, _, f)| *f == Family::Sim)
+            .map(|(p, _, _)| p)
+            .collect();
+        if !sims.is_empty() && sims.len() != all.len() {
+            let other = all
+                .iter()
+                .find(|(_, _, f)| *f != Family::Sim)
+                .map(|(p, b, _)| format!("{p} is `{b}`"))
+                .unwrap_or_default();
+            let first = sims[0].clone();
+            let p: Vec<Seg> = first.split('.').map(|s| Seg::Key(s.into())).collect();
+            return Err((
+                p,
+                format!(
+                    "{first} is `sim` but {other}: the simulator couples its devices through physics, so it serves all of them or none; use `mock` for the others"
+                ),
+            ));
+        }
+        if let Some(sim) = &self.sim {
+            sim.validate()
+                .map_err(|e| (vec![Seg::Key("sim".into())], format!("sim: {e}")))?;
+        }
+        if let Some(l) = self.limits
+            && !(l.max_force > 0.0
+                && l.max_force.is_finite()
+                && l.max_torque > 0.0
+                && l.max_torque.is_finite())
+        {
+            return Err((
+                vec![Seg::Key("limits".into())],
+                "limits: max_force and max_torque must be positive and finite".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Whether any device is real hardware: the run is then paced by the wall clock.
+    pub fn has_hardware(&self) -> bool {
+        self.devices
+            .all()
+            .iter()
+            .any(|(_, _, f)| *f == Family::Real)
+    }
+
+    /// Whether every device is simulated (deterministic per seed).
+    pub fn is_simulated(&self) -> bool {
+        self.devices.all().iter().all(|(_, _, f)| *f == Family::Sim)
+    }
+}
+
+/// serde_yaml_ng appends " at line L column C"; the location is shown before the message already.
+fn without_position(message: &str) -> String {
+    match message.rfind(" at line ") {
+        Some(i) if message[i..].contains(" column ") => message[..i].to_string(),
+        _ => message.to_string(),
+    }
+}
+
+/// The JSON Schema (draft-07) of cell files.
+pub fn cell_schema_text() -> String {
+    let generator = schemars::generate::SchemaSettings::draft07().into_generator();
+    let schema = generator.into_root_schema_for::<CellFile>();
+    let mut s = serde_json::to_string_pretty(&schema).unwrap_or_default();
+    s.push('\n');
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use driver_sim::SimConfig;
+
+    #[test]
+    fn paper_cell_builds_on_the_simulator() {
+        let b = CellFile::paper().build(7).expect("builds");
+        assert!(b.label.contains("seed 7"));
+        assert_eq!(bt_host::lock_cell(&b.shared).roles(), vec!["left", "right"]);
+        assert!(!b.wall_clock);
+    }
+
+    fn err(text: &str) -> CellFileError {
+        CellFile::parse(text, "c.yaml").unwrap_err()
+    }
+
+    #[test]
+    fn errors_say_where_and_why() {
+        let e = err("name: x\ndevices: {left: {arm: sim, grip: sim}}\n");
+        assert_eq!(e.location.map(|l| l.0), Some(2), "{e}");
+        assert!(e.message.contains("unknown field `grip`"), "{e}");
+        let e = err("name: x\ndevices:\n  right:\n    arm: denso_bcap\n");
+        assert_eq!(e.location, Some((4, 10)), "{e}");
+        assert!(e.message.contains("unknown variant `denso_bcap`"), "{e}");
+        let e = err("name: x\ndevices: {tracker: mock}\n");
+        assert!(e.message.contains("serves all of them or none"), "{e}");
+        let e = err("name: x\nlimits: {max_force: -1, max_torque: 1}\n");
+        assert!(e.message.contains("positive"), "{e}");
+        assert_eq!(e.location, Some((2, 9)), "{e}");
+    }
+
+    #[test]
+    fn a_misspelt_backend_is_located_and_lists_the_valid_ones() {
+        let e = err(
+            "name: x\ndevices:\n  left:\n    arm: mock\n    ft: {netf: {address: 10.0.0.1}}\n    gripper: mock\n  right: {arm: mock, ft: mock, gripper: mock}\n  tracker: mock\n",
+        );
+        assert_eq!(e.location.map(|l| l.0), Some(5), "{e}");
+        assert!(e.message.contains("unknown variant `netf`"), "{e}");
+        assert!(e.message.contains("netft"), "{e}");
+    }
+
+    #[test]
+    fn a_bad_address_or_setting_is_located() {
+        let mock_rest = "    arm: mock\n    gripper: mock\n  right: {arm: mock, ft: mock, gripper: mock}\n  tracker: mock\n";
+        let e = err(&format!(
+            "name: x\ndevices:\n  left:\n    ft: {{netft: {{address: 192.168.1.300}}}}\n{mock_rest}"
+        ));
+        assert_eq!(e.location.map(|l| l.0), Some(4), "{e}");
+        assert!(e.message.contains("invalid IP address"), "{e}");
+        let e = err(&format!(
+            "name: x\ndevices:\n  left:\n    ft:\n      netft:\n        address: 10.0.0.2\n        stale_after_ms: -5\n{mock_rest}"
+        ));
+        assert_eq!(e.location, Some((7, 25)), "{e}");
+        assert!(e.message.contains("stale_after_ms"), "{e}");
+        let e = err(
+            "name: x\ndevices:\n  left:\n    ft: mock\n    gripper:\n      robotiq: {serial: /dev/ttyUSB0, slave_id: 0}\n    arm: mock\n  right: {arm: mock, ft: mock, gripper: mock}\n  tracker: mock\n",
+        );
+        assert_eq!(e.location.map(|l| l.0), Some(6), "{e}");
+        assert!(e.message.contains("1..=247"), "{e}");
+    }
+
+    #[test]
+    fn mixed_mock_and_real_devices_parse() {
+        let c = CellFile::parse(
+            "name: bench\ndevices:\n  left:\n    arm: mock\n    ft: {netft: {address: 127.0.0.1, rdt_port: 49152}}\n    gripper: {robotiq: {serial: /dev/ttyUSB0}}\n  right: {arm: mock, ft: mock, gripper: mock}\n  tracker: mock\n",
+            "c.yaml",
+        )
+        .expect("parses");
+        assert!(c.has_hardware() && !c.is_simulated());
+    }
+
+    #[test]
+    fn the_paper_scene_round_trips_through_a_cell_file() {
+        let yaml = format!(
+            "name: x\nsim: {}\n",
+            serde_json::to_string(&SimConfig::paper()).unwrap()
+        );
+        let c = CellFile::parse(&yaml, "c.yaml").expect("parses");
+        assert_eq!(c.sim, Some(SimConfig::paper()));
+    }
+
+    #[test]
+    fn a_bom_is_accepted() {
+        CellFile::parse("\u{feff}name: x\n", "c.yaml").expect("parses");
+    }
+}
