@@ -19,6 +19,7 @@ macro_rules! outp {
 
 mod plugins;
 mod run;
+mod signals;
 mod sinks;
 mod trials;
 

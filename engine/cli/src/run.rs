@@ -3,7 +3,7 @@
 use crate::sinks::{
     jsonl::JsonlSink, live::LiveView, stats::StatsSink, timeline::TimelineSink, trace::TraceSink,
 };
-use crate::{Cli, ClockKind};
+use crate::{Cli, ClockKind, signals};
 use anyhow::{Context, bail};
 use bt_core::event::Fanout;
 use bt_core::{EventSink, Registry, Status, Value, did_you_mean};
@@ -11,8 +11,6 @@ use bt_yaml::Loaded;
 use std::fs::File;
 use std::io::BufWriter;
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 pub fn print_kinds(registry: &Registry) {
@@ -134,9 +132,8 @@ pub fn check_rate(rate: f64) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Between ticks: stop on Ctrl-C, pace wall-clock runs, sample the arms' signals for the trace.
+/// Between ticks: stop on a signal, pace wall-clock runs, sample the arms' signals for the trace.
 struct Hooks {
-    stop: Arc<AtomicBool>,
     clock: ClockKind,
     wall_start: Instant,
     world_start: Duration,
@@ -157,13 +154,40 @@ impl bt_host::RunHooks for Hooks {
         }
         if self.clock == ClockKind::Wall {
             let due = now.saturating_sub(self.world_start);
-            let elapsed = self.wall_start.elapsed();
-            if due > elapsed {
-                std::thread::sleep(due - elapsed);
+            // In slices, so that a signal during a long tick period is answered at once.
+            loop {
+                let elapsed = self.wall_start.elapsed();
+                if due <= elapsed || signals::stop_requested() {
+                    break;
+                }
+                std::thread::sleep((due - elapsed).min(Duration::from_millis(20)));
             }
         }
-        !self.stop.load(Ordering::SeqCst)
+        !signals::stop_requested()
     }
+}
+
+/// `bt_host::run_with_hooks`, except that a run that must not tick is not started, so nothing
+/// moves: the host ticks once before it looks at its hooks.
+pub fn run_guarded(
+    tree: &mut bt_core::Tree,
+    cell: &bt_host::SharedCell,
+    world: &mut dyn bt_host::World,
+    config: &bt_host::RunConfig,
+    sink: &mut dyn EventSink,
+    hooks: &mut dyn bt_host::RunHooks,
+) -> bt_host::RunOutcome {
+    // A signal that came while the cell and the tree were being built.
+    let refuse = signals::stop_requested().then_some(bt_host::EndReason::Stopped);
+    if let Some(reason) = refuse {
+        return bt_host::RunOutcome {
+            status: Status::Idle,
+            ticks: 0,
+            time: world.now(),
+            reason,
+        };
+    }
+    bt_host::run_with_hooks(tree, cell, world, config, sink, hooks)
 }
 
 pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<ExitCode> {
@@ -182,12 +206,8 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
         Some(p) => Some(File::create(p).with_context(|| format!("cannot create {}", p.display()))?),
         None => None,
     };
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        // Without a handler Ctrl-C would kill the process without halting the tree.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
+    // From here on a signal halts the tree instead of killing the process.
+    signals::install();
     if !cli.quiet {
         eprintln!("cell: {}", cell.label);
     }
@@ -205,7 +225,6 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
         max_time: None,
     };
     let mut hooks = Hooks {
-        stop,
         clock: cli.clock,
         wall_start,
         world_start: cell.world.now(),
@@ -220,7 +239,7 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
         if let Some(t) = trace.as_mut() {
             sinks.push(t);
         }
-        bt_host::run_with_hooks(
+        run_guarded(
             tree,
             &cell.shared,
             cell.world.as_mut(),
@@ -238,7 +257,7 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
         bt_host::EndReason::Finished => None,
         bt_host::EndReason::TickLimit => Some("--max-ticks"),
         bt_host::EndReason::TimeLimit => Some("the time limit"),
-        bt_host::EndReason::Stopped => Some("Ctrl-C"),
+        bt_host::EndReason::Stopped => Some(signals::STOPPED_BY),
     };
 
     if let Some(e) = events {
