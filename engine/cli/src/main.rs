@@ -105,7 +105,7 @@ pub struct Cli {
     /// Run N independent trials (fresh perception errors each, seeds S..S+N-1) on every core,
     /// and report the success rate, task times and failure reasons.
     #[arg(long, value_name = "N")]
-    pub trials: Option<usize>,
+    pub trials: Option<u64>,
     /// The seed of the simulated cell (the first seed with --trials).
     #[arg(long, value_name = "S", default_value_t = 1)]
     pub seed: u64,
@@ -175,7 +175,7 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
     let path = cli.tree.as_ref().context("no tree file given")?;
     run::check_rate(cli.rate)?;
     if let Some(n) = cli.trials
-        && cli.seed.checked_add(n as u64).is_none()
+        && cli.seed.checked_add(n).is_none()
     {
         anyhow::bail!(
             "--seed {} with --trials {n} runs past the largest seed",

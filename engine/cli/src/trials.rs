@@ -1,13 +1,13 @@
 //! `--trials N --seed S`: N independent runs of one tree, each on a fresh cell seeded `S + i`
 //! (fresh perception errors in the simulator), spread over the machine's cores.
 
-use crate::run::{Cell, apply_sets_to};
-use crate::{Cli, plugins};
+use crate::run::{Cell, apply_sets_to, run_guarded};
+use crate::{Cli, plugins, signals};
 use bt_core::{Event, EventKind, EventMask, EventSink, Level, Status, TreeLibrary};
 use std::collections::BTreeMap;
 use std::process::ExitCode;
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 /// What one trial produced.
@@ -18,6 +18,158 @@ pub struct TrialResult {
     pub time: Duration,
     /// Why it failed: the first error a node reported, or the leaf that failed.
     pub reason: Option<String>,
+}
+
+/// Successful trials' task times kept exactly up to this many, then in [`TimeDist`]'s bins.
+const EXACT_TIMES: usize = 100_000;
+/// Distinct failure-reason groups kept; later new groups are only counted.
+const MAX_GROUPS: usize = 1_000;
+
+/// The task-time distribution in bounded memory: the exact times while there are at most
+/// [`EXACT_TIMES`] (so the usual runs print exact percentiles), then a fixed-bin histogram with
+/// log-spaced bins 0.1 % wide from 1 ms to about 10^9 s (27,650 counters, 0.05 % error). Not a
+/// reservoir: the bins do not depend on the order the workers finish in, so a run is repeatable.
+#[derive(Debug, Default)]
+pub struct TimeDist {
+    exact: Vec<f64>,
+    bins: Vec<u64>,
+    count: u64,
+    min: f64,
+    max: f64,
+}
+
+const BIN_LO: f64 = 1e-3;
+const BIN_RATIO: f64 = 1.001;
+const BINS: usize = 27_650;
+
+impl TimeDist {
+    pub fn add(&mut self, t: f64) {
+        if self.count == 0 {
+            (self.min, self.max) = (t, t);
+        }
+        self.count += 1;
+        self.min = self.min.min(t);
+        self.max = self.max.max(t);
+        if self.bins.is_empty() {
+            if self.exact.len() < EXACT_TIMES {
+                self.exact.push(t);
+                return;
+            }
+            self.bins = vec![0; BINS];
+            for x in std::mem::take(&mut self.exact) {
+                self.bins[Self::bin(x)] += 1;
+            }
+        }
+        self.bins[Self::bin(t)] += 1;
+    }
+
+    /// Bin 0 holds everything below 1 ms, the last one everything above the range.
+    fn bin(t: f64) -> usize {
+        if t.is_nan() || t < BIN_LO {
+            return 0;
+        }
+        let i = ((t / BIN_LO).ln() / BIN_RATIO.ln()).floor() + 1.0;
+        if i >= (BINS - 1) as f64 {
+            BINS - 1
+        } else {
+            i as usize
+        }
+    }
+
+    /// The geometric middle of a bin.
+    fn bin_value(i: usize) -> f64 {
+        if i == 0 {
+            return 0.0;
+        }
+        BIN_LO * BIN_RATIO.powf(i as f64 - 0.5)
+    }
+
+    pub fn len(&self) -> u64 {
+        self.count
+    }
+
+    pub fn min(&self) -> f64 {
+        self.min
+    }
+
+    pub fn max(&self) -> f64 {
+        self.max
+    }
+
+    /// The nearest-rank percentile (rank round((n - 1) q)); NaN when empty.
+    pub fn percentile(&mut self, q: f64) -> f64 {
+        if self.count == 0 {
+            return f64::NAN;
+        }
+        if self.bins.is_empty() {
+            self.exact.sort_by(f64::total_cmp);
+            return percentile(&self.exact, q);
+        }
+        let rank = ((self.count - 1) as f64 * q).round() as u64;
+        let mut seen = 0u64;
+        for (i, c) in self.bins.iter().enumerate() {
+            seen += c;
+            if seen > rank {
+                return Self::bin_value(i).clamp(self.min, self.max);
+            }
+        }
+        self.max
+    }
+}
+
+/// One group of failures with the same reason once numbers are stripped.
+#[derive(Debug)]
+struct Group {
+    count: u64,
+    /// The smallest seed in the group and its reason, whatever order the trials finished in.
+    seed: u64,
+    example: String,
+}
+
+/// The running totals of a `--trials` run: memory does not grow with the number of trials.
+#[derive(Debug, Default)]
+pub struct Tally {
+    pub completed: u64,
+    pub successes: u64,
+    pub sim_total: f64,
+    pub times: TimeDist,
+    groups: BTreeMap<String, Group>,
+    /// Failures whose group came after [`MAX_GROUPS`] others.
+    other_failures: u64,
+}
+
+impl Tally {
+    pub fn add(&mut self, r: TrialResult) {
+        self.completed += 1;
+        self.sim_total += r.time.as_secs_f64();
+        if r.status == Status::Success {
+            self.successes += 1;
+            self.times.add(r.time.as_secs_f64());
+            return;
+        }
+        let reason = r.reason.unwrap_or_default();
+        let key = reason_group(&reason);
+        let full = self.groups.len() >= MAX_GROUPS;
+        match self.groups.get_mut(&key) {
+            Some(g) => {
+                g.count += 1;
+                if r.seed < g.seed {
+                    (g.seed, g.example) = (r.seed, reason);
+                }
+            }
+            None if !full => {
+                self.groups.insert(
+                    key,
+                    Group {
+                        count: 1,
+                        seed: r.seed,
+                        example: reason,
+                    },
+                );
+            }
+            None => self.other_failures += 1,
+        }
+    }
 }
 
 /// Remembers the first error message and the first failing leaf.
@@ -57,7 +209,17 @@ impl EventSink for ReasonSink {
     }
 }
 
-fn one_trial(cli: &Cli, library: &TreeLibrary, seed: u64) -> anyhow::Result<TrialResult> {
+/// Stops a trial between ticks when a signal came.
+struct StopOnSignal;
+
+impl bt_host::RunHooks for StopOnSignal {
+    fn after_tick(&mut self, _ticks: u64, _now: Duration) -> bool {
+        !signals::stop_requested()
+    }
+}
+
+/// One trial; `None` when a signal stopped it before it finished (it is abandoned, not counted).
+fn one_trial(cli: &Cli, library: &TreeLibrary, seed: u64) -> anyhow::Result<Option<TrialResult>> {
     let mut cell = Cell::new_seeded(cli, seed)?;
     let (registry, _) = plugins::registry(cli, Some(cell.shared.clone()))?;
     let mut tree = bt_core::build(&registry, library)
@@ -74,13 +236,17 @@ fn one_trial(cli: &Cli, library: &TreeLibrary, seed: u64) -> anyhow::Result<Tria
         max_ticks: Some(cli.max_ticks),
         max_time: None,
     };
-    let out = bt_host::run(
+    let out = run_guarded(
         &mut tree,
         &cell.shared,
         cell.world.as_mut(),
         &config,
         &mut sink,
+        &mut StopOnSignal,
     );
+    if out.reason == bt_host::EndReason::Stopped {
+        return Ok(None);
+    }
     let reason = match out.status {
         Status::Success => None,
         _ if out.reason != bt_host::EndReason::Finished => {
@@ -91,16 +257,16 @@ fn one_trial(cli: &Cli, library: &TreeLibrary, seed: u64) -> anyhow::Result<Tria
             .or(sink.failed_leaf)
             .or_else(|| Some("the root failed".into())),
     };
-    Ok(TrialResult {
+    Ok(Some(TrialResult {
         seed,
         status: out.status,
         time: out.time,
         reason,
-    })
+    }))
 }
 
 /// The Wilson score interval for a binomial proportion (95 %).
-pub fn wilson_95(successes: usize, n: usize) -> (f64, f64) {
+pub fn wilson_95(successes: u64, n: u64) -> (f64, f64) {
     if n == 0 {
         return (0.0, 1.0);
     }
@@ -138,17 +304,21 @@ fn reason_group(r: &str) -> String {
     out
 }
 
-pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: usize) -> anyhow::Result<ExitCode> {
+pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: u64) -> anyhow::Result<ExitCode> {
     let workers = std::thread::available_parallelism()
         .map_or(2, |p| p.get())
-        .min(n.max(1));
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<TrialResult>> = Mutex::new(Vec::with_capacity(n));
-    let failures: Mutex<Vec<String>> = Mutex::new(Vec::new());
+        .min(usize::try_from(n).unwrap_or(usize::MAX));
+    // Trials are handed out one at a time and folded into running totals as they finish, so
+    // memory does not grow with N.
+    let next = AtomicU64::new(0);
+    let tally = Mutex::new(Tally::default());
+    let failure: Mutex<Option<String>> = Mutex::new(None);
+    let abort = AtomicBool::new(false);
+    let abandoned = AtomicU64::new(0);
     let bar = if cli.quiet {
         indicatif::ProgressBar::hidden()
     } else {
-        indicatif::ProgressBar::new(n as u64)
+        indicatif::ProgressBar::new(n)
     };
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -156,26 +326,36 @@ pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: usize) -> anyhow::Result<
         )
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
+    // From here on a signal stops the trials (each halts its tree) instead of killing bt-run.
+    signals::install();
     let wall = Instant::now();
     std::thread::scope(|s| {
         for _ in 0..workers {
             s.spawn(|| {
-                loop {
+                while !signals::stop_requested() && !abort.load(Ordering::SeqCst) {
                     let i = next.fetch_add(1, Ordering::SeqCst);
                     if i >= n {
                         break;
                     }
-                    match one_trial(cli, library, cli.seed + i as u64) {
-                        Ok(r) => {
-                            let mut all = results.lock().unwrap_or_else(|p| p.into_inner());
-                            all.push(r);
-                            let ok = all.iter().filter(|r| r.status == Status::Success).count();
-                            bar.set_message(format!("{ok}/{} succeeded", all.len()));
+                    match one_trial(cli, library, cli.seed + i) {
+                        Ok(Some(r)) => {
+                            let mut t = tally.lock().unwrap_or_else(|p| p.into_inner());
+                            t.add(r);
+                            bar.set_message(format!("{}/{} succeeded", t.successes, t.completed));
                         }
-                        Err(e) => failures
-                            .lock()
-                            .unwrap_or_else(|p| p.into_inner())
-                            .push(format!("{e:#}")),
+                        Ok(None) => {
+                            abandoned.fetch_add(1, Ordering::SeqCst);
+                            break;
+                        }
+                        Err(e) => {
+                            // One trial that cannot run means none can: stop the others.
+                            abort.store(true, Ordering::SeqCst);
+                            failure
+                                .lock()
+                                .unwrap_or_else(|p| p.into_inner())
+                                .get_or_insert(format!("{e:#}"));
+                            break;
+                        }
                     }
                     bar.inc(1);
                 }
@@ -184,29 +364,33 @@ pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: usize) -> anyhow::Result<
     });
     bar.finish_and_clear();
     let wall = wall.elapsed();
-    let errors = failures.into_inner().unwrap_or_else(|p| p.into_inner());
-    if let Some(e) = errors.first() {
+    if let Some(e) = failure.into_inner().unwrap_or_else(|p| p.into_inner()) {
         anyhow::bail!("a trial could not run: {e}");
     }
-    let mut results = results.into_inner().unwrap_or_else(|p| p.into_inner());
-    results.sort_by_key(|r| r.seed);
-    let ok: Vec<&TrialResult> = results
-        .iter()
-        .filter(|r| r.status == Status::Success)
-        .collect();
-    let (lo, hi) = wilson_95(ok.len(), results.len());
-    let mut times: Vec<f64> = ok.iter().map(|r| r.time.as_secs_f64()).collect();
-    times.sort_by(f64::total_cmp);
-    let sim_total: f64 = results.iter().map(|r| r.time.as_secs_f64()).sum();
+    let mut t = tally.into_inner().unwrap_or_else(|p| p.into_inner());
+    let stopped = t.completed < n;
+    let (lo, hi) = wilson_95(t.successes, t.completed);
 
     out!();
-    out!(
-        "trials     {} (seeds {}..{}), {} workers",
-        results.len(),
-        cli.seed,
-        cli.seed + n as u64 - 1,
-        workers
-    );
+    if stopped {
+        out!(
+            "trials     {} of {n} completed (from seed {}), {workers} workers",
+            t.completed,
+            cli.seed
+        );
+        out!(
+            "stopped    by {}; {} running trial(s) abandoned, the rest not started",
+            signals::STOPPED_BY,
+            abandoned.load(Ordering::SeqCst)
+        );
+    } else {
+        out!(
+            "trials     {n} (seeds {}..{}), {} workers",
+            cli.seed,
+            cli.seed + n - 1,
+            workers
+        );
+    }
     out!("cell       {}", Cell::describe(cli));
     if let Some(b) = cli.baseline {
         use clap::ValueEnum as _;
@@ -218,45 +402,45 @@ pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: usize) -> anyhow::Result<
     }
     out!(
         "success    {}/{} = {:.1}% (95% CI {:.1}-{:.1}%, Wilson)",
-        ok.len(),
-        results.len(),
-        100.0 * ok.len() as f64 / results.len().max(1) as f64,
+        t.successes,
+        t.completed,
+        100.0 * t.successes as f64 / t.completed.max(1) as f64,
         100.0 * lo,
         100.0 * hi
     );
-    if !times.is_empty() {
+    if t.times.len() > 0 {
         out!(
             "task time  median {:.2} s, p10 {:.2} s, p90 {:.2} s, min {:.2} s, max {:.2} s (successful trials)",
-            percentile(&times, 0.5),
-            percentile(&times, 0.1),
-            percentile(&times, 0.9),
-            times[0],
-            times[times.len() - 1]
+            t.times.percentile(0.5),
+            t.times.percentile(0.1),
+            t.times.percentile(0.9),
+            t.times.min(),
+            t.times.max()
         );
     }
     out!(
         "wall time  {:.2} s for {:.0} s simulated ({:.0}x real time over {workers} workers)",
         wall.as_secs_f64(),
-        sim_total,
-        sim_total / wall.as_secs_f64().max(1e-9)
+        t.sim_total,
+        t.sim_total / wall.as_secs_f64().max(1e-9)
     );
-    let mut groups: BTreeMap<String, (usize, u64, String)> = BTreeMap::new();
-    for r in results.iter().filter(|r| r.status != Status::Success) {
-        let reason = r.reason.clone().unwrap_or_default();
-        let g = groups
-            .entry(reason_group(&reason))
-            .or_insert((0, r.seed, reason));
-        g.0 += 1;
-    }
-    if !groups.is_empty() {
-        let mut g: Vec<_> = groups.into_values().collect();
-        g.sort_by_key(|x| std::cmp::Reverse(x.0));
+    if !t.groups.is_empty() {
+        let mut g: Vec<_> = std::mem::take(&mut t.groups).into_values().collect();
+        g.sort_by_key(|x| (std::cmp::Reverse(x.count), x.seed));
         out!("failure reasons (count, first seed, example):");
-        for (count, seed, example) in g.iter().take(10) {
-            out!("  {count:>5}  seed {seed}  {example}");
+        for x in g.iter().take(10) {
+            out!("  {:>5}  seed {}  {}", x.count, x.seed, x.example);
+        }
+        if t.other_failures > 0 {
+            out!(
+                "  {:>5}  with reasons beyond the first {MAX_GROUPS} kinds",
+                t.other_failures
+            );
         }
     }
-    Ok(if ok.len() == results.len() {
+    Ok(if stopped {
+        ExitCode::from(3)
+    } else if t.successes == t.completed {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
@@ -277,6 +461,65 @@ mod tests {
         let (lo, hi) = wilson_95(0, 10);
         assert_eq!(lo, 0.0);
         assert!(hi > 0.25 && hi < 0.35, "{hi}");
+    }
+
+    #[test]
+    fn task_times_are_exact_then_binned_in_bounded_memory() {
+        let mut d = TimeDist::default();
+        for i in 0..1001 {
+            d.add(20.0 + f64::from(i) / 100.0);
+        }
+        assert_eq!(d.percentile(0.5), 25.0);
+        assert!(d.bins.is_empty());
+        // Past the exact limit the memory stops growing, and percentiles stay within 0.1 %.
+        let mut d = TimeDist::default();
+        let n = 3 * EXACT_TIMES as u64;
+        for i in 0..n {
+            d.add(20.0 + 10.0 * (i % 1001) as f64 / 1000.0);
+        }
+        assert_eq!(d.len(), n);
+        assert!(d.exact.is_empty() && d.exact.capacity() == 0);
+        assert_eq!(d.bins.len(), BINS);
+        for (q, want) in [(0.5, 25.0), (0.1, 21.0), (0.9, 29.0)] {
+            let got = d.percentile(q);
+            assert!((got - want).abs() / want < 1e-3, "p{q}: {got} vs {want}");
+        }
+        assert_eq!((d.min(), d.max()), (20.0, 30.0));
+        // Out of range: zero and huge times land in the end bins, not out of bounds.
+        d.add(0.0);
+        d.add(1e300);
+        d.add(f64::NAN);
+        assert_eq!(d.bins.len(), BINS);
+    }
+
+    #[test]
+    fn failure_groups_are_bounded_and_keep_the_smallest_seed() {
+        let mut t = Tally::default();
+        let fail = |seed, reason: &str| TrialResult {
+            seed,
+            status: Status::Failure,
+            time: Duration::from_secs(1),
+            reason: Some(reason.into()),
+        };
+        t.add(fail(9, "jammed at 2 mm"));
+        t.add(fail(4, "jammed at 1 mm"));
+        let g = &t.groups[&reason_group("jammed at 1 mm")];
+        assert_eq!(
+            (g.count, g.seed, g.example.as_str()),
+            (2, 4, "jammed at 1 mm")
+        );
+        for i in 0..2 * MAX_GROUPS {
+            // Letters, not digits: each is a group of its own.
+            let word: String = format!("{i:x}")
+                .chars()
+                .filter_map(|c| c.to_digit(16))
+                .map(|d| char::from(b'g' + d as u8))
+                .collect();
+            t.add(fail(100, &format!("reason {word}")));
+        }
+        assert_eq!(t.groups.len(), MAX_GROUPS);
+        assert_eq!(t.completed, 2 + 2 * MAX_GROUPS as u64);
+        assert_eq!(t.other_failures, MAX_GROUPS as u64 + 1);
     }
 
     #[test]

@@ -100,3 +100,64 @@ fn sighup_halts_the_tree_and_prints_the_summary() {
 fn sigint_halts_the_tree_and_prints_the_summary() {
     stop_a_wall_clock_run("INT");
 }
+
+/// Starts `--trials`, lets some finish, sends `signal`: a partial summary, exit 3.
+fn stop_trials(args: &[&str], signal: &str, after: Duration) -> String {
+    let child = spawn(args);
+    std::thread::sleep(after);
+    kill(&child, signal);
+    let out = wait(child, String::new());
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "SIG{signal}: {:?}\n{stdout}\n{stderr}",
+        out.status
+    );
+    assert!(
+        stdout.contains("stopped    by a signal") && stdout.contains("success    "),
+        "SIG{signal}: no partial summary:\n{stdout}\n{stderr}"
+    );
+    stdout
+}
+
+#[test]
+fn a_signal_during_trials_prints_a_partial_summary() {
+    for signal in ["INT", "TERM"] {
+        let stdout = stop_trials(
+            &["trees/pin_insertion.yaml", "--trials", "1000", "-q"],
+            signal,
+            Duration::from_secs(4),
+        );
+        // A simulated trial takes about a second (longer on a loaded machine): most did not start.
+        let completed: u64 = stdout
+            .lines()
+            .find_map(|l| l.strip_prefix("trials     "))
+            .and_then(|l| l.split(" of 1000 completed").next())
+            .and_then(|n| n.trim().parse().ok())
+            .unwrap_or_else(|| panic!("no `N of 1000 completed` in:\n{stdout}"));
+        assert!(completed < 1000, "{completed}:\n{stdout}");
+        if completed > 0 {
+            assert!(stdout.contains(&format!("/{completed} = ")), "{stdout}");
+        }
+    }
+}
+
+#[test]
+fn a_huge_trial_count_streams_instead_of_allocating() {
+    // Allocating per trial up front aborts here; streamed, it runs until the signal.
+    let stdout = stop_trials(
+        &[
+            "trees/pin_insertion.yaml",
+            "--trials",
+            "1000000000000",
+            "--max-ticks",
+            "1",
+            "-q",
+        ],
+        "TERM",
+        Duration::from_secs(2),
+    );
+    assert!(stdout.contains(" of 1000000000000 completed"), "{stdout}");
+}
