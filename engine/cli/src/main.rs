@@ -175,11 +175,12 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
     let path = cli.tree.as_ref().context("no tree file given")?;
     run::check_rate(cli.rate)?;
     if let Some(n) = cli.trials
-        && cli.seed.checked_add(n).is_none()
+        && cli.seed.checked_add(n.saturating_sub(1)).is_none()
     {
         anyhow::bail!(
-            "--seed {} with --trials {n} runs past the largest seed",
-            cli.seed
+            "--seed {} with --trials {n} runs past the largest seed ({}): the last seed is S+N-1",
+            cli.seed,
+            u64::MAX
         );
     }
     if cli.trials.is_some() {

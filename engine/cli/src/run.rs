@@ -119,14 +119,19 @@ fn cell_file(cli: &Cli) -> anyhow::Result<bt_host::cell_file::CellFile> {
     }
 }
 
+/// The slowest tick rate: one tick every 10^6 control periods (1000 s, 0.001 Hz). Without a
+/// bound, `--rate 1e-20` passes the whole-periods test and its period overflows a `Duration`.
+const MAX_PERIODS_PER_TICK: f64 = 1e6;
+
 /// Checks `--rate`: the tree ticks every whole number of 1 ms control periods.
 pub fn check_rate(rate: f64) -> anyhow::Result<()> {
     let periods = 1000.0 / rate;
     if !(rate.is_finite() && rate > 0.0 && rate <= 1000.0)
+        || periods > MAX_PERIODS_PER_TICK
         || (periods - periods.round()).abs() > 1e-9
     {
         bail!(
-            "--rate {rate}: the tree ticks every whole number of 1 ms control periods, so the rate must be 1000/N Hz (1000, 500, 250, 200, 125, 100, 50, 20, 10, ...)"
+            "--rate {rate}: the tree ticks every whole number N of 1 ms control periods, so the rate must be 1000/N Hz with N from 1 to 1000000, i.e. 0.001 to 1000 Hz (1000, 500, 250, 200, 125, 100, 50, 20, 10, ...)"
         );
     }
     Ok(())

@@ -387,7 +387,7 @@ pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: u64) -> anyhow::Result<Ex
         out!(
             "trials     {n} (seeds {}..{}), {} workers",
             cli.seed,
-            cli.seed + n - 1,
+            cli.seed + (n - 1),
             workers
         );
     }

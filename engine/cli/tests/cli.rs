@@ -239,3 +239,69 @@ fn dot_output_is_a_digraph() {
         "{dot}"
     );
 }
+
+#[test]
+fn numeric_flags_out_of_range_exit_2_with_the_valid_range() {
+    for rate in [
+        "1e-20", "0.0009", "NaN", "inf", "-inf", "0", "-0", "-1", "1e300", "3", "1001",
+    ] {
+        let flag = format!("--rate={rate}");
+        let out = bt_run(&["trees/pin_insertion.yaml", &flag, "--max-ticks", "1"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{flag}: {err}");
+        assert!(err.contains("0.001 to 1000 Hz"), "{flag}: {err}");
+        assert!(!err.contains("panicked"), "{flag}: {err}");
+    }
+    // The slowest rate runs (one tick, then the tick limit).
+    let out = bt_run(&[
+        "trees/pin_insertion.yaml",
+        "--rate",
+        "0.001",
+        "--max-ticks",
+        "1",
+        "-q",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // Integers: clap refuses what does not parse (negative, fractional, too large) with exit 2.
+    for args in [
+        ["--max-ticks", "-1"],
+        ["--max-ticks", "1e3"],
+        ["--max-ticks", "18446744073709551616"],
+        ["--trials", "-1"],
+        ["--trials", "NaN"],
+        ["--seed", "-1"],
+    ] {
+        let out = bt_run(&["trees/pin_insertion.yaml", args[0], args[1]]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    // Seeds S..S+N-1 must exist: the largest seed alone is fine, one more is not.
+    let max = u64::MAX.to_string();
+    let out = bt_run(&["trees/pin_insertion.yaml", "--trials", "2", "--seed", &max]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("runs past the largest seed"));
+    let out = bt_run(&[
+        "trees/pin_insertion.yaml",
+        "--trials",
+        "1",
+        "--seed",
+        &max,
+        "--max-ticks",
+        "1",
+        "-q",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = bt_run(&["trees/pin_insertion.yaml", "--trials", "0"]);
+    assert_eq!(out.status.code(), Some(2));
+}
