@@ -65,7 +65,7 @@ pub struct Cli {
     /// Write the tree as Graphviz DOT to FILE (`-` for stdout) and exit.
     #[arg(long, value_name = "FILE")]
     pub dot: Option<PathBuf>,
-    /// Stop (exit 3) if the root has not finished after N ticks.
+    /// Stop (exit 3) if the root has not finished after N ticks (0: tick nothing, exit 3).
     #[arg(long, value_name = "N", default_value_t = 1_000_000)]
     pub max_ticks: u64,
     /// Tick rate in Hz.

@@ -182,8 +182,14 @@ pub fn run_guarded(
     sink: &mut dyn EventSink,
     hooks: &mut dyn bt_host::RunHooks,
 ) -> bt_host::RunOutcome {
-    // A signal that came while the cell and the tree were being built.
-    let refuse = signals::stop_requested().then_some(bt_host::EndReason::Stopped);
+    // A signal that came while the cell and the tree were being built, or `--max-ticks 0`.
+    let refuse = if signals::stop_requested() {
+        Some(bt_host::EndReason::Stopped)
+    } else if config.max_ticks == Some(0) {
+        Some(bt_host::EndReason::TickLimit)
+    } else {
+        None
+    };
     if let Some(reason) = refuse {
         return bt_host::RunOutcome {
             status: Status::Idle,

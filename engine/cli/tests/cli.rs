@@ -305,3 +305,34 @@ fn numeric_flags_out_of_range_exit_2_with_the_valid_range() {
     let out = bt_run(&["trees/pin_insertion.yaml", "--trials", "0"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn max_ticks_0_ticks_nothing() {
+    let ev = tmp("no_ticks.jsonl");
+    let out = bt_run(&[
+        "trees/pin_insertion.yaml",
+        "--max-ticks",
+        "0",
+        "--events",
+        ev.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(3), "{stdout}");
+    assert!(
+        stdout.contains("stopped by --max-ticks") && stdout.contains("ticks      0 "),
+        "{stdout}"
+    );
+    // Not one event: no node ticked, so no gripper or arm command was sent.
+    let events = std::fs::read_to_string(&ev).expect("events written");
+    assert!(events.is_empty(), "{events}");
+    let out = bt_run(&[
+        "trees/pin_insertion.yaml",
+        "--max-ticks",
+        "0",
+        "--trials",
+        "2",
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(stdout.contains("did not finish within 0 ticks"), "{stdout}");
+}
