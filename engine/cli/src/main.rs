@@ -211,7 +211,7 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
             }
         });
     }
-    let loaded = match bt_yaml::load_file_with_main(path, &registry, cli.main.as_deref()) {
+    let mut loaded = match bt_yaml::load_file_with_main(path, &registry, cli.main.as_deref()) {
         Ok(l) => l,
         Err(diags) => {
             eprint!("{}", bt_yaml::render(&diags));
@@ -242,6 +242,11 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
     if let Some(n) = cli.trials {
         if n == 0 {
             anyhow::bail!("--trials must be at least 1");
+        }
+        // Once here, so that a bad --set is reported before any trial starts.
+        if let Err(e) = run::apply_sets_to(cli, &loaded.library, &mut loaded.tree) {
+            eprintln!("error: {e:#}");
+            return Ok(ExitCode::from(2));
         }
         return trials::run_trials(cli, &loaded.library, n);
     }

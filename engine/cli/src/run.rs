@@ -6,7 +6,7 @@ use crate::sinks::{
 use crate::{Cli, ClockKind, signals};
 use anyhow::{Context, bail};
 use bt_core::event::Fanout;
-use bt_core::{EventSink, Registry, Status, Value, did_you_mean};
+use bt_core::{EventSink, Registry, Status, TreeLibrary, Value, did_you_mean};
 use bt_yaml::Loaded;
 use std::fs::File;
 use std::io::BufWriter;
@@ -37,11 +37,29 @@ pub fn print_kinds(registry: &Registry) {
 
 /// Applies `--set key=value` to the root blackboard.
 fn apply_sets(cli: &Cli, loaded: &mut Loaded) -> anyhow::Result<()> {
-    apply_sets_to(cli, &mut loaded.tree)
+    apply_sets_to(cli, &loaded.library, &mut loaded.tree)
 }
 
-/// Applies `--set key=value` to a tree's root blackboard.
-pub fn apply_sets_to(cli: &Cli, tree: &mut bt_core::Tree) -> anyhow::Result<()> {
+/// The keys `--set` may name: the main tree's declared inputs, or, when it declares no ports,
+/// every root key it uses.
+fn settable_keys<'a>(library: &'a TreeLibrary, tree: &'a bt_core::Tree) -> Vec<&'a str> {
+    match library.get(&library.main).and_then(|t| t.ports.as_ref()) {
+        Some(ports) => ports
+            .iter()
+            .filter(|p| p.direction.reads())
+            .map(|p| p.name.as_str())
+            .collect(),
+        None => tree.blackboard().root_keys(),
+    }
+}
+
+/// Applies `--set key=value` to a tree's root blackboard. A key that is not an input is an
+/// error, not a warning: a misspelt key would otherwise run the task with the default.
+pub fn apply_sets_to(
+    cli: &Cli,
+    library: &TreeLibrary,
+    tree: &mut bt_core::Tree,
+) -> anyhow::Result<()> {
     if let Some(b) = cli.baseline {
         let bb = tree.blackboard_mut();
         if bb.root_slot("strategy").is_none() {
@@ -57,24 +75,38 @@ pub fn apply_sets_to(cli: &Cli, tree: &mut bt_core::Tree) -> anyhow::Result<()> 
             .map_err(|e| anyhow::anyhow!("--baseline: {e}"))?;
     }
     for s in &cli.set {
+        let inputs = settable_keys(library, tree);
+        let listing = if inputs.is_empty() {
+            format!("the main tree `{}` has no inputs", library.main)
+        } else {
+            format!(
+                "the inputs of the main tree `{}` are: {}",
+                library.main,
+                inputs.join(", ")
+            )
+        };
         let Some((key, text)) = s.split_once('=') else {
-            bail!("--set `{s}`: expected KEY=VALUE");
+            bail!("--set `{s}`: expected KEY=VALUE; {listing}");
         };
         let key = key.trim();
+        if key.is_empty() {
+            bail!("--set `{s}`: the key is empty, expected KEY=VALUE; {listing}");
+        }
+        let bb = tree.blackboard();
+        let Some(slot) = bb.root_slot(key).filter(|_| inputs.contains(&key)) else {
+            let hint = did_you_mean(key, inputs.iter().copied())
+                .map(|s| format!("did you mean `{s}`? "))
+                .unwrap_or_default();
+            bail!("--set {key}: not an input of the main tree; {hint}({listing})");
+        };
+        let ty = bb.entry_type(slot);
         let lit =
             bt_yaml::literal_from_str(text).map_err(|e| anyhow::anyhow!("--set {key}: {e}"))?;
-        let bb = tree.blackboard_mut();
-        let ty = bb.root_slot(key).map(|s| bb.entry_type(s));
-        if ty.is_none() {
-            let keys = bb.root_keys();
-            let hint = did_you_mean(key, keys.iter().copied())
-                .map(|s| format!("; did you mean `{s}`?"))
-                .unwrap_or_default();
-            eprintln!("warning: --set {key}: no node of the main tree uses this key{hint}");
-        }
-        let value = Value::from_literal(&lit, ty.unwrap_or(bt_core::ValueType::Any))
-            .map_err(|e| anyhow::anyhow!("--set {key}: {e}"))?;
-        bb.set_root(key, value)
+        let value =
+            Value::from_literal(&lit, ty).map_err(|e| anyhow::anyhow!("--set {key}: {e}"))?;
+        let key = key.to_string();
+        tree.blackboard_mut()
+            .set_root(&key, value)
             .map_err(|e| anyhow::anyhow!("--set {key}: {e}"))?;
     }
     Ok(())

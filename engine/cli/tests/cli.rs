@@ -336,3 +336,31 @@ fn max_ticks_0_ticks_nothing() {
     assert_eq!(out.status.code(), Some(1), "{stdout}");
     assert!(stdout.contains("did not finish within 0 ticks"), "{stdout}");
 }
+
+#[test]
+fn set_of_a_key_that_is_not_an_input_exits_2_with_did_you_mean() {
+    let out = bt_run(&["trees/pin_insertion.yaml", "--set", "stratgy=direct"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--set stratgy: not an input of the main tree")
+            && err.contains("did you mean `strategy`?")
+            && err.contains("are: coordinated, strategy"),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty(), "it ran");
+    for bad in ["=3", " =3", "spede=0.05", "nokey"] {
+        for extra in [&[][..], &["--trials", "2"][..]] {
+            let mut args = vec!["trees/pin_insertion.yaml", "--set", bad];
+            args.extend_from_slice(extra);
+            let out = bt_run(&args);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "--set {bad} {extra:?}: {err}");
+            assert!(
+                err.contains("the inputs of the main tree `PinInsertion` are: "),
+                "{err}"
+            );
+            assert!(out.stdout.is_empty(), "--set {bad} {extra:?} ran");
+        }
+    }
+}
