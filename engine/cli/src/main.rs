@@ -1,7 +1,15 @@
 //! `bt-run`: load, validate and run a YAML behaviour tree.
 //!
-//! Exit codes: 0 the root succeeded, 1 it failed, 2 invalid input (diagnostics on stderr),
-//! 3 stopped before the root finished (`--max-ticks`, or Ctrl-C).
+//! Exit codes: see [`EXIT_CODES`].
+
+/// The exit codes, for `--help` and the README.
+const EXIT_CODES: &str = "Exit codes:
+  0  the root succeeded, or was skipped (its guards skipped it, so nothing failed);
+     with --trials: every trial succeeded
+  1  the root failed; with --trials: a trial did not succeed
+  2  invalid input (diagnostics on stderr)
+  3  stopped before the root finished: --max-ticks (0 ticks nothing), Ctrl-C, SIGTERM or
+     SIGHUP (the tree is halted and the summary printed; with --trials, of the trials done)";
 
 /// Prints to stdout, ignoring a closed pipe (`bt-run ... | head` must not panic).
 macro_rules! out {
@@ -49,7 +57,8 @@ pub enum Baseline {
 #[command(
     name = "bt-run",
     version,
-    about = "Load, validate and run a YAML behaviour tree"
+    about = "Load, validate and run a YAML behaviour tree",
+    after_help = EXIT_CODES
 )]
 pub struct Cli {
     /// The tree file to run.
@@ -132,6 +141,20 @@ pub struct Cli {
     pub schema: bool,
 }
 
+/// Whether to colour stderr: only on a terminal, and never with `NO_COLOR` set to anything
+/// non-empty (no-color.org). tracing-subscriber colours by default, even into a pipe.
+pub fn stderr_colour() -> bool {
+    use std::io::IsTerminal as _;
+    colour_wanted(
+        std::io::stderr().is_terminal(),
+        std::env::var_os("NO_COLOR"),
+    )
+}
+
+fn colour_wanted(terminal: bool, no_color: Option<std::ffi::OsString>) -> bool {
+    terminal && no_color.is_none_or(|v| v.is_empty())
+}
+
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(
@@ -141,6 +164,7 @@ fn main() -> ExitCode {
                 .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn,bt_plugin=off")),
         )
         .with_writer(std::io::stderr)
+        .with_ansi(stderr_colour())
         .init();
     let cli = Cli::parse();
     match real_main(&cli) {
@@ -251,4 +275,18 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
         return trials::run_trials(cli, &loaded.library, n);
     }
     run::run(cli, loaded, cell)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::colour_wanted;
+
+    #[test]
+    fn colour_only_on_a_terminal_without_no_color() {
+        assert!(colour_wanted(true, None));
+        assert!(colour_wanted(true, Some("".into())));
+        assert!(!colour_wanted(true, Some("1".into())));
+        assert!(!colour_wanted(true, Some("false".into())));
+        assert!(!colour_wanted(false, None));
+    }
 }

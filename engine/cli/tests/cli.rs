@@ -364,3 +364,34 @@ fn set_of_a_key_that_is_not_an_input_exits_2_with_did_you_mean() {
         }
     }
 }
+
+#[test]
+fn no_colour_codes_when_stderr_is_not_a_terminal() {
+    // BT_LOG=debug: tracing writes log lines, which it colours by default.
+    let out = Command::new(env!("CARGO_BIN_EXE_bt-run"))
+        .current_dir(root())
+        .args(["trees/pin_insertion.yaml", "--max-ticks", "5"])
+        .env("BT_LOG", "debug")
+        .env_remove("NO_COLOR")
+        .output()
+        .expect("bt-run runs");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("DEBUG"), "no log lines to check:\n{err}");
+    assert!(
+        !err.contains('\x1b'),
+        "escape codes in piped stderr:\n{err}"
+    );
+    assert!(!String::from_utf8_lossy(&out.stdout).contains('\x1b'));
+}
+
+#[test]
+fn help_documents_the_exit_codes_and_that_skipped_is_0() {
+    let out = bt_run(&["--help"]);
+    assert_eq!(out.status.code(), Some(0));
+    let help = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        help.contains("0  the root succeeded, or was skipped")
+            && help.contains("SIGTERM or\n     SIGHUP"),
+        "{help}"
+    );
+}

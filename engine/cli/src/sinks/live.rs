@@ -10,6 +10,8 @@ pub struct LiveView {
     running: Vec<bool>,
     describe: Vec<String>,
     tty: bool,
+    /// Dim the status line (not with NO_COLOR); clearing it is cursor control, done on any tty.
+    colour: bool,
     quiet: bool,
     wall_start: Instant,
     last_draw: Option<Instant>,
@@ -41,6 +43,7 @@ impl LiveView {
             running: vec![false; tree.len()],
             describe,
             tty: std::io::stderr().is_terminal(),
+            colour: crate::stderr_colour(),
             quiet,
             wall_start: Instant::now(),
             last_draw: None,
@@ -95,7 +98,11 @@ impl LiveView {
         );
         let width = 160;
         let text: String = text.chars().take(width).collect();
-        let _ = write!(err, "\x1b[2m{text}\x1b[0m");
+        if self.colour {
+            let _ = write!(err, "\x1b[2m{text}\x1b[0m");
+        } else {
+            let _ = write!(err, "{text}");
+        }
         let _ = err.flush();
         self.status_line_shown = true;
     }
