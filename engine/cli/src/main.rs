@@ -1,7 +1,15 @@
 //! `bt-run`: load, validate and run a YAML behaviour tree.
 //!
-//! Exit codes: 0 the root succeeded, 1 it failed, 2 invalid input (diagnostics on stderr),
-//! 3 stopped before the root finished (`--max-ticks`, or Ctrl-C).
+//! Exit codes: see [`EXIT_CODES`].
+
+/// The exit codes, for `--help` and the README.
+const EXIT_CODES: &str = "Exit codes:
+  0  the root succeeded, or was skipped (its guards skipped it, so nothing failed);
+     with --trials: every trial succeeded
+  1  the root failed; with --trials: a trial did not succeed
+  2  invalid input (diagnostics on stderr)
+  3  stopped before the root finished: --max-ticks (0 ticks nothing), Ctrl-C, SIGTERM or
+     SIGHUP (the tree is halted and the summary printed; with --trials, of the trials done)";
 
 /// Prints to stdout, ignoring a closed pipe (`bt-run ... | head` must not panic).
 macro_rules! out {
@@ -19,6 +27,7 @@ macro_rules! outp {
 
 mod plugins;
 mod run;
+mod signals;
 mod sinks;
 mod trials;
 
@@ -48,7 +57,8 @@ pub enum Baseline {
 #[command(
     name = "bt-run",
     version,
-    about = "Load, validate and run a YAML behaviour tree"
+    about = "Load, validate and run a YAML behaviour tree",
+    after_help = EXIT_CODES
 )]
 pub struct Cli {
     /// The tree file to run.
@@ -64,7 +74,7 @@ pub struct Cli {
     /// Write the tree as Graphviz DOT to FILE (`-` for stdout) and exit.
     #[arg(long, value_name = "FILE")]
     pub dot: Option<PathBuf>,
-    /// Stop (exit 3) if the root has not finished after N ticks.
+    /// Stop (exit 3) if the root has not finished after N ticks (0: tick nothing, exit 3).
     #[arg(long, value_name = "N", default_value_t = 1_000_000)]
     pub max_ticks: u64,
     /// Tick rate in Hz.
@@ -104,7 +114,7 @@ pub struct Cli {
     /// Run N independent trials (fresh perception errors each, seeds S..S+N-1) on every core,
     /// and report the success rate, task times and failure reasons.
     #[arg(long, value_name = "N")]
-    pub trials: Option<usize>,
+    pub trials: Option<u64>,
     /// The seed of the simulated cell (the first seed with --trials).
     #[arg(long, value_name = "S", default_value_t = 1)]
     pub seed: u64,
@@ -131,6 +141,20 @@ pub struct Cli {
     pub schema: bool,
 }
 
+/// Whether to colour stderr: only on a terminal, and never with `NO_COLOR` set to anything
+/// non-empty (no-color.org). tracing-subscriber colours by default, even into a pipe.
+pub fn stderr_colour() -> bool {
+    use std::io::IsTerminal as _;
+    colour_wanted(
+        std::io::stderr().is_terminal(),
+        std::env::var_os("NO_COLOR"),
+    )
+}
+
+fn colour_wanted(terminal: bool, no_color: Option<std::ffi::OsString>) -> bool {
+    terminal && no_color.is_none_or(|v| v.is_empty())
+}
+
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(
@@ -140,6 +164,7 @@ fn main() -> ExitCode {
                 .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn,bt_plugin=off")),
         )
         .with_writer(std::io::stderr)
+        .with_ansi(stderr_colour())
         .init();
     let cli = Cli::parse();
     match real_main(&cli) {
@@ -193,11 +218,12 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
     let path = cli.tree.as_ref().context("no tree file given")?;
     run::check_rate(cli.rate)?;
     if let Some(n) = cli.trials
-        && cli.seed.checked_add(n as u64).is_none()
+        && cli.seed.checked_add(n.saturating_sub(1)).is_none()
     {
         anyhow::bail!(
-            "--seed {} with --trials {n} runs past the largest seed",
-            cli.seed
+            "--seed {} with --trials {n} runs past the largest seed ({}): the last seed is S+N-1",
+            cli.seed,
+            u64::MAX
         );
     }
     if cli.trials.is_some() {
@@ -228,7 +254,7 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
             }
         });
     }
-    let loaded = match bt_yaml::load_file_with_main(path, &registry, cli.main.as_deref()) {
+    let mut loaded = match bt_yaml::load_file_with_main(path, &registry, cli.main.as_deref()) {
         Ok(l) => l,
         Err(diags) => {
             eprint!("{}", bt_yaml::render(&diags));
@@ -260,8 +286,27 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
         if n == 0 {
             anyhow::bail!("--trials must be at least 1");
         }
+        // Once here, so that a bad --set is reported before any trial starts.
+        if let Err(e) = run::apply_sets_to(cli, &loaded.library, &mut loaded.tree) {
+            eprintln!("error: {e:#}");
+            return Ok(ExitCode::from(2));
+        }
         return trials::run_trials(cli, &loaded.library, n);
     }
     let cell = cell.context("the cell is built for a run")?;
     run::run(cli, loaded, cell)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::colour_wanted;
+
+    #[test]
+    fn colour_only_on_a_terminal_without_no_color() {
+        assert!(colour_wanted(true, None));
+        assert!(colour_wanted(true, Some("".into())));
+        assert!(!colour_wanted(true, Some("1".into())));
+        assert!(!colour_wanted(true, Some("false".into())));
+        assert!(!colour_wanted(false, None));
+    }
 }

@@ -3,16 +3,14 @@
 use crate::sinks::{
     jsonl::JsonlSink, live::LiveView, stats::StatsSink, timeline::TimelineSink, trace::TraceSink,
 };
-use crate::{Cli, ClockKind};
+use crate::{Cli, ClockKind, signals};
 use anyhow::{Context, bail};
 use bt_core::event::Fanout;
-use bt_core::{EventSink, Registry, Status, Value, did_you_mean};
+use bt_core::{EventSink, Registry, Status, TreeLibrary, Value, did_you_mean};
 use bt_yaml::Loaded;
 use std::fs::File;
 use std::io::BufWriter;
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 pub fn print_kinds(registry: &Registry) {
@@ -39,11 +37,29 @@ pub fn print_kinds(registry: &Registry) {
 
 /// Applies `--set key=value` to the root blackboard.
 fn apply_sets(cli: &Cli, loaded: &mut Loaded) -> anyhow::Result<()> {
-    apply_sets_to(cli, &mut loaded.tree)
+    apply_sets_to(cli, &loaded.library, &mut loaded.tree)
 }
 
-/// Applies `--set key=value` to a tree's root blackboard.
-pub fn apply_sets_to(cli: &Cli, tree: &mut bt_core::Tree) -> anyhow::Result<()> {
+/// The keys `--set` may name: the main tree's declared inputs, or, when it declares no ports,
+/// every root key it uses.
+fn settable_keys<'a>(library: &'a TreeLibrary, tree: &'a bt_core::Tree) -> Vec<&'a str> {
+    match library.get(&library.main).and_then(|t| t.ports.as_ref()) {
+        Some(ports) => ports
+            .iter()
+            .filter(|p| p.direction.reads())
+            .map(|p| p.name.as_str())
+            .collect(),
+        None => tree.blackboard().root_keys(),
+    }
+}
+
+/// Applies `--set key=value` to a tree's root blackboard. A key that is not an input is an
+/// error, not a warning: a misspelt key would otherwise run the task with the default.
+pub fn apply_sets_to(
+    cli: &Cli,
+    library: &TreeLibrary,
+    tree: &mut bt_core::Tree,
+) -> anyhow::Result<()> {
     if let Some(b) = cli.baseline {
         let bb = tree.blackboard_mut();
         if bb.root_slot("strategy").is_none() {
@@ -59,24 +75,38 @@ pub fn apply_sets_to(cli: &Cli, tree: &mut bt_core::Tree) -> anyhow::Result<()> 
             .map_err(|e| anyhow::anyhow!("--baseline: {e}"))?;
     }
     for s in &cli.set {
+        let inputs = settable_keys(library, tree);
+        let listing = if inputs.is_empty() {
+            format!("the main tree `{}` has no inputs", library.main)
+        } else {
+            format!(
+                "the inputs of the main tree `{}` are: {}",
+                library.main,
+                inputs.join(", ")
+            )
+        };
         let Some((key, text)) = s.split_once('=') else {
-            bail!("--set `{s}`: expected KEY=VALUE");
+            bail!("--set `{s}`: expected KEY=VALUE; {listing}");
         };
         let key = key.trim();
+        if key.is_empty() {
+            bail!("--set `{s}`: the key is empty, expected KEY=VALUE; {listing}");
+        }
+        let bb = tree.blackboard();
+        let Some(slot) = bb.root_slot(key).filter(|_| inputs.contains(&key)) else {
+            let hint = did_you_mean(key, inputs.iter().copied())
+                .map(|s| format!("did you mean `{s}`? "))
+                .unwrap_or_default();
+            bail!("--set {key}: not an input of the main tree; {hint}({listing})");
+        };
+        let ty = bb.entry_type(slot);
         let lit =
             bt_yaml::literal_from_str(text).map_err(|e| anyhow::anyhow!("--set {key}: {e}"))?;
-        let bb = tree.blackboard_mut();
-        let ty = bb.root_slot(key).map(|s| bb.entry_type(s));
-        if ty.is_none() {
-            let keys = bb.root_keys();
-            let hint = did_you_mean(key, keys.iter().copied())
-                .map(|s| format!("; did you mean `{s}`?"))
-                .unwrap_or_default();
-            eprintln!("warning: --set {key}: no node of the main tree uses this key{hint}");
-        }
-        let value = Value::from_literal(&lit, ty.unwrap_or(bt_core::ValueType::Any))
-            .map_err(|e| anyhow::anyhow!("--set {key}: {e}"))?;
-        bb.set_root(key, value)
+        let value =
+            Value::from_literal(&lit, ty).map_err(|e| anyhow::anyhow!("--set {key}: {e}"))?;
+        let key = key.to_string();
+        tree.blackboard_mut()
+            .set_root(&key, value)
             .map_err(|e| anyhow::anyhow!("--set {key}: {e}"))?;
     }
     Ok(())
@@ -121,22 +151,26 @@ pub fn cell_file(cli: &Cli) -> anyhow::Result<cell_assembly::CellFile> {
     }
 }
 
+/// The slowest tick rate: one tick every 10^6 control periods (1000 s, 0.001 Hz). Without a
+/// bound, `--rate 1e-20` passes the whole-periods test and its period overflows a `Duration`.
+const MAX_PERIODS_PER_TICK: f64 = 1e6;
+
 /// Checks `--rate`: the tree ticks every whole number of 1 ms control periods.
 pub fn check_rate(rate: f64) -> anyhow::Result<()> {
     let periods = 1000.0 / rate;
     if !(rate.is_finite() && rate > 0.0 && rate <= 1000.0)
+        || periods > MAX_PERIODS_PER_TICK
         || (periods - periods.round()).abs() > 1e-9
     {
         bail!(
-            "--rate {rate}: the tree ticks every whole number of 1 ms control periods, so the rate must be 1000/N Hz (1000, 500, 250, 200, 125, 100, 50, 20, 10, ...)"
+            "--rate {rate}: the tree ticks every whole number N of 1 ms control periods, so the rate must be 1000/N Hz with N from 1 to 1000000, i.e. 0.001 to 1000 Hz (1000, 500, 250, 200, 125, 100, 50, 20, 10, ...)"
         );
     }
     Ok(())
 }
 
-/// Between ticks: stop on Ctrl-C, pace wall-clock runs, sample the arms' signals for the trace.
+/// Between ticks: stop on a signal, pace wall-clock runs, sample the arms' signals for the trace.
 struct Hooks {
-    stop: Arc<AtomicBool>,
     clock: ClockKind,
     wall_start: Instant,
     world_start: Duration,
@@ -157,13 +191,46 @@ impl bt_host::RunHooks for Hooks {
         }
         if self.clock == ClockKind::Wall {
             let due = now.saturating_sub(self.world_start);
-            let elapsed = self.wall_start.elapsed();
-            if due > elapsed {
-                std::thread::sleep(due - elapsed);
+            // In slices, so that a signal during a long tick period is answered at once.
+            loop {
+                let elapsed = self.wall_start.elapsed();
+                if due <= elapsed || signals::stop_requested() {
+                    break;
+                }
+                std::thread::sleep((due - elapsed).min(Duration::from_millis(20)));
             }
         }
-        !self.stop.load(Ordering::SeqCst)
+        !signals::stop_requested()
     }
+}
+
+/// `bt_host::run_with_hooks`, except that a run that must not tick is not started, so nothing
+/// moves: the host ticks once before it looks at its hooks.
+pub fn run_guarded(
+    tree: &mut bt_core::Tree,
+    cell: &bt_host::SharedCell,
+    world: &mut dyn bt_host::World,
+    config: &bt_host::RunConfig,
+    sink: &mut dyn EventSink,
+    hooks: &mut dyn bt_host::RunHooks,
+) -> bt_host::RunOutcome {
+    // A signal that came while the cell and the tree were being built, or `--max-ticks 0`.
+    let refuse = if signals::stop_requested() {
+        Some(bt_host::EndReason::Stopped)
+    } else if config.max_ticks == Some(0) {
+        Some(bt_host::EndReason::TickLimit)
+    } else {
+        None
+    };
+    if let Some(reason) = refuse {
+        return bt_host::RunOutcome {
+            status: Status::Idle,
+            ticks: 0,
+            time: world.now(),
+            reason,
+        };
+    }
+    bt_host::run_with_hooks(tree, cell, world, config, sink, hooks)
 }
 
 pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<ExitCode> {
@@ -182,12 +249,8 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
         Some(p) => Some(File::create(p).with_context(|| format!("cannot create {}", p.display()))?),
         None => None,
     };
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        // Without a handler Ctrl-C would kill the process without halting the tree.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
+    // From here on a signal halts the tree instead of killing the process.
+    signals::install();
     if !cli.quiet {
         eprintln!("cell: {}", cell.label);
     }
@@ -205,7 +268,6 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
         max_time: None,
     };
     let mut hooks = Hooks {
-        stop,
         clock: cli.clock,
         wall_start,
         world_start: cell.world.now(),
@@ -220,7 +282,7 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
         if let Some(t) = trace.as_mut() {
             sinks.push(t);
         }
-        bt_host::run_with_hooks(
+        run_guarded(
             tree,
             &cell.shared,
             cell.world.as_mut(),
@@ -238,7 +300,7 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
         bt_host::EndReason::Finished => None,
         bt_host::EndReason::TickLimit => Some("--max-ticks"),
         bt_host::EndReason::TimeLimit => Some("the time limit"),
-        bt_host::EndReason::Stopped => Some("Ctrl-C"),
+        bt_host::EndReason::Stopped => Some(signals::STOPPED_BY),
     };
 
     if let Some(e) = events {

@@ -239,3 +239,159 @@ fn dot_output_is_a_digraph() {
         "{dot}"
     );
 }
+
+#[test]
+fn numeric_flags_out_of_range_exit_2_with_the_valid_range() {
+    for rate in [
+        "1e-20", "0.0009", "NaN", "inf", "-inf", "0", "-0", "-1", "1e300", "3", "1001",
+    ] {
+        let flag = format!("--rate={rate}");
+        let out = bt_run(&["trees/pin_insertion.yaml", &flag, "--max-ticks", "1"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{flag}: {err}");
+        assert!(err.contains("0.001 to 1000 Hz"), "{flag}: {err}");
+        assert!(!err.contains("panicked"), "{flag}: {err}");
+    }
+    // The slowest rate runs (one tick, then the tick limit).
+    let out = bt_run(&[
+        "trees/pin_insertion.yaml",
+        "--rate",
+        "0.001",
+        "--max-ticks",
+        "1",
+        "-q",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // Integers: clap refuses what does not parse (negative, fractional, too large) with exit 2.
+    for args in [
+        ["--max-ticks", "-1"],
+        ["--max-ticks", "1e3"],
+        ["--max-ticks", "18446744073709551616"],
+        ["--trials", "-1"],
+        ["--trials", "NaN"],
+        ["--seed", "-1"],
+    ] {
+        let out = bt_run(&["trees/pin_insertion.yaml", args[0], args[1]]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    // Seeds S..S+N-1 must exist: the largest seed alone is fine, one more is not.
+    let max = u64::MAX.to_string();
+    let out = bt_run(&["trees/pin_insertion.yaml", "--trials", "2", "--seed", &max]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("runs past the largest seed"));
+    let out = bt_run(&[
+        "trees/pin_insertion.yaml",
+        "--trials",
+        "1",
+        "--seed",
+        &max,
+        "--max-ticks",
+        "1",
+        "-q",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = bt_run(&["trees/pin_insertion.yaml", "--trials", "0"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn max_ticks_0_ticks_nothing() {
+    let ev = tmp("no_ticks.jsonl");
+    let out = bt_run(&[
+        "trees/pin_insertion.yaml",
+        "--max-ticks",
+        "0",
+        "--events",
+        ev.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(3), "{stdout}");
+    assert!(
+        stdout.contains("stopped by --max-ticks") && stdout.contains("ticks      0 "),
+        "{stdout}"
+    );
+    // Not one event: no node ticked, so no gripper or arm command was sent.
+    let events = std::fs::read_to_string(&ev).expect("events written");
+    assert!(events.is_empty(), "{events}");
+    let out = bt_run(&[
+        "trees/pin_insertion.yaml",
+        "--max-ticks",
+        "0",
+        "--trials",
+        "2",
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(stdout.contains("did not finish within 0 ticks"), "{stdout}");
+}
+
+#[test]
+fn set_of_a_key_that_is_not_an_input_exits_2_with_did_you_mean() {
+    let out = bt_run(&["trees/pin_insertion.yaml", "--set", "stratgy=direct"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--set stratgy: not an input of the main tree")
+            && err.contains("did you mean `strategy`?")
+            && err.contains("are: coordinated, strategy"),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty(), "it ran");
+    for bad in ["=3", " =3", "spede=0.05", "nokey"] {
+        for extra in [&[][..], &["--trials", "2"][..]] {
+            let mut args = vec!["trees/pin_insertion.yaml", "--set", bad];
+            args.extend_from_slice(extra);
+            let out = bt_run(&args);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "--set {bad} {extra:?}: {err}");
+            assert!(
+                err.contains("the inputs of the main tree `PinInsertion` are: "),
+                "{err}"
+            );
+            assert!(out.stdout.is_empty(), "--set {bad} {extra:?} ran");
+        }
+    }
+}
+
+#[test]
+fn no_colour_codes_when_stderr_is_not_a_terminal() {
+    // BT_LOG=debug: tracing writes log lines, which it colours by default.
+    let out = Command::new(env!("CARGO_BIN_EXE_bt-run"))
+        .current_dir(root())
+        .args(["trees/pin_insertion.yaml", "--max-ticks", "5"])
+        .env("BT_LOG", "debug")
+        .env_remove("NO_COLOR")
+        .output()
+        .expect("bt-run runs");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("DEBUG"), "no log lines to check:\n{err}");
+    assert!(
+        !err.contains('\x1b'),
+        "escape codes in piped stderr:\n{err}"
+    );
+    assert!(!String::from_utf8_lossy(&out.stdout).contains('\x1b'));
+}
+
+#[test]
+fn help_documents_the_exit_codes_and_that_skipped_is_0() {
+    let out = bt_run(&["--help"]);
+    assert_eq!(out.status.code(), Some(0));
+    let help = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        help.contains("0  the root succeeded, or was skipped")
+            && help.contains("SIGTERM or\n     SIGHUP"),
+        "{help}"
+    );
+}
