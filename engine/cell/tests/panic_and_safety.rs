@@ -319,3 +319,94 @@ fn a_force_task_left_behind_by_a_finished_primitive_is_released_by_the_host() {
     assert!(warned, "the host says what it cleaned up");
     assert!(!bt_host::lock_cell(&h.cell).force_active("left"));
 }
+
+/// Runs `SlowLift` (a 10 s position move, no force control) with a fault injected at 2 s, and
+/// returns the errors; asserts the protective stop: failure before 3 s, the arm's last command a
+/// stop, and a second run refused.
+fn lift_with_fault(
+    mock: &MockCell,
+    inject: impl FnOnce(&MockCell, std::time::Duration),
+) -> Vec<String> {
+    let t = mock.now() + std::time::Duration::from_secs(2);
+    inject(mock, t);
+    let mut h = TestHost::new(mock.clone()).with_plugin(bt_plugin_table(), "slow-lift");
+    let (out, ev) = h.run_node(NodeDef::new("SlowLift"));
+    assert_eq!(out.status, CoreStatus::Failure);
+    assert!(
+        out.time < std::time::Duration::from_secs(3),
+        "stopped at the fault, not at the end of the lift: {:?}",
+        out.time
+    );
+    let last = mock.arm(Side::Left).last_command().expect("commands");
+    assert!(matches!(last.command, ArmCommand::Stop), "{last:?}");
+    let (again, ev2) = h.run_node(NodeDef::new("SlowLift"));
+    assert_eq!(again.status, CoreStatus::Failure);
+    assert!(
+        TestHost::errors(&ev2)
+            .iter()
+            .any(|e| e.contains("protective stop")),
+        "latched: {:?}",
+        TestHost::errors(&ev2)
+    );
+    TestHost::errors(&ev)
+}
+
+#[test]
+fn a_dead_sensor_stream_in_position_mode_latches_a_protective_stop() {
+    // Before: the watchdog dropped read errors (`read().ok()`), so a dead F/T stream silently
+    // turned collision detection off during position moves.
+    let mock = MockCell::new();
+    let errors = lift_with_fault(&mock, |m, t| {
+        m.ft(Side::Left).inject(
+            driver_mock::Trigger::At(t),
+            driver_mock::SensorFault::Error(driver_api::DeviceError::NotConnected),
+        )
+    });
+    assert!(
+        errors
+            .iter()
+            .any(|e| e.contains("protective stop on `left`") && e.contains("read failed")),
+        "{errors:?}"
+    );
+}
+
+#[test]
+fn a_frozen_or_stale_sensor_stream_latches_a_protective_stop() {
+    let mock = MockCell::new();
+    let errors = lift_with_fault(&mock, |m, t| {
+        m.ft(Side::Left).inject(
+            driver_mock::Trigger::At(t),
+            driver_mock::SensorFault::Frozen,
+        )
+    });
+    assert!(
+        errors.iter().any(|e| e.contains("ms old (limit 50 ms)")),
+        "{errors:?}"
+    );
+    let mock = MockCell::new();
+    let errors = lift_with_fault(&mock, |m, t| {
+        m.ft(Side::Left)
+            .inject(driver_mock::Trigger::At(t), driver_mock::SensorFault::Stale)
+    });
+    assert!(
+        errors.iter().any(|e| e.contains("stream is stale")),
+        "{errors:?}"
+    );
+}
+
+#[test]
+fn a_gripper_that_stops_answering_latches_a_protective_stop() {
+    let mock = MockCell::new();
+    let errors = lift_with_fault(&mock, |m, t| {
+        m.gripper(Side::Left).inject(
+            driver_mock::Trigger::At(t),
+            driver_mock::GripperMockFault::Disconnect,
+        )
+    });
+    assert!(
+        errors
+            .iter()
+            .any(|e| e.contains("gripper `left`: status read failed")),
+        "{errors:?}"
+    );
+}

@@ -11,15 +11,16 @@
 //!
 //! See `docs/plugins.md`.
 
+pub mod abi;
 pub mod cell;
 mod convert;
-pub mod leaf;
 pub mod loader;
 pub mod runner;
 
+pub use abi::{HostError, HostResult};
 pub use cell::{
-    ArmSignals, Cell, ForceSnapshot, HostError, HostResult, SafetyLimits, SharedCell, StopInfo,
-    Workspace, lock_cell,
+    ArmSignals, Cell, DeviceKind, ForceSnapshot, ForceTaskRequest, SafetyError, SafetyLimits,
+    SafetyResult, SharedCell, Staleness, StopCause, StopInfo, Workspace, lock_cell,
 };
 pub use driver_api::World;
 pub use loader::{

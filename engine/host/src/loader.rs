@@ -5,9 +5,9 @@
 //! live in it, and a Rust cdylib's thread-locals and statics cannot be torn down safely. The
 //! memory cost is one mapping per plugin for the life of the process.
 
+use crate::abi::PluginFactory;
 use crate::cell::SharedCell;
 use crate::convert::{port_to_value, port_type};
-use crate::leaf::PluginFactory;
 use bt_core::{
     KindMeta, LeafKindDecl, NodeCategory, PortDefault, PortDirection, PortSpec, Registry,
     RegistryError,

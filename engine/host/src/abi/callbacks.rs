@@ -1,25 +1,26 @@
-//! The adapter between bt-core's `Leaf`/`LeafFactory` and a plugin's `LeafVTable`, and the
-//! host's vtable callbacks. In-process (rlib) and dlopen'd primitives both go through it, so
-//! they behave identically.
+//! The host's vtable callbacks: each takes the cell's lock for the one call it makes, never
+//! across a plugin's tick, so the force loop on its own thread is never held up by a leaf.
 
-use crate::cell::{HostError, HostResult, SharedCell, lock_cell};
+use super::error::{HostError, HostResult, device_code};
+use super::force_task::force_task_from_bt;
+use crate::cell::{Cell, SharedCell, StopCause, lock_cell};
 use crate::convert::*;
-use bt_core::{Leaf, LeafConfig, LeafContext, LeafFactory, Level, Status};
+use bt_core::{LeafContext, Level};
 use bt_plugin_api::PortValue;
 use bt_plugin_api::abi::*;
-use driver_api::{CommandId, CommandStatus};
-use std::ffi::c_void;
+use driver_api::{CartesianProfile, CommandId, CommandStatus};
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::MutexGuard;
 
 /// Devices a leaf instance used since it last started, for the host's cleanup.
 #[derive(Debug, Default, Clone)]
-struct Used {
-    arms: Vec<String>,
+pub(crate) struct Used {
+    pub(crate) arms: Vec<String>,
     /// Arms on which this leaf started a force task.
-    force: Vec<String>,
+    pub(crate) force: Vec<String>,
     /// Grippers this leaf commanded.
-    grippers: Vec<String>,
-    device_fault: Option<String>,
+    pub(crate) grippers: Vec<String>,
+    pub(crate) device_fault: Option<String>,
 }
 
 impl Used {
@@ -43,13 +44,13 @@ impl Used {
 }
 
 /// The host state behind a `*mut BtHostCtx` during one tick or halt.
-struct HostCtx<'a, 'b> {
-    cell: Option<&'a mut crate::cell::Cell>,
-    leaf: &'a mut LeafContext<'b>,
-    used: &'a mut Used,
-    last_error: String,
-    scratch: String,
-    provider: &'a str,
+pub(crate) struct HostCtx<'a, 'b> {
+    pub(crate) cell: Option<&'a SharedCell>,
+    pub(crate) leaf: &'a mut LeafContext<'b>,
+    pub(crate) used: &'a mut Used,
+    pub(crate) last_error: String,
+    pub(crate) scratch: String,
+    pub(crate) provider: &'a str,
 }
 
 /// The vtable every plugin gets.
@@ -105,7 +106,7 @@ fn run(ctx: *mut BtHostCtx, f: impl FnOnce(&mut HostCtx<'_, '_>) -> HostResult<(
     match r {
         Ok(()) => BtCode::OK,
         Err(e) => {
-            if e.is_device_fault() && h.used.device_fault.is_none() {
+            if e.device_fault && h.used.device_fault.is_none() {
                 h.used.device_fault = Some(e.message.clone());
             }
             h.last_error = e.message;
@@ -136,8 +137,9 @@ fn inp<'x, T>(p: *const T) -> HostResult<&'x T> {
     Ok(unsafe { &*p })
 }
 
-fn cell<'x>(h: &'x mut HostCtx<'_, '_>) -> HostResult<&'x mut crate::cell::Cell> {
-    h.cell.as_deref_mut().ok_or_else(|| {
+/// The cell, locked for one call.
+fn cell<'x>(h: &HostCtx<'x, '_>) -> HostResult<MutexGuard<'x, Cell>> {
+    h.cell.map(lock_cell).ok_or_else(|| {
         HostError::new(
             BtCode::NO_CELL,
             "this host has no cell (devices unavailable)",
@@ -156,7 +158,7 @@ fn status_out(cs: CommandStatus, h: &mut HostCtx<'_, '_>) -> BtCommandStatus {
         CommandStatus::Done => (BtCommandState::DONE, BtCode::OK),
         CommandStatus::Cancelled => (BtCommandState::CANCELLED, BtCode::OK),
         CommandStatus::Failed(e) => {
-            let code = crate::cell::device_code(&e);
+            let code = device_code(&e);
             h.last_error = e.to_string();
             if matches!(
                 code,
@@ -288,8 +290,29 @@ unsafe extern "C" fn cb_arm_move_cartesian(
         let t = pose_in(target)?;
         let p = *inp(profile)?;
         h.used.arm(&role);
-        let c = cell(h)?.arm_move_cartesian(&role, &t, &p)?;
-        out(id, c.0)
+        let mut c = cell(h)?;
+        // The ABI's 0 (or less) means "the arm's declared limit", except for the linear speed,
+        // which a primitive must choose.
+        let l = c.arm_limits(&role)?;
+        if p.linear_speed.is_nan() || p.linear_speed <= 0.0 {
+            return Err(HostError::new(
+                BtCode::BAD_ARGUMENT,
+                format!(
+                    "arm `{role}`: linear speed must be > 0, got {}",
+                    p.linear_speed
+                ),
+            ));
+        }
+        let or_max = |v: f64, max: f64| if v.is_finite() && v <= 0.0 { max } else { v };
+        let profile = CartesianProfile {
+            max_linear_speed: p.linear_speed,
+            max_angular_speed: or_max(p.angular_speed, l.max_angular_speed),
+            max_linear_acceleration: or_max(p.linear_acceleration, l.max_linear_acceleration),
+            max_angular_acceleration: or_max(p.angular_acceleration, l.max_angular_acceleration),
+        };
+        let id_ = c.arm_move_cartesian(&role, &t, &profile)?;
+        drop(c);
+        out(id, id_.0)
     })
 }
 
@@ -315,7 +338,7 @@ unsafe extern "C" fn cb_arm_servo(ctx: *mut BtHostCtx, role: BtStr, p: *const Bt
         let role = s(&role);
         let p = pose_in(p)?;
         h.used.arm(&role);
-        cell(h)?.arm_servo(&role, &p)
+        Ok(cell(h)?.arm_servo(&role, &p)?)
     })
 }
 
@@ -333,7 +356,7 @@ unsafe extern "C" fn cb_arm_status(
 }
 
 unsafe extern "C" fn cb_arm_stop(ctx: *mut BtHostCtx, role: BtStr) -> BtCode {
-    run(ctx, |h| cell(h)?.arm_stop(&s(&role)))
+    run(ctx, |h| Ok(cell(h)?.arm_stop(&s(&role))?))
 }
 
 unsafe extern "C" fn cb_arm_tool_pose(ctx: *mut BtHostCtx, role: BtStr, o: *mut BtPose) -> BtCode {
@@ -385,7 +408,7 @@ unsafe extern "C" fn cb_gripper_move_to(
 }
 
 unsafe extern "C" fn cb_gripper_stop(ctx: *mut BtHostCtx, role: BtStr) -> BtCode {
-    run(ctx, |h| cell(h)?.gripper_stop(&s(&role)))
+    run(ctx, |h| Ok(cell(h)?.gripper_stop(&s(&role))?))
 }
 
 unsafe extern "C" fn cb_gripper_status(
@@ -453,7 +476,7 @@ unsafe extern "C" fn cb_ft_read(
 }
 
 unsafe extern "C" fn cb_ft_bias(ctx: *mut BtHostCtx, role: BtStr) -> BtCode {
-    run(ctx, |h| cell(h)?.ft_bias(&s(&role)))
+    run(ctx, |h| Ok(cell(h)?.ft_bias(&s(&role))?))
 }
 
 unsafe extern "C" fn cb_tracker_pose(
@@ -483,7 +506,8 @@ unsafe extern "C" fn cb_force_start(
         let role = s(&role);
         let t = *inp(t)?;
         h.used.arm(&role);
-        cell(h)?.force_start(&role, &t)?;
+        let request = force_task_from_bt(&t)?;
+        cell(h)?.force_start(&role, request)?;
         h.used.force(&role);
         Ok(())
     })
@@ -496,7 +520,7 @@ unsafe extern "C" fn cb_force_set_setpoint(
     v: f64,
 ) -> BtCode {
     run(ctx, |h| {
-        cell(h)?.force_set_setpoint(&s(&role), axis as usize, v)
+        Ok(cell(h)?.force_set_setpoint(&s(&role), axis as usize, v)?)
     })
 }
 
@@ -507,7 +531,7 @@ unsafe extern "C" fn cb_force_set_reference(
 ) -> BtCode {
     run(ctx, |h| {
         let p = pose_in(p)?;
-        cell(h)?.force_set_reference(&s(&role), &p)
+        Ok(cell(h)?.force_set_reference(&s(&role), &p)?)
     })
 }
 
@@ -517,8 +541,8 @@ unsafe extern "C" fn cb_force_set_velocity(
     v: *const [f64; 6],
 ) -> BtCode {
     run(ctx, |h| {
-        let v = *inp(v)?;
-        cell(h)?.force_set_velocity(&s(&role), &v)
+        let v = nalgebra::Vector6::from_column_slice(inp(v)?);
+        Ok(cell(h)?.force_set_velocity(&s(&role), &v)?)
     })
 }
 
@@ -532,11 +556,22 @@ unsafe extern "C" fn cb_force_state(
         let st = snap.state;
         use force_control::Phase;
         let arr = |v: nalgebra::Vector6<f64>| -> [f64; 6] { std::array::from_fn(|i| v[i]) };
-        let stop = snap.stop.unwrap_or(crate::cell::StopInfo {
-            kind: BtStopKind::NONE,
-            value: 0.0,
-            reference: 0.0,
-        });
+        let (stop_kind, stop_value, stop_reference) = match snap.stop {
+            None => (BtStopKind::NONE, 0.0, 0.0),
+            Some(st) => (
+                match st.cause {
+                    StopCause::ForceReached => BtStopKind::FORCE_REACHED,
+                    StopCause::DisplacementReached => BtStopKind::DISPLACEMENT_REACHED,
+                    StopCause::ForceDrop => BtStopKind::FORCE_DROP,
+                    StopCause::ForceLimit => BtStopKind::FORCE_LIMIT,
+                    StopCause::Timeout => BtStopKind::TIMEOUT,
+                    StopCause::ControllerFault => BtStopKind::CONTROLLER_FAULT,
+                    StopCause::HostSafety => BtStopKind::HOST_SAFETY,
+                },
+                st.value,
+                st.reference,
+            ),
+        };
         out(
             o,
             BtForceState {
@@ -555,9 +590,9 @@ unsafe extern "C" fn cb_force_state(
                 perturbation: arr(st.perturbation),
                 displacement: arr(st.displacement),
                 elapsed_s: st.elapsed.as_secs_f64(),
-                stop: stop.kind,
-                stop_value: stop.value,
-                stop_reference: stop.reference,
+                stop: stop_kind,
+                stop_value,
+                stop_reference,
                 commanded_pose: pose_to_bt(&snap.commanded),
             },
         )
@@ -565,233 +600,5 @@ unsafe extern "C" fn cb_force_state(
 }
 
 unsafe extern "C" fn cb_force_release(ctx: *mut BtHostCtx, role: BtStr) -> BtCode {
-    run(ctx, |h| cell(h)?.force_release(&s(&role)))
-}
-
-/// Creates leaves of one plugin primitive.
-pub struct PluginFactory {
-    vt: LeafVTable,
-    cell: Option<SharedCell>,
-    provider: String,
-    ports: Vec<(String, bt_plugin_api::PortType)>,
-}
-
-// SAFETY: the vtable holds function pointers and pointers into a never-unloaded library's
-// immutable statics.
-unsafe impl Send for PluginFactory {}
-// SAFETY: as above.
-unsafe impl Sync for PluginFactory {}
-
-impl PluginFactory {
-    pub(crate) fn new(
-        vt: LeafVTable,
-        cell: Option<SharedCell>,
-        provider: String,
-        ports: Vec<(String, bt_plugin_api::PortType)>,
-    ) -> Self {
-        Self {
-            vt,
-            cell,
-            provider,
-            ports,
-        }
-    }
-}
-
-impl LeafFactory for PluginFactory {
-    fn create(&self, config: &LeafConfig<'_>) -> Result<Box<dyn Leaf>, String> {
-        let mut ports = serde_json::Map::new();
-        for (name, _) in &self.ports {
-            if let Some(v) = config.literal(name)
-                && let Some(pv) = value_to_port(v)
-            {
-                ports.insert(name.clone(), bt_plugin_api::json::value_to_json(&pv));
-            }
-        }
-        let json = serde_json::json!({ "path": config.path, "ports": ports }).to_string();
-        let mut buf = vec![0u8; 1024];
-        let mut err = BtStrBuf {
-            ptr: buf.as_mut_ptr(),
-            cap: buf.len(),
-            len: 0,
-        };
-        let mut ptr: *mut c_void = std::ptr::null_mut();
-        // SAFETY: a plugin entry point with valid arguments; the plugin catches its panics.
-        let code = unsafe { (self.vt.create)(BtStr::new(&json), &mut ptr, &mut err) };
-        if code != BtCode::OK || ptr.is_null() {
-            let msg = String::from_utf8_lossy(&buf[..err.len.min(buf.len())]).into_owned();
-            return Err(if msg.is_empty() {
-                format!("the primitive refused its configuration ({})", code.name())
-            } else {
-                msg
-            });
-        }
-        Ok(Box::new(PluginLeaf {
-            vt: self.vt,
-            ptr,
-            cell: self.cell.clone(),
-            provider: self.provider.clone(),
-            used: Used::default(),
-            running: false,
-        }))
-    }
-}
-
-/// One node's plugin instance.
-struct PluginLeaf {
-    vt: LeafVTable,
-    ptr: *mut c_void,
-    cell: Option<SharedCell>,
-    provider: String,
-    used: Used,
-    running: bool,
-}
-
-// SAFETY: the instance is a `Primitive: Send` behind an opaque pointer, used by one thread at a time.
-unsafe impl Send for PluginLeaf {}
-
-impl PluginLeaf {
-    fn call<R>(
-        &mut self,
-        leaf: &mut LeafContext<'_>,
-        f: impl FnOnce(&LeafVTable, *mut c_void, *mut BtHostCtx) -> R,
-    ) -> R {
-        let mut guard = self.cell.as_ref().map(lock_cell);
-        let mut h = HostCtx {
-            cell: guard.as_deref_mut(),
-            leaf,
-            used: &mut self.used,
-            last_error: String::new(),
-            scratch: String::new(),
-            provider: &self.provider,
-        };
-        let ctx = (&mut h as *mut HostCtx<'_, '_>).cast::<BtHostCtx>();
-        f(&self.vt, self.ptr, ctx)
-    }
-
-    /// Stops every arm this leaf used and releases their force control.
-    fn make_safe(&mut self, leaf: &mut LeafContext<'_>, why: &str) {
-        let arms = std::mem::take(&mut self.used.arms);
-        let grippers = std::mem::take(&mut self.used.grippers);
-        if let Some(cell) = &self.cell {
-            let mut c = lock_cell(cell);
-            for r in &arms {
-                c.make_safe(r);
-            }
-            for g in &grippers {
-                let _ = c.gripper_stop(g);
-            }
-        }
-        let list = if arms.is_empty() {
-            "no arm was in use".to_string()
-        } else {
-            format!(
-                "stopped arm(s) {} and released their force control",
-                arms.join(", ")
-            )
-        };
-        leaf.error(&format!("{why}; cell made safe: {list}"));
-    }
-}
-
-impl PluginLeaf {
-    /// The host never trusts a plugin to clean up: a force task this leaf started and left
-    /// active when it finished is released here, and its arm stopped.
-    fn release_leftover_force(&mut self, leaf: &mut LeafContext<'_>) {
-        let arms = std::mem::take(&mut self.used.force);
-        let Some(cell) = &self.cell else {
-            return;
-        };
-        let mut left = Vec::new();
-        {
-            let mut c = lock_cell(cell);
-            for r in &arms {
-                if c.force_active(r) {
-                    c.make_safe(r);
-                    left.push(r.clone());
-                }
-            }
-        }
-        if !left.is_empty() {
-            leaf.log(
-                Level::Warn,
-                &format!(
-                    "the primitive finished with its force task still active on arm(s) {}; the host released it and stopped the arm",
-                    left.join(", ")
-                ),
-            );
-        }
-    }
-}
-
-impl Leaf for PluginLeaf {
-    fn tick(&mut self, leaf: &mut LeafContext<'_>) -> Status {
-        if !self.running {
-            self.used = Used::default();
-            self.running = true;
-        }
-        // SAFETY: a plugin entry point; the shim catches panics and returns PANICKED.
-        let st = self.call(leaf, |vt, p, ctx| unsafe {
-            (vt.tick)(p, &HOST_VTABLE, ctx)
-        });
-        let status = match st {
-            BtStatus::RUNNING => Status::Running,
-            BtStatus::SUCCESS => Status::Success,
-            BtStatus::SKIPPED => Status::Skipped,
-            BtStatus::PANICKED => {
-                self.make_safe(leaf, "the primitive panicked");
-                Status::Failure
-            }
-            BtStatus::FAILURE => {
-                if let Some(f) = self.used.device_fault.take() {
-                    self.make_safe(leaf, &format!("device fault: {f}"));
-                }
-                Status::Failure
-            }
-            other => {
-                self.make_safe(
-                    leaf,
-                    &format!("the primitive returned an invalid status code {}", other.0),
-                );
-                Status::Failure
-            }
-        };
-        if status != Status::Running {
-            self.running = false;
-            self.release_leftover_force(leaf);
-        }
-        status
-    }
-
-    fn halt(&mut self, leaf: &mut LeafContext<'_>) {
-        // SAFETY: a plugin entry point; the shim catches panics.
-        self.call(leaf, |vt, p, ctx| unsafe {
-            (vt.halt)(p, &HOST_VTABLE, ctx)
-        });
-        // Safety net: whatever the primitive did in its halt, force control it started ends, and
-        // the arms and grippers it commanded stop.
-        let arms = std::mem::take(&mut self.used.arms);
-        let grippers = std::mem::take(&mut self.used.grippers);
-        if let Some(cell) = &self.cell {
-            let mut c = lock_cell(cell);
-            for r in &arms {
-                c.make_safe(r);
-            }
-            for g in &grippers {
-                let _ = c.gripper_stop(g);
-            }
-        }
-        self.running = false;
-    }
-
-    fn reset(&mut self) {
-        self.running = false;
-    }
-}
-
-impl Drop for PluginLeaf {
-    fn drop(&mut self) {
-        // SAFETY: `ptr` came from this vtable's `create`, dropped once.
-        unsafe { (self.vt.drop)(self.ptr) };
-    }
+    run(ctx, |h| Ok(cell(h)?.force_release(&s(&role))?))
 }

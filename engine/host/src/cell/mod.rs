@@ -1,0 +1,591 @@
+//! The cell: devices by role, one force controller per arm, and the safety layer.
+//!
+//! **Only the host touches devices.** Primitives reach them through the plugin vtable, whose
+//! callbacks call the methods here; every limit is checked here, in one place, on device and
+//! force-control types, and every refusal is a [`SafetyError`] naming the device and the limit.
+//!
+//! - `mod.rs`: the devices by role, motion and gripper commands, readings.
+//! - `force.rs`: force tasks and the 1 kHz control step.
+//! - `watchdog.rs`: the watchdogs that latch protective stops.
+//! - `safety.rs`: limits, the workspace box, [`SafetyError`].
+
+mod force;
+mod safety;
+mod watchdog;
+
+pub use force::{ForceSnapshot, ForceTaskRequest, StopCause, StopInfo};
+pub use safety::{DeviceKind, SafetyError, SafetyLimits, SafetyResult, Workspace};
+pub use watchdog::Staleness;
+
+use driver_api::{
+    Arm, ArmLimits, CartesianProfile, CommandId, ForceTorqueSensor, Gripper, JointProfile,
+    JointVector, Pose, PoseTracker, SharedClock,
+};
+use force::ActiveForce;
+use force_control::{ControllerConfig, ForceController, SensorRange};
+use nalgebra::Vector3;
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Duration;
+
+/// One arm of the cell and what goes with it.
+pub struct ArmSlot {
+    pub role: String,
+    arm: Box<dyn Arm>,
+    /// The arm's base in the world (tracker) frame.
+    pub base: Pose,
+    pub limits: ArmLimits,
+    pub workspace: Workspace,
+    controller: ForceController,
+    active: Option<ActiveForce>,
+    last_stop: Option<StopInfo>,
+    /// Indices of the role's F/T sensor and gripper in the cell's lists.
+    sensor: Option<usize>,
+    gripper: Option<usize>,
+    /// A latched protective stop (a saturated or silent sensor, a stale device, missed
+    /// deadlines): why. Every device of the role refuses commands until it is cleared.
+    overload: Option<String>,
+}
+
+/// What an arm feels and where it is (see [`Cell::signals`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmSignals {
+    /// External force on the tool, base frame, N.
+    pub force: Vector3<f64>,
+    /// Tool position, base frame, m.
+    pub position: Vector3<f64>,
+    pub force_control: bool,
+    pub in_contact: bool,
+}
+
+/// The devices of a cell by role, one force controller per arm, and the safety layer.
+pub struct Cell {
+    clock: SharedClock,
+    arms: Vec<ArmSlot>,
+    grippers: Vec<(String, Box<dyn Gripper>)>,
+    sensors: Vec<(String, Box<dyn ForceTorqueSensor>)>,
+    tracker: Option<Box<dyn PoseTracker>>,
+    limits: SafetyLimits,
+    control_period: Duration,
+    staleness: Staleness,
+    watchdog: watchdog::State,
+}
+
+/// The cell as leaves share it.
+pub type SharedCell = Arc<Mutex<Cell>>;
+
+/// Locks a shared cell, recovering from a poisoned lock (the cell's state is kept consistent by
+/// every method, so a panic elsewhere does not invalidate it).
+pub fn lock_cell(cell: &SharedCell) -> MutexGuard<'_, Cell> {
+    cell.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+impl std::fmt::Debug for Cell {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Cell")
+            .field(
+                "arms",
+                &self.arms.iter().map(|a| &a.role).collect::<Vec<_>>(),
+            )
+            .field("limits", &self.limits)
+            .finish()
+    }
+}
+
+fn sensor_range(ft: &dyn ForceTorqueSensor) -> SensorRange {
+    let r = ft.range();
+    SensorRange {
+        force: r.force,
+        torque: r.torque,
+    }
+}
+
+impl Cell {
+    /// An empty cell on `clock`, with a 1 kHz control period.
+    pub fn new(clock: SharedClock) -> Self {
+        Self {
+            clock,
+            arms: Vec::new(),
+            grippers: Vec::new(),
+            sensors: Vec::new(),
+            tracker: None,
+            limits: SafetyLimits::default(),
+            control_period: Duration::from_millis(1),
+            staleness: Staleness::default(),
+            watchdog: watchdog::State::default(),
+        }
+    }
+
+    /// Adds an arm. Add its F/T sensor (same role) first, so the controller gets its range.
+    pub fn add_arm(&mut self, role: &str, arm: Box<dyn Arm>, base: Pose, workspace: Workspace) {
+        let mut config = ControllerConfig {
+            period: self.control_period,
+            ..ControllerConfig::default()
+        };
+        if let Some((_, ft)) = self.sensors.iter().find(|(r, _)| r == role) {
+            config.sensor_range = sensor_range(ft.as_ref());
+        }
+        let controller =
+            ForceController::new(config).expect("the default controller config is valid");
+        let limits = arm.limits();
+        self.arms.push(ArmSlot {
+            role: role.into(),
+            arm,
+            base,
+            limits,
+            workspace,
+            controller,
+            active: None,
+            last_stop: None,
+            sensor: self.sensors.iter().position(|(r, _)| r == role),
+            gripper: self.grippers.iter().position(|(r, _)| r == role),
+            overload: None,
+        });
+    }
+
+    /// Changes an arm's force-controller configuration (tool point in the sensor frame, the
+    /// end-effector's inertial parameters, filter cut-off). Not while a force task runs.
+    pub fn configure_force(
+        &mut self,
+        role: &str,
+        f: impl FnOnce(&mut ControllerConfig),
+    ) -> SafetyResult<()> {
+        let slot = self.arm_slot(role)?;
+        if slot.active.is_some() {
+            return Err(SafetyError::refused(
+                arm_name(role),
+                "cannot reconfigure force control while a force task runs",
+            ));
+        }
+        let mut config = *slot.controller.config();
+        f(&mut config);
+        slot.controller = ForceController::new(config).map_err(|e| SafetyError::ForceConfig {
+            device: arm_name(role),
+            reason: e.to_string(),
+        })?;
+        Ok(())
+    }
+
+    pub fn add_gripper(&mut self, role: &str, g: Box<dyn Gripper>) {
+        let index = self.grippers.len();
+        self.grippers.push((role.into(), g));
+        if let Some(a) = self.arms.iter_mut().find(|a| a.role == role) {
+            a.gripper = Some(index);
+        }
+    }
+
+    /// Adds a wrist sensor. Add it before the arm of the same role, so the arm's force
+    /// controller gets its range.
+    pub fn add_ft(&mut self, role: &str, ft: Box<dyn ForceTorqueSensor>) {
+        let index = self.sensors.len();
+        self.sensors.push((role.into(), ft));
+        if let Some(a) = self.arms.iter_mut().find(|a| a.role == role) {
+            a.sensor = Some(index);
+        }
+    }
+
+    pub fn set_tracker(&mut self, t: Box<dyn PoseTracker>) {
+        self.tracker = Some(t);
+    }
+
+    pub fn set_limits(&mut self, limits: SafetyLimits) {
+        self.limits = limits;
+    }
+
+    pub fn limits(&self) -> SafetyLimits {
+        self.limits
+    }
+
+    /// Narrows an arm's workspace box.
+    pub fn set_workspace(&mut self, role: &str, ws: Workspace) -> SafetyResult<()> {
+        self.arm_slot(role)?.workspace = ws;
+        Ok(())
+    }
+
+    pub fn control_period(&self) -> Duration {
+        self.control_period
+    }
+
+    pub fn now(&self) -> Duration {
+        self.clock.now()
+    }
+
+    pub fn roles(&self) -> Vec<String> {
+        self.arms.iter().map(|a| a.role.clone()).collect()
+    }
+
+    fn arm_slot(&mut self, role: &str) -> SafetyResult<&mut ArmSlot> {
+        self.arms
+            .iter_mut()
+            .find(|a| a.role == role)
+            .ok_or_else(|| no_such(DeviceKind::Arm, role))
+    }
+
+    fn arm_ref(&self, role: &str) -> SafetyResult<&ArmSlot> {
+        self.arms
+            .iter()
+            .find(|a| a.role == role)
+            .ok_or_else(|| no_such(DeviceKind::Arm, role))
+    }
+
+    fn gripper(&mut self, role: &str) -> SafetyResult<&mut Box<dyn Gripper>> {
+        self.grippers
+            .iter_mut()
+            .find(|(r, _)| r == role)
+            .map(|(_, g)| g)
+            .ok_or_else(|| no_such(DeviceKind::Gripper, role))
+    }
+
+    fn ft(&mut self, role: &str) -> SafetyResult<&mut Box<dyn ForceTorqueSensor>> {
+        self.sensors
+            .iter_mut()
+            .find(|(r, _)| r == role)
+            .map(|(_, g)| g)
+            .ok_or_else(|| no_such(DeviceKind::ForceTorqueSensor, role))
+    }
+
+    /// The declared limits of the arm of `role`.
+    pub fn arm_limits(&self, role: &str) -> SafetyResult<ArmLimits> {
+        Ok(self.arm_ref(role)?.limits)
+    }
+
+    // ---- arms ----
+
+    /// Moves the tool to `target` (base frame). Refused, never clamped: a speed or acceleration
+    /// above the arm's declared limits (or not positive), a target outside the workspace box, or
+    /// a force task running on the arm.
+    pub fn arm_move_cartesian(
+        &mut self,
+        role: &str,
+        target: &Pose,
+        profile: &CartesianProfile,
+    ) -> SafetyResult<CommandId> {
+        self.check_overload(role)?;
+        let device = arm_name(role);
+        let slot = self.arm_slot(role)?;
+        if slot.active.is_some() {
+            return Err(SafetyError::refused(
+                device,
+                "a force task is running; release it before a move",
+            ));
+        }
+        let l = slot.limits;
+        for (v, max, what) in [
+            (
+                profile.max_linear_speed,
+                l.max_linear_speed,
+                "linear speed (m/s)",
+            ),
+            (
+                profile.max_angular_speed,
+                l.max_angular_speed,
+                "angular speed (rad/s)",
+            ),
+            (
+                profile.max_linear_acceleration,
+                l.max_linear_acceleration,
+                "linear acceleration (m/s²)",
+            ),
+            (
+                profile.max_angular_acceleration,
+                l.max_angular_acceleration,
+                "angular acceleration (rad/s²)",
+            ),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(SafetyError::bad(
+                    device,
+                    format!("{what} must be > 0 and finite, got {v}"),
+                ));
+            }
+            if v > max {
+                return Err(SafetyError::LimitExceeded {
+                    device,
+                    what: what.into(),
+                    value: v,
+                    limit: max,
+                    limit_name: "arm's declared limit",
+                });
+            }
+        }
+        slot.workspace.check(&device, target)?;
+        slot.arm
+            .move_cartesian(target, profile)
+            .map_err(|e| SafetyError::device(format!("{device} move"), e))
+    }
+
+    /// Moves the joints. Refused outside the declared joint limits or with scalings outside (0, 1].
+    pub fn arm_move_joints(
+        &mut self,
+        role: &str,
+        target: &[f64; 6],
+        velocity_scaling: f64,
+        acceleration_scaling: f64,
+    ) -> SafetyResult<CommandId> {
+        self.check_overload(role)?;
+        let device = arm_name(role);
+        let slot = self.arm_slot(role)?;
+        if slot.active.is_some() {
+            return Err(SafetyError::refused(
+                device,
+                "a force task is running; release it before a move",
+            ));
+        }
+        let q = JointVector::from_column_slice(target);
+        slot.limits
+            .check_joint_positions(&q)
+            .map_err(|e| SafetyError::device(device.clone(), e))?;
+        let prof = JointProfile::new(velocity_scaling, acceleration_scaling);
+        prof.check()
+            .map_err(|e| SafetyError::device(device.clone(), e))?;
+        slot.arm
+            .move_joints(&q, &prof)
+            .map_err(|e| SafetyError::device(format!("{device} joint move"), e))
+    }
+
+    /// One servo setpoint. Refused during a force task (the host servoes then), outside the
+    /// workspace, or if reaching it within one control period would exceed the speed limit.
+    pub fn arm_servo(&mut self, role: &str, setpoint: &Pose) -> SafetyResult<()> {
+        self.check_overload(role)?;
+        let period = self.control_period.as_secs_f64();
+        let device = arm_name(role);
+        let slot = self.arm_slot(role)?;
+        if slot.active.is_some() {
+            return Err(SafetyError::refused(
+                device,
+                "the force controller owns the servo stream",
+            ));
+        }
+        slot.workspace.check(&device, setpoint)?;
+        let current = slot
+            .arm
+            .tool_pose()
+            .map_err(|e| SafetyError::device(format!("{device} tool pose"), e))?;
+        let v = (setpoint.translation.vector - current.translation.vector).norm() / period;
+        if v > slot.limits.max_linear_speed {
+            return Err(SafetyError::LimitExceeded {
+                device,
+                what: "the servo step's speed (m/s)".into(),
+                value: v,
+                limit: slot.limits.max_linear_speed,
+                limit_name: "arm's declared limit",
+            });
+        }
+        slot.arm
+            .servo_cartesian(setpoint)
+            .map_err(|e| SafetyError::device(format!("{device} servo"), e))
+    }
+
+    pub fn arm_status(
+        &mut self,
+        role: &str,
+        id: CommandId,
+    ) -> SafetyResult<driver_api::CommandStatus> {
+        let slot = self.arm_slot(role)?;
+        if let Some(why) = &slot.overload {
+            return Ok(driver_api::CommandStatus::Failed(
+                driver_api::DeviceError::Fault(format!("protective stop: {why}")),
+            ));
+        }
+        Ok(slot.arm.status(id))
+    }
+
+    /// Why the arm of `role` is in a protective stop, if it is.
+    pub fn overload(&self, role: &str) -> Option<String> {
+        self.arm_ref(role).ok().and_then(|s| s.overload.clone())
+    }
+
+    /// Every latched protective stop: (role, why).
+    pub fn protective_stops(&self) -> Vec<(String, String)> {
+        self.arms
+            .iter()
+            .filter_map(|a| a.overload.clone().map(|w| (a.role.clone(), w)))
+            .collect()
+    }
+
+    /// Leaves a protective stop (an operator's decision, after the cause is removed).
+    pub fn clear_overload(&mut self, role: &str) -> SafetyResult<()> {
+        self.arm_slot(role)?.overload = None;
+        Ok(())
+    }
+
+    /// Refuses commands while the role is in a protective stop. A role without an arm (a lone
+    /// sensor) has no stop to check.
+    fn check_overload(&self, role: &str) -> SafetyResult<()> {
+        match self
+            .arms
+            .iter()
+            .find(|a| a.role == role)
+            .and_then(|a| a.overload.as_ref())
+        {
+            Some(why) => Err(SafetyError::ProtectiveStop {
+                device: format!("role `{role}`"),
+                reason: why.clone(),
+            }),
+            None => Ok(()),
+        }
+    }
+
+    pub fn arm_stop(&mut self, role: &str) -> SafetyResult<()> {
+        self.arm_slot(role)?
+            .arm
+            .stop()
+            .map_err(|e| SafetyError::device(format!("arm `{role}` stop"), e))
+    }
+
+    pub fn arm_tool_pose(&mut self, role: &str) -> SafetyResult<Pose> {
+        self.arm_slot(role)?
+            .arm
+            .tool_pose()
+            .map_err(|e| SafetyError::device(format!("arm `{role}` tool pose"), e))
+    }
+
+    pub fn arm_joint_state(&mut self, role: &str) -> SafetyResult<driver_api::JointState> {
+        self.arm_slot(role)?
+            .arm
+            .joint_state()
+            .map_err(|e| SafetyError::device(format!("arm `{role}` joint state"), e))
+    }
+
+    pub fn arm_base_pose(&self, role: &str) -> SafetyResult<Pose> {
+        Ok(self.arm_ref(role)?.base)
+    }
+
+    // ---- grippers ----
+
+    /// Refused outside the gripper's declared width, speed and force limits.
+    pub fn gripper_move_to(
+        &mut self,
+        role: &str,
+        w: f64,
+        v: f64,
+        f: f64,
+    ) -> SafetyResult<CommandId> {
+        self.check_overload(role)?;
+        let device = format!("gripper `{role}`");
+        let g = self.gripper(role)?;
+        g.limits()
+            .check(w, v, f)
+            .map_err(|e| SafetyError::device(device.clone(), e))?;
+        g.move_to(w, v, f)
+            .map_err(|e| SafetyError::device(format!("{device} move"), e))
+    }
+
+    pub fn gripper_stop(&mut self, role: &str) -> SafetyResult<()> {
+        self.gripper(role)?
+            .stop()
+            .map_err(|e| SafetyError::device(format!("gripper `{role}` stop"), e))
+    }
+
+    /// A command's status; under a protective stop of the role, the command has failed.
+    pub fn gripper_status(
+        &mut self,
+        role: &str,
+        id: CommandId,
+    ) -> SafetyResult<driver_api::CommandStatus> {
+        if let Err(e) = self.check_overload(role) {
+            return Ok(driver_api::CommandStatus::Failed(
+                driver_api::DeviceError::Fault(e.to_string()),
+            ));
+        }
+        Ok(self.gripper(role)?.status(id))
+    }
+
+    pub fn gripper_state(&mut self, role: &str) -> SafetyResult<driver_api::GripperState> {
+        self.gripper(role)?
+            .state()
+            .map_err(|e| SafetyError::device(format!("gripper `{role}` state"), e))
+    }
+
+    // ---- sensors, tracker ----
+
+    pub fn ft_read(&mut self, role: &str) -> SafetyResult<driver_api::WrenchReading> {
+        self.ft(role)?
+            .read()
+            .map_err(|e| SafetyError::device(format!("F/T sensor `{role}`"), e))
+    }
+
+    /// Tares the wrist sensor of `role` (the tool must be in free space).
+    ///
+    /// With an arm on the role, this tares the arm's force-control compensation at the current
+    /// pose (bias = raw − the modelled end-effector gravity), not the device: biasing the device
+    /// as well would remove the end-effector's weight twice, once by the tare and once by the
+    /// gravity model, and the controller would feel a phantom force of m·g. A sensor without an
+    /// arm gets the device's own software bias.
+    pub fn ft_bias(&mut self, role: &str) -> SafetyResult<()> {
+        let device = format!("F/T sensor `{role}`");
+        if !self.arms.iter().any(|a| a.role == role) {
+            return self
+                .ft(role)?
+                .bias()
+                .map_err(|e| SafetyError::device(format!("{device} bias"), e));
+        }
+        self.check_overload(role)?;
+        if self.force_active(role) {
+            // Re-taring under a running task would step the measured force.
+            return Err(SafetyError::refused(
+                device,
+                "cannot tare while a force task runs",
+            ));
+        }
+        let reading = self
+            .ft(role)?
+            .read()
+            .map_err(|e| SafetyError::device(format!("{device} bias"), e))?;
+        let slot = self.arm_slot(role)?;
+        let sensor_pose = slot
+            .arm
+            .tool_pose()
+            .map_err(|e| SafetyError::device(format!("arm `{role}` tool pose"), e))?
+            * slot.controller.config().tcp_in_sensor.inverse();
+        slot.controller
+            .tare(&reading.wrench, &sensor_pose)
+            .map_err(|e| SafetyError::ForceConfig {
+                device: format!("{device} bias"),
+                reason: e.to_string(),
+            })
+    }
+
+    /// What the arm of `role` feels and where it is, for logs and traces: the compensated
+    /// external force (base frame, N: bias and end-effector gravity removed, unfiltered), the
+    /// tool position (base frame, m), and whether a force task runs.
+    pub fn signals(&mut self, role: &str) -> SafetyResult<ArmSignals> {
+        let reading = self
+            .ft(role)?
+            .read()
+            .map_err(|e| SafetyError::device(format!("F/T sensor `{role}`"), e))?;
+        let slot = self.arm_slot(role)?;
+        let tool = slot
+            .arm
+            .tool_pose()
+            .map_err(|e| SafetyError::device(format!("arm `{role}` tool pose"), e))?;
+        let sensor_pose = tool * slot.controller.config().tcp_in_sensor.inverse();
+        let external = slot.controller.compensate(&reading.wrench, &sensor_pose);
+        Ok(ArmSignals {
+            force: sensor_pose.rotation * external.force,
+            position: tool.translation.vector,
+            force_control: slot.active.is_some(),
+            in_contact: slot.active.as_ref().is_some_and(|a| a.state.in_contact),
+        })
+    }
+
+    pub fn tracker_pose(&mut self, body: &str) -> SafetyResult<driver_api::TrackedPose> {
+        let t = self
+            .tracker
+            .as_ref()
+            .ok_or_else(|| no_such(DeviceKind::Tracker, "tracker"))?;
+        t.pose(body)
+            .map_err(|e| SafetyError::device(format!("tracker body `{body}`"), e))
+    }
+}
+
+fn no_such(kind: DeviceKind, role: &str) -> SafetyError {
+    SafetyError::NoSuchDevice {
+        kind,
+        role: role.to_string(),
+    }
+}
+
+/// How errors name an arm.
+pub(crate) fn arm_name(role: &str) -> String {
+    format!("arm `{role}`")
+}
