@@ -117,6 +117,7 @@ fn run_with(tree: &Path, config: SimConfig, seed: u64, sets: &[(&str, Value)]) -
         tick_period: Duration::from_millis(10),
         max_ticks: Some(20_000),
         max_time: None,
+        ..RunConfig::default()
     };
     let out = bt_host::run(&mut loaded.tree, &shared, &mut world, &cfg, &mut rec);
     let log: Vec<String> = rec.events.iter().map(event_line).collect();

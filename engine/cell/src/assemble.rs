@@ -21,6 +21,8 @@ pub struct BuiltCell {
     pub label: String,
     /// True when a device is real hardware: time is the wall clock.
     pub wall_clock: bool,
+    /// The cell file's runtime settings, for the run's configuration.
+    pub runtime: RuntimeConfig,
 }
 
 impl CellFile {
@@ -28,7 +30,7 @@ impl CellFile {
     /// `seed` draws the simulator's perception errors and noise.
     pub fn build(&self, seed: u64) -> Result<BuiltCell, CellFileError> {
         let err = |message: String| CellFileError {
-            file: self.name.clone(),
+            file: self.path.clone().unwrap_or_else(|| self.name.clone()),
             location: None,
             message,
         };
@@ -40,15 +42,22 @@ impl CellFile {
                 world: Box::new(sim),
                 label: format!("{} (seed {seed})", self.name),
                 wall_clock: false,
+                runtime: self.runtime,
             }
         } else {
             self.build_devices().map_err(err)?
         };
-        if let Some(l) = self.limits {
-            bt_host::lock_cell(&built.shared).set_limits(SafetyLimits {
-                max_force: l.max_force,
-                max_torque: l.max_torque,
-            });
+        {
+            let mut c = bt_host::lock_cell(&built.shared);
+            if let Some(l) = self.limits {
+                c.set_limits(SafetyLimits {
+                    max_force: l.max_force,
+                    max_torque: l.max_torque,
+                });
+            }
+            c.set_staleness(self.runtime.staleness());
+            c.set_control_period(self.runtime.control_period())
+                .map_err(|e| err(format!("runtime.control_rate_hz: {e}")))?;
         }
         if built.wall_clock {
             built.label = format!("{} (hardware, wall clock)", self.name);
@@ -125,6 +134,7 @@ impl CellFile {
             world,
             label,
             wall_clock: self.has_hardware(),
+            runtime: self.runtime,
         })
     }
 }

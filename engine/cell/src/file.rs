@@ -85,6 +85,94 @@ pub struct CellFile {
     /// Cell-wide safety limits, on top of each device's declared limits.
     #[serde(default)]
     pub limits: Option<LimitsConfig>,
+    /// The runtime's rates, deadlines and watchdog timeouts.
+    #[serde(default)]
+    pub runtime: RuntimeConfig,
+    /// The file this was read from, for messages.
+    #[serde(skip)]
+    #[schemars(skip)]
+    pub path: Option<String>,
+}
+
+/// The runtime's rates, deadlines and watchdog timeouts (docs/ARCHITECTURE.md, "Runtime").
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RuntimeConfig {
+    /// The force loop's rate (every arm's controller and the watchdogs), Hz: 1000/N for a whole
+    /// N, at most 1000 (the simulator steps at 1 kHz).
+    #[serde(default = "default_control_rate")]
+    pub control_rate_hz: f64,
+    /// Wall clock: a force-loop cycle that starts later than this after its release time
+    /// misses its deadline, µs.
+    #[serde(default = "default_tolerance_us")]
+    pub deadline_tolerance_us: f64,
+    /// Wall clock: more consecutive misses than this latch a protective stop on every arm.
+    #[serde(default = "default_max_misses")]
+    pub max_consecutive_misses: u64,
+    /// The watchdogs' staleness limits, ms: the wrist F/T stream, the gripper's status, the
+    /// arm's joint state. A reading older than its limit latches a protective stop.
+    #[serde(default = "default_ft_stale")]
+    pub ft_stale_ms: f64,
+    #[serde(default = "default_gripper_stale")]
+    pub gripper_stale_ms: f64,
+    #[serde(default = "default_arm_stale")]
+    pub arm_stale_ms: f64,
+}
+
+fn default_control_rate() -> f64 {
+    1000.0
+}
+fn default_tolerance_us() -> f64 {
+    500.0
+}
+fn default_max_misses() -> u64 {
+    5
+}
+fn default_ft_stale() -> f64 {
+    50.0
+}
+fn default_gripper_stale() -> f64 {
+    500.0
+}
+fn default_arm_stale() -> f64 {
+    100.0
+}
+
+impl Default for RuntimeConfig {
+    fn default() -> Self {
+        Self {
+            control_rate_hz: default_control_rate(),
+            deadline_tolerance_us: default_tolerance_us(),
+            max_consecutive_misses: default_max_misses(),
+            ft_stale_ms: default_ft_stale(),
+            gripper_stale_ms: default_gripper_stale(),
+            arm_stale_ms: default_arm_stale(),
+        }
+    }
+}
+
+impl RuntimeConfig {
+    /// The control period (valid after [`crate::CellFile::parse`]).
+    pub fn control_period(&self) -> std::time::Duration {
+        std::time::Duration::from_millis((1000.0 / self.control_rate_hz).round() as u64)
+    }
+
+    /// What the host's runtime and watchdogs take.
+    pub fn apply(&self, run: &mut bt_host::RunConfig) {
+        run.control_period = self.control_period();
+        run.deadline_tolerance =
+            std::time::Duration::from_secs_f64(self.deadline_tolerance_us / 1e6);
+        run.max_consecutive_misses = self.max_consecutive_misses;
+    }
+
+    pub fn staleness(&self) -> bt_host::Staleness {
+        let ms = |x: f64| std::time::Duration::from_secs_f64(x / 1e3);
+        bt_host::Staleness {
+            ft: ms(self.ft_stale_ms),
+            gripper: ms(self.gripper_stale_ms),
+            arm: ms(self.arm_stale_ms),
+        }
+    }
 }
 
 /// The devices of the cell, by role. Trees name roles (`left`, `right`), never drivers.

@@ -42,6 +42,8 @@ impl CellFile {
             devices: Devices::default(),
             sim: None,
             limits: None,
+            runtime: RuntimeConfig::default(),
+            path: None,
         }
     }
 
@@ -74,7 +76,7 @@ impl CellFile {
     /// Parses and validates a cell file's text. Nothing is connected.
     pub fn parse(text: &str, file: &str) -> Result<Self, CellFileError> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let cell: CellFile = serde_yaml_ng::from_str(text).map_err(|e| CellFileError {
+        let mut cell: CellFile = serde_yaml_ng::from_str(text).map_err(|e| CellFileError {
             file: file.to_string(),
             location: e.location().map(|l| (l.line(), l.column())),
             message: without_position(&e.to_string()),
@@ -84,6 +86,7 @@ impl CellFile {
             location: bt_yaml::locate(text, &path),
             message,
         })?;
+        cell.path = Some(file.to_string());
         Ok(cell)
     }
 
@@ -181,6 +184,38 @@ impl CellFile {
         if let Some(sim) = &self.sim {
             sim.validate()
                 .map_err(|e| (vec![Seg::Key("sim".into())], format!("sim: {e}")))?;
+        }
+        let r = &self.runtime;
+        let n = 1000.0 / r.control_rate_hz;
+        let rt = |field: &str, msg: String| {
+            (
+                vec![Seg::Key("runtime".into()), Seg::Key(field.into())],
+                format!("runtime.{field}: {msg}"),
+            )
+        };
+        if !(r.control_rate_hz.is_finite()
+            && r.control_rate_hz > 0.0
+            && r.control_rate_hz <= 1000.0
+            && (n - n.round()).abs() < 1e-9
+            && n.round() <= 1000.0)
+        {
+            return Err(rt(
+                "control_rate_hz",
+                format!(
+                    "must be 1000/N Hz for a whole N in 1..=1000 (1000, 500, 250, ...), got {}",
+                    r.control_rate_hz
+                ),
+            ));
+        }
+        for (field, v, max) in [
+            ("deadline_tolerance_us", r.deadline_tolerance_us, 1e6),
+            ("ft_stale_ms", r.ft_stale_ms, 1e4),
+            ("gripper_stale_ms", r.gripper_stale_ms, 1e5),
+            ("arm_stale_ms", r.arm_stale_ms, 1e4),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= max) {
+                return Err(rt(field, format!("must be in (0, {max}], got {v}")));
+            }
         }
         if let Some(l) = self.limits
             && !(l.max_force > 0.0

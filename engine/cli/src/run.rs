@@ -118,6 +118,10 @@ pub struct Cell {
     pub world: Box<dyn bt_host::World>,
     /// What the summary calls it.
     pub label: String,
+    /// Real devices: the run is on the wall clock, the force loop on its own thread.
+    pub wall_clock: bool,
+    /// Rates, deadlines and watchdog limits from the cell file.
+    pub runtime: cell_assembly::RuntimeConfig,
 }
 
 impl Cell {
@@ -134,6 +138,8 @@ impl Cell {
             shared: built.shared,
             world: built.world,
             label: built.label,
+            wall_clock: built.wall_clock,
+            runtime: built.runtime,
         })
     }
 
@@ -204,9 +210,10 @@ impl bt_host::RunHooks for Hooks {
     }
 }
 
-/// `bt_host::run_with_hooks`, except that a run that must not tick is not started, so nothing
-/// moves: the host ticks once before it looks at its hooks.
+/// `bt_host::run_with_hooks` (sim clock) or `bt_host::run_realtime` (a cell with real
+/// devices), except that a run that must not tick is not started, so nothing moves.
 pub fn run_guarded(
+    wall_clock: bool,
     tree: &mut bt_core::Tree,
     cell: &bt_host::SharedCell,
     world: &mut dyn bt_host::World,
@@ -228,9 +235,15 @@ pub fn run_guarded(
             ticks: 0,
             time: world.now(),
             reason,
+            force_loop: None,
+            tree_loop: None,
         };
     }
-    bt_host::run_with_hooks(tree, cell, world, config, sink, hooks)
+    if wall_clock {
+        bt_host::run_realtime(tree, cell, world, config, sink, hooks)
+    } else {
+        bt_host::run_with_hooks(tree, cell, world, config, sink, hooks)
+    }
 }
 
 pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<ExitCode> {
@@ -261,12 +274,14 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
     let mut trace = cli.trace.as_ref().map(|_| TraceSink::new(tree));
     let mut timeline = TimelineSink::new(tree);
     let wall_start = Instant::now();
-    let config = bt_host::RunConfig {
+    let mut config = bt_host::RunConfig {
         control_period: Duration::from_millis(1),
         tick_period: period,
         max_ticks: Some(cli.max_ticks),
         max_time: None,
+        ..bt_host::RunConfig::default()
     };
+    cell.runtime.apply(&mut config);
     let mut hooks = Hooks {
         clock: cli.clock,
         wall_start,
@@ -283,6 +298,7 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
             sinks.push(t);
         }
         run_guarded(
+            cell.wall_clock,
             tree,
             &cell.shared,
             cell.world.as_mut(),
@@ -357,6 +373,15 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
     out!();
     out!("outcome    {label}");
     out!("cell       {}", cell.label);
+    for (role, why) in bt_host::lock_cell(&cell.shared).protective_stops() {
+        out!("protective stop on `{role}`: {why}");
+    }
+    if let Some(s) = &result.force_loop {
+        out!("force loop {}", s.summary());
+    }
+    if let Some(s) = &result.tree_loop {
+        out!("tree loop  {}", s.summary());
+    }
     out!("ticks      {ticks} at {} Hz", cli.rate);
     out!("sim time   {:.3} s", now.as_secs_f64());
     let rtf = if wall.as_secs_f64() > 0.0 {

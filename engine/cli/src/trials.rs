@@ -230,13 +230,16 @@ fn one_trial(cli: &Cli, library: &TreeLibrary, seed: u64) -> anyhow::Result<Opti
         leaves: tree.nodes().map(|(_, i)| i.children.is_empty()).collect(),
         ..ReasonSink::default()
     };
-    let config = bt_host::RunConfig {
+    let mut config = bt_host::RunConfig {
         control_period: Duration::from_millis(1),
         tick_period: Duration::from_secs_f64(1.0 / cli.rate),
         max_ticks: Some(cli.max_ticks),
         max_time: None,
+        ..bt_host::RunConfig::default()
     };
+    cell.runtime.apply(&mut config);
     let out = run_guarded(
+        false,
         &mut tree,
         &cell.shared,
         cell.world.as_mut(),

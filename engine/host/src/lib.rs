@@ -5,7 +5,8 @@
 //!   `BT_PLUGIN_PATH`, the executable's directory; other paths only explicitly), check their
 //!   manifests, and register them into a `bt_core::Registry` ([`PluginSet::register_into`]).
 //! - [`Cell`]: the only code that touches devices. Every limit is enforced here.
-//! - [`run`]: steps a [`World`] in control periods, steps the cell, ticks the tree.
+//! - [`run`]: steps a [`World`] in control periods, steps the cell, ticks the tree, in lockstep
+//!   on the simulated clock; [`run_realtime`]: the same tasks on threads, on the wall clock.
 //!
 //! Cells are assembled from cell files by `cell-assembly`, which also has the test host.
 //!
@@ -15,7 +16,7 @@ pub mod abi;
 pub mod cell;
 mod convert;
 pub mod loader;
-pub mod runner;
+pub mod runtime;
 
 pub use abi::{HostError, HostResult};
 pub use cell::{
@@ -27,4 +28,7 @@ pub use loader::{
     LoadError, PluginSearch, PluginSet, PortInfo, PrimitiveInfo, crate_name_of, is_library,
     leaf_decl,
 };
-pub use runner::{EndReason, NoHooks, RunConfig, RunHooks, RunOutcome, run, run_with_hooks};
+pub use runtime::{
+    EndReason, LoopStats, NoHooks, RunConfig, RunHooks, RunOutcome, run, run_realtime,
+    run_with_hooks,
+};

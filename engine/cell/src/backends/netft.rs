@@ -5,7 +5,7 @@ use driver_api::{ForceTorqueSensor, SharedClock};
 use driver_netft::{Calibration, CalibrationSetting, NetFtConfig, NetFtSensor, StreamMode};
 use schemars::JsonSchema;
 use serde::Deserialize;
-use std::net::IpAddr;
+use std::net::{IpAddr, Ipv4Addr, Ipv6Addr, SocketAddr};
 use std::time::Duration;
 
 /// How to reach one Net F/T box. Defaults are the box's factory settings and the Gamma
@@ -25,9 +25,22 @@ pub struct NetFtSettings {
     /// HTTP port of `netftapi2.xml`.
     #[serde(default = "default_http_port")]
     pub http_port: u16,
-    /// Where the counts-per-unit factors come from.
+    /// Where the counts-per-unit factors come from: `auto` (READCALINFO, then
+    /// `netftapi2.xml`), `calinfo`, `xml`, or `given` (then `counts_per_force` and
+    /// `counts_per_torque`, N and N·m units, from a commissioning record; nothing is read).
     #[serde(default)]
     pub calibration: NetFtCalibration,
+    /// With `calibration: given`: counts per N.
+    #[serde(default)]
+    pub counts_per_force: Option<u32>,
+    /// With `calibration: given`: counts per N·m.
+    #[serde(default)]
+    pub counts_per_torque: Option<u32>,
+    /// The local address of the UDP socket. Default: 127.0.0.1 for a box on loopback (an
+    /// emulator), any interface otherwise, on an ephemeral port.
+    #[serde(default)]
+    #[schemars(with = "Option<String>")]
+    pub local: Option<SocketAddr>,
     /// A reading older than this is stale: the watchdog latches a protective stop (ms).
     #[serde(default = "default_stale_ms")]
     pub stale_after_ms: f64,
@@ -40,7 +53,7 @@ pub struct NetFtSettings {
 }
 
 /// The calibration source of a Net F/T.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum NetFtCalibration {
     /// TCP READCALINFO, then `netftapi2.xml` if that fails.
@@ -50,11 +63,8 @@ pub enum NetFtCalibration {
     Calinfo,
     /// `GET /netftapi2.xml` only.
     Xml,
-    /// These factors, read from a commissioning record (N and N·m units); nothing is read.
-    Given {
-        counts_per_force: u32,
-        counts_per_torque: u32,
-    },
+    /// `counts_per_force` and `counts_per_torque` as given; nothing is read.
+    Given,
 }
 
 /// RDT streaming mode.
@@ -96,16 +106,31 @@ impl NetFtSettings {
         }
         check_positive_ms("stale_after_ms", self.stale_after_ms)?;
         check_positive_ms("io_timeout_ms", self.io_timeout_ms)?;
-        if let NetFtCalibration::Given {
-            counts_per_force,
-            counts_per_torque,
-        } = self.calibration
-            && (counts_per_force == 0 || counts_per_torque == 0)
-        {
-            return Err(SettingsError::new(
-                "calibration",
-                "counts per unit must be > 0",
-            ));
+        match (
+            self.calibration,
+            self.counts_per_force,
+            self.counts_per_torque,
+        ) {
+            (NetFtCalibration::Given, Some(f), Some(t)) if f > 0 && t > 0 => {}
+            (NetFtCalibration::Given, Some(0), _) => {
+                return Err(SettingsError::new("counts_per_force", "must be > 0"));
+            }
+            (NetFtCalibration::Given, _, Some(0)) => {
+                return Err(SettingsError::new("counts_per_torque", "must be > 0"));
+            }
+            (NetFtCalibration::Given, _, _) => {
+                return Err(SettingsError::new(
+                    "calibration",
+                    "`given` needs `counts_per_force` and `counts_per_torque`",
+                ));
+            }
+            (_, None, None) => {}
+            _ => {
+                return Err(SettingsError::new(
+                    "calibration",
+                    "`counts_per_force`/`counts_per_torque` are only read with `calibration: given`",
+                ));
+            }
         }
         Ok(())
     }
@@ -120,11 +145,20 @@ impl NetFtSettings {
             NetFtCalibration::Auto => CalibrationSetting::Auto,
             NetFtCalibration::Calinfo => CalibrationSetting::CalInfo,
             NetFtCalibration::Xml => CalibrationSetting::Xml,
-            NetFtCalibration::Given {
-                counts_per_force,
-                counts_per_torque,
-            } => CalibrationSetting::Given(Calibration::si(counts_per_force, counts_per_torque)),
+            NetFtCalibration::Given => CalibrationSetting::Given(Calibration::si(
+                self.counts_per_force.unwrap_or(1),
+                self.counts_per_torque.unwrap_or(1),
+            )),
         };
+        c.local = self.local.unwrap_or_else(|| {
+            let ip: IpAddr = match self.address {
+                IpAddr::V4(a) if a.is_loopback() => Ipv4Addr::LOCALHOST.into(),
+                IpAddr::V4(_) => Ipv4Addr::UNSPECIFIED.into(),
+                IpAddr::V6(a) if a.is_loopback() => Ipv6Addr::LOCALHOST.into(),
+                IpAddr::V6(_) => Ipv6Addr::UNSPECIFIED.into(),
+            };
+            SocketAddr::new(ip, 0)
+        });
         c.stale_after = Duration::from_secs_f64(self.stale_after_ms / 1000.0);
         c.io_timeout = Duration::from_secs_f64(self.io_timeout_ms / 1000.0);
         c.mode = match self.mode {
@@ -134,10 +168,16 @@ impl NetFtSettings {
         c
     }
 
-    /// Connects: reads the calibration and starts the stream.
+    /// Connects: reads the calibration, starts the stream, and waits for the first record, so
+    /// the watchdog never sees a stream that has not started.
     pub fn connect(&self, clock: SharedClock) -> Result<Box<dyn ForceTorqueSensor>, String> {
-        let sensor = NetFtSensor::connect(self.config(), clock)
+        let config = self.config();
+        let first_record = config.io_timeout;
+        let sensor = NetFtSensor::connect(config, clock)
             .map_err(|e| format!("Net F/T at {}: {e}", self.address))?;
+        sensor
+            .wait_for_record(first_record)
+            .map_err(|e| format!("Net F/T at {}: no RDT record: {e}", self.address))?;
         Ok(Box::new(sensor))
     }
 }

@@ -205,8 +205,24 @@ impl Cell {
         self.control_period
     }
 
+    /// Changes the force loop's period (a cell file's `runtime.control_rate_hz`); every arm's
+    /// controller is reconfigured for it. Not while a force task runs.
+    pub fn set_control_period(&mut self, period: Duration) -> SafetyResult<()> {
+        self.control_period = period;
+        let roles = self.roles();
+        for role in roles {
+            self.configure_force(&role, |c| c.period = period)?;
+        }
+        Ok(())
+    }
+
     pub fn now(&self) -> Duration {
         self.clock.now()
+    }
+
+    /// The cell's clock, to read time without taking the cell's lock.
+    pub fn clock(&self) -> SharedClock {
+        self.clock.clone()
     }
 
     pub fn roles(&self) -> Vec<String> {

@@ -1,5 +1,24 @@
-//! The deterministic runner: steps the simulated world in control periods, steps the cell, and
-//! ticks the tree at its own rate, until the root finishes or a limit is reached.
+//! The runtime: the periodic tasks of a run, and the two ways they are scheduled.
+//!
+//! The tasks: the force loop (every arm's force controller and the watchdogs, [`Cell::step`],
+//! at the control rate), the tree (at its tick rate), and each device's I/O (the simulator's
+//! physics in [`World::advance`]; a real driver's own threads).
+//!
+//! - **Sim clock** ([`run`], [`run_with_hooks`]): the tasks run in lockstep on the simulated
+//!   clock in a fixed order (tick, then per control period: advance the world, step the cell),
+//!   so a run is byte-identical per seed.
+//! - **Wall clock** ([`run_realtime`], in `wall.rs`): the force loop has its own thread and
+//!   deadline; the tree ticks on the caller's thread. They share the cell through its mutex,
+//!   which leaves take per host callback, never across a tick, so a slow tick cannot stall the
+//!   force loop.
+//!
+//! [`Cell::step`]: crate::Cell::step
+
+mod stats;
+mod wall;
+
+pub use stats::LoopStats;
+pub use wall::run_realtime;
 
 use crate::cell::{SharedCell, lock_cell};
 use bt_core::{EventSink, Status, Tree};
@@ -17,6 +36,11 @@ pub struct RunConfig {
     pub max_ticks: Option<u64>,
     /// Stop when this much world time has passed since the start.
     pub max_time: Option<Duration>,
+    /// Wall clock: a force-loop cycle that starts later than this after its release time
+    /// misses its deadline.
+    pub deadline_tolerance: Duration,
+    /// Wall clock: more consecutive misses than this latch a protective stop on every arm.
+    pub max_consecutive_misses: u64,
 }
 
 impl Default for RunConfig {
@@ -26,6 +50,8 @@ impl Default for RunConfig {
             tick_period: Duration::from_millis(10),
             max_ticks: None,
             max_time: Some(Duration::from_secs(600)),
+            deadline_tolerance: Duration::from_micros(500),
+            max_consecutive_misses: 5,
         }
     }
 }
@@ -42,7 +68,7 @@ pub enum EndReason {
 }
 
 /// What a run produced.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct RunOutcome {
     /// The root's last status (Running if a limit stopped it; the tree was halted then).
     pub status: Status,
@@ -50,6 +76,24 @@ pub struct RunOutcome {
     /// World time at the end.
     pub time: Duration,
     pub reason: EndReason,
+    /// Wall clock only: the force loop's timing.
+    pub force_loop: Option<LoopStats>,
+    /// Wall clock only: the tree loop's timing (a tick longer than its period is a miss).
+    pub tree_loop: Option<LoopStats>,
+}
+
+impl RunOutcome {
+    /// `--max-ticks 0`: nothing was ticked.
+    fn stopped_before_start(now: Duration) -> Self {
+        RunOutcome {
+            status: Status::Idle,
+            ticks: 0,
+            time: now,
+            reason: EndReason::TickLimit,
+            force_loop: None,
+            tree_loop: None,
+        }
+    }
 }
 
 /// What a caller may do between ticks: draw a live view, pace a wall-clock run, ask to stop.
@@ -90,6 +134,9 @@ pub fn run_with_hooks(
     let periods_per_tick =
         (cfg.tick_period.as_nanos() / cfg.control_period.as_nanos().max(1)).max(1);
     let mut ticks = 0u64;
+    if cfg.max_ticks == Some(0) {
+        return RunOutcome::stopped_before_start(world.now());
+    }
     loop {
         let now = world.now();
         let status = tree.tick(now, sink);
@@ -101,6 +148,8 @@ pub fn run_with_hooks(
                 ticks,
                 time: now,
                 reason: EndReason::Finished,
+                force_loop: None,
+                tree_loop: None,
             };
         }
         let limit = if !hooks.after_tick(ticks, now) {
@@ -119,6 +168,8 @@ pub fn run_with_hooks(
                 ticks,
                 time: now,
                 reason,
+                force_loop: None,
+                tree_loop: None,
             };
         }
         for _ in 0..periods_per_tick {

@@ -1,0 +1,94 @@
+//! Timing statistics of a periodic loop: a fixed histogram, so recording never allocates.
+
+use std::time::Duration;
+
+/// Histogram resolution and range: 1 µs bins up to 20 ms; longer periods go to the last bin
+/// (the maximum is kept exactly).
+const BIN_NS: u64 = 1_000;
+const BINS: usize = 20_000;
+
+/// Periods and deadline misses of one periodic task.
+#[derive(Debug, Clone)]
+pub struct LoopStats {
+    /// The nominal period.
+    pub period: Duration,
+    /// Cycles run.
+    pub cycles: u64,
+    /// Cycles that started later than the tolerance after their release time.
+    pub missed: u64,
+    /// The longest run of consecutive misses.
+    pub max_consecutive_missed: u64,
+    /// The longest time between two cycle starts.
+    pub max_gap: Duration,
+    histogram: Vec<u32>,
+}
+
+impl LoopStats {
+    pub fn new(period: Duration) -> Self {
+        Self {
+            period,
+            cycles: 0,
+            missed: 0,
+            max_consecutive_missed: 0,
+            max_gap: Duration::ZERO,
+            histogram: vec![0; BINS],
+        }
+    }
+
+    /// Records the time since the previous cycle started.
+    pub fn record_gap(&mut self, gap: Duration) {
+        let bin = ((gap.as_nanos() as u64) / BIN_NS).min(BINS as u64 - 1) as usize;
+        self.histogram[bin] = self.histogram[bin].saturating_add(1);
+        self.max_gap = self.max_gap.max(gap);
+    }
+
+    /// The gap below which a fraction `q` (0..=1) of the recorded gaps lie, to 1 µs.
+    pub fn gap_quantile(&self, q: f64) -> Duration {
+        let total: u64 = self.histogram.iter().map(|&c| c as u64).sum();
+        if total == 0 {
+            return Duration::ZERO;
+        }
+        let want = ((q.clamp(0.0, 1.0) * total as f64).ceil() as u64).max(1);
+        let mut seen = 0;
+        for (i, &c) in self.histogram.iter().enumerate() {
+            seen += c as u64;
+            if seen >= want {
+                return Duration::from_nanos((i as u64 + 1) * BIN_NS).min(self.max_gap);
+            }
+        }
+        self.max_gap
+    }
+
+    /// One line for a run summary.
+    pub fn summary(&self) -> String {
+        format!(
+            "{} cycles at {:.3} ms: gap p50 {:.3} ms, p99 {:.3} ms, max {:.3} ms; {} missed deadlines (longest run {})",
+            self.cycles,
+            self.period.as_secs_f64() * 1e3,
+            self.gap_quantile(0.5).as_secs_f64() * 1e3,
+            self.gap_quantile(0.99).as_secs_f64() * 1e3,
+            self.max_gap.as_secs_f64() * 1e3,
+            self.missed,
+            self.max_consecutive_missed
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantiles_come_from_the_histogram() {
+        let mut s = LoopStats::new(Duration::from_millis(1));
+        for _ in 0..98 {
+            s.record_gap(Duration::from_micros(1000));
+        }
+        s.record_gap(Duration::from_micros(1500));
+        s.record_gap(Duration::from_millis(30));
+        assert_eq!(s.gap_quantile(0.5), Duration::from_micros(1001));
+        assert_eq!(s.gap_quantile(0.99), Duration::from_micros(1501));
+        assert_eq!(s.gap_quantile(1.0), Duration::from_millis(30));
+        assert_eq!(s.max_gap, Duration::from_millis(30));
+    }
+}
