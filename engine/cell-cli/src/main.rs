@@ -1,0 +1,150 @@
+//! `bt-cell`: check a cell file against its devices (`probe`), or stand in for its real devices
+//! on loopback (`emulate`).
+//!
+//! Exit codes: see [`PROBE_EXIT_CODES`] and [`EMULATE_EXIT_CODES`].
+
+/// Prints to stdout, ignoring a closed pipe (`bt-cell probe ... | head` must not panic).
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+mod devices;
+mod emulate;
+mod probe;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+const PROBE_EXIT_CODES: &str = "Exit codes:
+  0  every real device answered (or the cell has none)
+  1  a real device did not answer (each one is named, with the error)
+  2  invalid input: the cell file (file:line:col) or an option";
+
+const EMULATE_EXIT_CODES: &str = "What the emulators play:
+  netft    an ATI Net F/T box (RDT at 1 kHz, READCALINFO, netftapi2.xml with serial number
+           EMULATED-<ROLE>): a constant wrench, the weight of the tool after the sensor
+           (devices.<role>.tool.mass, else 0.9 kg) along -z of the sensor, plus uniform noise of
+           +/-0.05 N and +/-0.002 N*m refreshed at 100 Hz; the cell's given calibration, else
+           1000000 counts per N and per N*m
+  robotiq  a Robotiq 2F-85 (Modbus RTU over TCP, or over a pty with --pty) on the cell's slave
+           id: open fingers, nothing between them, activates in 50 ms when asked
+
+Only loopback addresses (127.0.0.0/8, ::1, localhost) are served: any other is refused before
+a socket is opened.
+
+Exit codes:
+  0  stopped by Ctrl-C, SIGTERM, SIGHUP or --for
+  1  an emulator could not start (a port in use, a port below 1024 without privilege, ...)
+  2  invalid input: the cell file, an address that is not loopback, a serial device without
+     --pty, or an option";
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "bt-cell",
+    version,
+    about = "Check a cell file against its devices, or emulate its devices on loopback"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Connect to every real device of the cell and print what it is and how fast it answers.
+    /// Nothing moves: the gripper is not activated.
+    #[command(after_help = PROBE_EXIT_CODES)]
+    Probe {
+        /// The cell file (see trees/cells/).
+        cell: PathBuf,
+        /// How long to measure each device's stream or poll rate, s (0 < S <= 60).
+        #[arg(long, value_name = "S", default_value = "1.0", value_parser = parse_seconds_60)]
+        seconds: f64,
+    },
+    /// Serve a loopback emulator for every real device of the cell, until Ctrl-C or SIGTERM.
+    #[command(after_help = EMULATE_EXIT_CODES)]
+    Emulate {
+        /// The cell file (see trees/cells/).
+        cell: PathBuf,
+        /// Serve a `serial:` gripper on a new pseudo-terminal and print its path (a serial
+        /// device cannot be emulated at a fixed path such as /dev/ttyUSB0).
+        #[arg(long)]
+        pty: bool,
+        /// Stop by itself after this many seconds (0 < S <= 86400).
+        #[arg(long = "for", value_name = "S", value_parser = parse_seconds_day)]
+        for_seconds: Option<f64>,
+    },
+}
+
+fn parse_seconds(s: &str, max: f64) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("expected a number of seconds, got `{s}`"))?;
+    if v.is_finite() && v > 0.0 && v <= max {
+        Ok(v)
+    } else {
+        Err(format!(
+            "must be a number of seconds in (0, {max}], got `{s}`"
+        ))
+    }
+}
+
+fn parse_seconds_60(s: &str) -> Result<f64, String> {
+    parse_seconds(s, 60.0)
+}
+
+fn parse_seconds_day(s: &str) -> Result<f64, String> {
+    parse_seconds(s, 86_400.0)
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Probe { cell, seconds } => probe::run(cell, *seconds),
+        Command::Emulate {
+            cell,
+            pty,
+            for_seconds,
+        } => emulate::run(cell, *pty, *for_seconds),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// Loads the cell file; a parse error is invalid input (exit 2), printed with its location.
+fn load(path: &std::path::Path) -> anyhow::Result<cell_assembly::CellFile> {
+    cell_assembly::CellFile::load(path).map_err(anyhow::Error::new)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seconds_are_validated() {
+        assert_eq!(parse_seconds_60("0.5"), Ok(0.5));
+        assert_eq!(parse_seconds_60("60"), Ok(60.0));
+        for bad in ["0", "-1", "61", "NaN", "inf", "fast", ""] {
+            let e = parse_seconds_60(bad).unwrap_err();
+            assert!(e.contains("seconds"), "{bad}: {e}");
+        }
+        assert_eq!(parse_seconds_day("3600"), Ok(3600.0));
+        assert!(parse_seconds_day("86401").is_err());
+    }
+
+    #[test]
+    fn the_cli_is_well_formed() {
+        use clap::CommandFactory;
+        Cli::command().debug_assert();
+    }
+}
