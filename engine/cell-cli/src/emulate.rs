@@ -224,7 +224,11 @@ pub fn run(path: &Path, pty: bool, for_seconds: Option<f64>) -> anyhow::Result<E
         Some(s) => format!("for {s} s, or until Ctrl-C or SIGTERM"),
         None => "until Ctrl-C or SIGTERM".to_string(),
     };
-    out!("emulating {} devices {until}", running.len());
+    let n = running.len();
+    out!(
+        "emulating {n} device{} {until}",
+        if n == 1 { "" } else { "s" }
+    );
     let deadline = for_seconds.map(|s| Instant::now() + Duration::from_secs_f64(s));
     while !STOP.load(Ordering::SeqCst) && deadline.is_none_or(|d| Instant::now() < d) {
         std::thread::sleep(TICK);
@@ -374,9 +378,9 @@ mod tests {
 
     #[test]
     fn other_addresses_and_fixed_serial_paths_are_refused_all_at_once() {
-        let c = cell(&format!(
-            "  left:\n    arm: mock\n    ft: {{netft: {{address: 192.0.2.1}}}}\n    gripper: {{robotiq: {{tcp: \"gripper.lab:54321\"}}}}\n  right:\n    arm: mock\n    ft: {{netft: {{address: 10.1.2.3, calibration: {{given: {{counts_per_force: 10, counts_per_torque: 20}}}}}}}}\n    gripper: {{robotiq: {{serial: /dev/ttyUSB0}}}}\n  tracker: mock\n"
-        ));
+        let c = cell(
+            "  left:\n    arm: mock\n    ft: {netft: {address: 192.0.2.1}}\n    gripper: {robotiq: {tcp: \"gripper.lab:54321\"}}\n  right:\n    arm: mock\n    ft: {netft: {address: 10.1.2.3, calibration: !given {counts_per_force: 10, counts_per_torque: 20}}}\n    gripper: {robotiq: {serial: /dev/ttyUSB0}}\n  tracker: mock\n",
+        );
         let errors = plan(&c, false).unwrap_err();
         assert_eq!(errors.len(), 4, "{errors:?}");
         assert!(
@@ -399,7 +403,7 @@ mod tests {
     #[test]
     fn a_given_calibration_and_the_tool_mass_are_what_the_emulator_plays() {
         let c = cell(&format!(
-            "  left:\n    arm: mock\n    ft: {{netft: {{address: 127.0.0.1, calibration: {{given: {{counts_per_force: 10, counts_per_torque: 20}}}}}}}}\n    gripper: mock\n    tool: {{tcp_in_sensor: {{xyz: [0, 0, 0.1]}}, mass: 2.0, com: [0, 0, 0.05]}}\n{REST}"
+            "  left:\n    arm: mock\n    ft: {{netft: {{address: 127.0.0.1, calibration: !given {{counts_per_force: 10, counts_per_torque: 20}}}}}}\n    gripper: mock\n    tool: {{tcp_in_sensor: {{xyz: [0, 0, 0.1]}}, mass: 2.0, com: [0, 0, 0.05]}}\n{REST}"
         ));
         match &plan(&c, false).expect("plans")[0] {
             Plan::Netft { config, weight, .. } => {

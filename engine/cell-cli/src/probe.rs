@@ -46,7 +46,7 @@ pub fn run(path: &Path, seconds: f64) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     if failed.is_empty() {
-        out!("all {real} real devices answered");
+        out!("every real device answered ({real})");
         Ok(ExitCode::SUCCESS)
     } else {
         eprintln!("{} of {real} real devices did not answer:", failed.len());
