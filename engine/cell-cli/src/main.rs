@@ -1,7 +1,7 @@
 //! `bt-cell`: check a cell file against its devices (`probe`), or stand in for its real devices
 //! on loopback (`emulate`).
 //!
-//! Exit codes: see [`PROBE_EXIT_CODES`] and [`EMULATE_EXIT_CODES`].
+//! Exit codes: see [`PROBE_EXIT_CODES`] and [`EMULATE_HELP`] (also shown by `--help`).
 
 /// Prints to stdout, ignoring a closed pipe (`bt-cell probe ... | head` must not panic).
 macro_rules! out {
@@ -24,12 +24,12 @@ const PROBE_EXIT_CODES: &str = "Exit codes:
   1  a real device did not answer (each one is named, with the error)
   2  invalid input: the cell file (file:line:col) or an option";
 
-const EMULATE_EXIT_CODES: &str = "What the emulators play:
+const EMULATE_HELP: &str = "What the emulators play:
   netft    an ATI Net F/T box (RDT at 1 kHz, READCALINFO, netftapi2.xml with serial number
            EMULATED-<ROLE>): a constant wrench, the weight of the tool after the sensor
-           (devices.<role>.tool.mass, else 0.9 kg) along -z of the sensor, plus uniform noise of
-           +/-0.05 N and +/-0.002 N*m refreshed at 100 Hz; the cell's given calibration, else
-           1000000 counts per N and per N*m
+           (devices.<role>.tool.mass, else 0.9 kg) along +z of the sensor (its z axis points to
+           the tool hanging below it), plus uniform noise of +/-0.05 N and +/-0.002 N*m drawn
+           anew every 10 ms; the cell's given calibration, else 1000000 counts per N and per N*m
   robotiq  a Robotiq 2F-85 (Modbus RTU over TCP, or over a pty with --pty) on the cell's slave
            id: open fingers, nothing between them, activates in 50 ms when asked
 
@@ -66,7 +66,7 @@ enum Command {
         seconds: f64,
     },
     /// Serve a loopback emulator for every real device of the cell, until Ctrl-C or SIGTERM.
-    #[command(after_help = EMULATE_EXIT_CODES)]
+    #[command(after_help = EMULATE_HELP)]
     Emulate {
         /// The cell file (see trees/cells/).
         cell: PathBuf,

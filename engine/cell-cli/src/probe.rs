@@ -10,6 +10,7 @@ use driver_netft::{CalibrationSource, NetFtInfo, NetFtSensor};
 use driver_robotiq::registers::ActivationStatus;
 use driver_robotiq::serial::SerialTransport;
 use driver_robotiq::{RobotiqGripper, TcpTransport, Transport};
+use std::net::{IpAddr, Ipv6Addr, SocketAddr};
 use std::path::Path;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -78,8 +79,12 @@ fn ms(d: Duration) -> String {
 }
 
 fn probe_netft(p: &str, s: &NetFtSettings, interval: Duration) -> Result<(), String> {
-    let config = s.config();
+    let mut config = s.config();
     let ip = config.address;
+    // The driver's default local socket is IPv4 (0.0.0.0:0), which cannot reach an IPv6 box.
+    if ip.is_ipv6() {
+        config.local = SocketAddr::new(IpAddr::V6(Ipv6Addr::UNSPECIFIED), 0);
+    }
     out!(
         "{p}: ATI Net F/T at {ip} (RDT udp {}, READCALINFO tcp {}, netftapi2.xml http {})",
         config.rdt_port,
