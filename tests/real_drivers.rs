@@ -78,7 +78,17 @@ fn run_tree(tree: &Path, shared: &SharedCell, world: &mut dyn World) -> Ran {
     let mut loaded =
         bt_yaml::load_file(tree, &registry).unwrap_or_else(|d| panic!("{}", bt_yaml::render(&d)));
     let mut rec = Recorder::default();
-    let out = bt_host::run(&mut loaded.tree, shared, world, &bounded(), &mut rec);
+    // Real devices: the wall-clock runtime (the force loop on its own thread).
+    let out = bt_host::run_realtime(
+        &mut loaded.tree,
+        shared,
+        world,
+        &bounded(),
+        &mut rec,
+        &mut bt_host::NoHooks,
+    );
+    let force = out.force_loop.as_ref().expect("the force loop ran");
+    assert!(force.cycles > 0, "{}", force.summary());
     Ran {
         status: out.status,
         log: rec.events.iter().map(event_line).collect(),
@@ -286,15 +296,14 @@ devices:
     CellFile::parse(&text, "netft_loopback.yaml").unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Connects the cell file's left Net F/T, with its UDP socket on 127.0.0.1. (`CellFile::build`
-/// would bind it to 0.0.0.0: the `netft` backend has no setting for the local address, see the
-/// report; these tests bind loopback only.)
+/// Connects the cell file's left Net F/T through the backend's own configuration, whose UDP
+/// socket is on 127.0.0.1 for a box on loopback (checked).
 fn connect_netft(file: &CellFile, clock: SharedClock) -> NetFtSensor {
     let FtBackend::Netft(settings) = &file.devices.left.ft else {
         panic!("the left F/T is not `netft`");
     };
-    let mut config = settings.config();
-    config.local = SocketAddr::new(LOOPBACK, 0);
+    let config = settings.config();
+    assert_eq!(config.local, SocketAddr::new(LOOPBACK, 0));
     NetFtSensor::connect(config, clock).expect("connects to the emulator")
 }
 
@@ -302,6 +311,15 @@ fn connect_netft(file: &CellFile, clock: SharedClock) -> NetFtSensor {
 /// left, the tool on the force controller, the wall clock), with `netft` connected on loopback.
 /// With `arm: false` the left role has only its F/T sensor (and gripper).
 fn netft_host_cell(file: &CellFile, arm: bool) -> (SharedCell, WallWorld, Arc<WallClock>) {
+    let (shared, world, clock, _) = netft_host_cell_with_mock(file, arm);
+    (shared, world, clock)
+}
+
+/// [`netft_host_cell`], and the mock devices, to inspect.
+fn netft_host_cell_with_mock(
+    file: &CellFile,
+    arm: bool,
+) -> (SharedCell, WallWorld, Arc<WallClock>, MockCell) {
     let mock = MockCell::new();
     let clock = Arc::new(WallClock::new());
     let mut cell = Cell::new(clock.clone());
@@ -339,17 +357,15 @@ fn netft_host_cell(file: &CellFile, arm: bool) -> (SharedCell, WallWorld, Arc<Wa
     );
     cell.add_gripper("right", mock.boxed_gripper(Side::Right));
     cell.set_tracker(mock.boxed_tracker());
-    let world = WallWorld::new(clock.clone(), Some(mock));
-    (Arc::new(Mutex::new(cell)), world, clock)
+    let world = WallWorld::new(clock.clone(), Some(mock.clone()));
+    (Arc::new(Mutex::new(cell)), world, clock, mock)
 }
 
 /// The counts per N the driver should use for this file (given, or read from the box).
 fn file_cpf(file: &CellFile) -> u32 {
     match &file.devices.left.ft {
-        FtBackend::Netft(s) => match s.calibration {
-            cell_assembly::backends::netft::NetFtCalibration::Given {
-                counts_per_force, ..
-            } => counts_per_force,
+        FtBackend::Netft(s) => match (s.calibration, s.counts_per_force) {
+            (cell_assembly::backends::netft::NetFtCalibration::Given, Some(cpf)) => cpf,
             _ => CPF,
         },
         _ => unreachable!(),
@@ -415,12 +431,11 @@ fn a_given_calibration_in_the_cell_file_is_the_one_the_driver_uses() {
     let emu = netft_emulator();
     emu.set_wrench(&wrench([4.0, 0.0, -8.0], [0.0, 0.5, 0.0]));
     // A commissioning record that says twice the box's factors: readings are half, and the box
-    // is not asked. (`given` is read only as a YAML tag, `!given {...}`; the map form
-    // `{given: {...}}` that the schema describes is refused: see the report.)
+    // is not asked.
     let file = netft_cell_file(
         &emu,
         &format!(
-            "!given {{counts_per_force: {}, counts_per_torque: {}}}",
+            "given\n        counts_per_force: {}\n        counts_per_torque: {}",
             2 * CPF,
             2 * CPT
         ),
@@ -529,4 +544,106 @@ fn a_tare_on_a_sensor_without_an_arm_is_the_boxs_software_bias() {
         "{r:?} vs {want:?}"
     );
     assert!((r.wrench.force.x - 0.5).abs() < 1e-5 && (r.wrench.force.z + 1.0).abs() < 1e-5);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Faults mid-run: the watchdogs
+// ---------------------------------------------------------------------------------------------
+
+/// Runs the 10 s slow move, makes a device go silent after 1 s (`silence`), and checks the
+/// protective stop: the tree fails within 3 s, the reason names the device, the arm's last
+/// command is a stop, and the reason is on the failing leaf.
+fn slow_move_with_silence(
+    shared: &SharedCell,
+    world: &mut dyn World,
+    mock: &MockCell,
+    silence: impl FnOnce() + Send,
+    reason: &str,
+) {
+    let started = Instant::now();
+    let ran = std::thread::scope(|s| {
+        s.spawn(|| {
+            std::thread::sleep(Duration::from_secs(1));
+            silence();
+        });
+        run_tree(&trees_dir().join("examples/slow_move.yaml"), shared, world)
+    });
+    assert_eq!(ran.status, Status::Failure, "{:#?}", ran.log);
+    assert!(
+        started.elapsed() < Duration::from_secs(4),
+        "stopped at the fault, not at the end of the move: {:?}",
+        started.elapsed()
+    );
+    let stops = lock_cell(shared).protective_stops();
+    assert!(
+        stops
+            .iter()
+            .any(|(role, why)| role == "left" && why.contains(reason)),
+        "{stops:?}"
+    );
+    let last = mock.arm(Side::Left).last_command().expect("the arm moved");
+    assert!(
+        matches!(last.command, driver_mock::ArmCommand::Stop),
+        "{last:?}"
+    );
+    assert!(
+        ran.errors()
+            .iter()
+            .any(|e| e.contains("protective stop on `left`") && e.contains(reason)),
+        "{:?}",
+        ran.errors()
+    );
+}
+
+#[test]
+fn an_ft_stream_that_stops_mid_run_ends_in_a_protective_stop() {
+    let emu = netft_emulator();
+    let file = netft_cell_file(&emu, "auto");
+    let (shared, mut world, _clock, mock) = netft_host_cell_with_mock(&file, true);
+    slow_move_with_silence(
+        &shared,
+        &mut world,
+        &mock,
+        || emu.set_silent(true),
+        "F/T sensor `left`",
+    );
+}
+
+#[test]
+fn a_gripper_that_stops_answering_mid_run_ends_in_a_protective_stop() {
+    let emu = gripper_emulator();
+    let file = gripper_cell_file(emu.local_addr());
+    let cell_assembly::GripperBackend::Robotiq(settings) = &file.devices.left.gripper else {
+        panic!("the left gripper is robotiq");
+    };
+    // The cell CellFile::build makes, by hand, to keep the mock arm for inspection.
+    let mock = MockCell::new();
+    let clock = Arc::new(WallClock::new());
+    let mut cell = Cell::new(clock.clone());
+    for (role, side) in [("left", Side::Left), ("right", Side::Right)] {
+        cell.add_ft(role, mock.boxed_ft(side));
+        cell.add_arm(
+            role,
+            mock.boxed_arm(side),
+            MockCell::base_pose(side),
+            Workspace::vs060_default(),
+        );
+    }
+    cell.add_gripper(
+        "left",
+        settings
+            .connect(clock.clone())
+            .expect("the gripper answers"),
+    );
+    cell.add_gripper("right", mock.boxed_gripper(Side::Right));
+    cell.set_tracker(mock.boxed_tracker());
+    let shared: SharedCell = Arc::new(Mutex::new(cell));
+    let mut world = WallWorld::new(clock, Some(mock.clone()));
+    slow_move_with_silence(
+        &shared,
+        &mut world,
+        &mock,
+        || emu.set_silent(true),
+        "gripper `left`",
+    );
 }

@@ -88,12 +88,9 @@ fn plan_netft(d: &Device<'_>, s: &NetFtSettings) -> Result<Plan, String> {
             s.address
         ));
     }
-    let calibration = match s.calibration {
+    let calibration = match (s.calibration, s.counts_per_force, s.counts_per_torque) {
         // The driver will use these factors without asking: the emulator must count with them.
-        NetFtCalibration::Given {
-            counts_per_force,
-            counts_per_torque,
-        } => Calibration::si(counts_per_force, counts_per_torque),
+        (NetFtCalibration::Given, Some(f), Some(t)) => Calibration::si(f, t),
         _ => EmulatorConfig::default().calibration,
     };
     let mass = d
@@ -379,7 +376,7 @@ mod tests {
     #[test]
     fn other_addresses_and_fixed_serial_paths_are_refused_all_at_once() {
         let c = cell(
-            "  left:\n    arm: mock\n    ft: {netft: {address: 192.0.2.1}}\n    gripper: {robotiq: {tcp: \"gripper.lab:54321\"}}\n  right:\n    arm: mock\n    ft: {netft: {address: 10.1.2.3, calibration: !given {counts_per_force: 10, counts_per_torque: 20}}}\n    gripper: {robotiq: {serial: /dev/ttyUSB0}}\n  tracker: mock\n",
+            "  left:\n    arm: mock\n    ft: {netft: {address: 192.0.2.1}}\n    gripper: {robotiq: {tcp: \"gripper.lab:54321\"}}\n  right:\n    arm: mock\n    ft: {netft: {address: 10.1.2.3, calibration: given, counts_per_force: 10, counts_per_torque: 20}}\n    gripper: {robotiq: {serial: /dev/ttyUSB0}}\n  tracker: mock\n",
         );
         let errors = plan(&c, false).unwrap_err();
         assert_eq!(errors.len(), 4, "{errors:?}");
@@ -403,7 +400,7 @@ mod tests {
     #[test]
     fn a_given_calibration_and_the_tool_mass_are_what_the_emulator_plays() {
         let c = cell(&format!(
-            "  left:\n    arm: mock\n    ft: {{netft: {{address: 127.0.0.1, calibration: !given {{counts_per_force: 10, counts_per_torque: 20}}}}}}\n    gripper: mock\n    tool: {{tcp_in_sensor: {{xyz: [0, 0, 0.1]}}, mass: 2.0, com: [0, 0, 0.05]}}\n{REST}"
+            "  left:\n    arm: mock\n    ft: {{netft: {{address: 127.0.0.1, calibration: given, counts_per_force: 10, counts_per_torque: 20}}}}\n    gripper: mock\n    tool: {{tcp_in_sensor: {{xyz: [0, 0, 0.1]}}, mass: 2.0, com: [0, 0, 0.05]}}\n{REST}"
         ));
         match &plan(&c, false).expect("plans")[0] {
             Plan::Netft { config, weight, .. } => {

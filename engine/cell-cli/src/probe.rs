@@ -104,7 +104,7 @@ fn probe_netft(p: &str, s: &NetFtSettings, interval: Duration) -> Result<(), Str
         NetFtCalibration::Auto => "auto: READCALINFO, then netftapi2.xml",
         NetFtCalibration::Calinfo => "calinfo",
         NetFtCalibration::Xml => "xml",
-        NetFtCalibration::Given { .. } => "given in the cell file",
+        NetFtCalibration::Given => "given in the cell file",
     };
     let sensor = NetFtSensor::connect(config.clone(), clock()).map_err(|e| e.to_string())?;
     let cal = sensor.calibration();

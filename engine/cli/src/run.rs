@@ -383,7 +383,11 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
         out!("tree loop  {}", s.summary());
     }
     out!("ticks      {ticks} at {} Hz", cli.rate);
-    out!("sim time   {:.3} s", now.as_secs_f64());
+    if cell.wall_clock {
+        out!("run time   {:.3} s (wall clock)", now.as_secs_f64());
+    } else {
+        out!("sim time   {:.3} s", now.as_secs_f64());
+    }
     let rtf = if wall.as_secs_f64() > 0.0 {
         now.as_secs_f64() / wall.as_secs_f64()
     } else {
