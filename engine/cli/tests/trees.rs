@@ -184,3 +184,64 @@ fn committed_cell_schema_matches_and_cell_files_validate() {
         .is_valid(&serde_json::json!({"name": "x", "devices": {"left": {"arm": "teleport"}}}));
     assert!(!bad, "an unknown driver must not validate");
 }
+
+#[test]
+fn the_paper_task_validates_against_the_real_cell_without_connecting() {
+    // `--validate` only parses the cell file: the placeholder addresses are never contacted.
+    let out = bt_run()
+        .args([
+            "trees/pin_insertion.yaml",
+            "--validate",
+            "--cell",
+            "trees/cells/paper_real.yaml",
+        ])
+        .current_dir(root())
+        .output()
+        .expect("runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("valid"), "{stderr}");
+    assert!(
+        !stderr.contains("Net F/T at"),
+        "nothing connected: {stderr}"
+    );
+}
+
+#[test]
+fn a_misspelt_backend_or_a_bad_address_is_refused_with_a_location() {
+    let dir = std::env::temp_dir().join(format!("bt-run-cells-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp");
+    for (name, text, line, want) in [
+        (
+            "misspelt.yaml",
+            "name: x\ndevices:\n  left:\n    arm: mock\n    ft: {netf: {address: 127.0.0.1}}\n",
+            5,
+            "unknown variant `netf`",
+        ),
+        (
+            "address.yaml",
+            "name: x\ndevices:\n  left:\n    arm: mock\n    ft: {netft: {address: 127.0.0.300}}\n",
+            5,
+            "invalid IP address",
+        ),
+    ] {
+        let p = dir.join(name);
+        std::fs::write(&p, text).expect("write");
+        let out = bt_run()
+            .args(["trees/examples/try_catch.yaml", "--validate", "--cell"])
+            .arg(&p)
+            .current_dir(root())
+            .output()
+            .expect("runs");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.contains(&format!("{}:{line}:", p.display())) && stderr.contains(want),
+            "{stderr}"
+        );
+    }
+}
