@@ -183,6 +183,9 @@ struct Hooks {
     /// With `--trace`: the cell to sample, and the samples (time, role, signals).
     sample: Option<bt_host::SharedCell>,
     samples: Vec<(Duration, String, bt_host::ArmSignals)>,
+    /// With `--trace` on the wall clock: the force loop's missed deadlines, per tick.
+    misses: Vec<(Duration, u64)>,
+    wall_clock: bool,
 }
 
 impl bt_host::RunHooks for Hooks {
@@ -193,6 +196,9 @@ impl bt_host::RunHooks for Hooks {
                 if let Ok(s) = c.signals(&role) {
                     self.samples.push((now, role, s));
                 }
+            }
+            if self.wall_clock {
+                self.misses.push((now, c.deadline_misses()));
             }
         }
         if self.clock == ClockKind::Wall {
@@ -288,6 +294,8 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
         world_start: cell.world.now(),
         sample: cli.trace.as_ref().map(|_| cell.shared.clone()),
         samples: Vec::new(),
+        misses: Vec::new(),
+        wall_clock: cell.wall_clock,
     };
     let result = {
         let mut sinks: Vec<&mut dyn EventSink> = vec![&mut live, &mut stats, &mut timeline];
@@ -323,6 +331,13 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
         e.finish().context("writing the events file")?;
     }
     if let Some(t) = trace.as_mut() {
+        for (time, n) in &hooks.misses {
+            t.counter(
+                "force loop missed deadlines",
+                *time,
+                &[("missed", *n as f64)],
+            );
+        }
         // The force profile under the primitives, as Perfetto counters.
         for (time, role, s) in &hooks.samples {
             t.counter(

@@ -39,12 +39,15 @@ devices:
 fn a_silent_ft_stream_mid_run_is_a_protective_stop_and_exit_1() {
     let emu = NetFtEmulator::start().expect("the emulator binds 127.0.0.1");
     let cell = cell_file(&emu);
+    let trace = cell.with_extension("trace.json");
     let started = Instant::now();
     let child = Command::new(env!("CARGO_BIN_EXE_bt-run"))
         .current_dir(root())
         .arg("trees/examples/slow_move.yaml")
         .arg("--cell")
         .arg(&cell)
+        .arg("--trace")
+        .arg(&trace)
         .arg("--quiet")
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
@@ -71,4 +74,10 @@ fn a_silent_ft_stream_mid_run_is_a_protective_stop_and_exit_1() {
         "the loop statistics: {stdout}"
     );
     assert!(!stderr.contains("panicked"), "{stderr}");
+    // The force loop's missed deadlines are a trace counter too.
+    let trace = std::fs::read_to_string(&trace).expect("the trace was written");
+    assert!(
+        trace.contains("force loop missed deadlines"),
+        "{trace:.300}"
+    );
 }

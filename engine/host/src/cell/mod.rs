@@ -68,6 +68,9 @@ pub struct Cell {
     control_period: Duration,
     staleness: Staleness,
     watchdog: watchdog::State,
+    /// Wall clock: the force loop's missed deadlines so far (the runtime counts them here, so
+    /// a trace can sample them between ticks).
+    deadline_misses: u64,
 }
 
 /// The cell as leaves share it.
@@ -112,6 +115,7 @@ impl Cell {
             control_period: Duration::from_millis(1),
             staleness: Staleness::default(),
             watchdog: watchdog::State::default(),
+            deadline_misses: 0,
         }
     }
 
@@ -218,6 +222,15 @@ impl Cell {
 
     pub fn now(&self) -> Duration {
         self.clock.now()
+    }
+
+    /// The force loop's missed deadlines so far (wall clock; 0 on the sim clock).
+    pub fn deadline_misses(&self) -> u64 {
+        self.deadline_misses
+    }
+
+    pub(crate) fn count_deadline_miss(&mut self) {
+        self.deadline_misses += 1;
     }
 
     /// The cell's clock, to read time without taking the cell's lock.

@@ -170,6 +170,9 @@ fn force_loop(
         world.advance(period);
         {
             let mut c = lock_cell(cell);
+            if consecutive > 0 {
+                c.count_deadline_miss();
+            }
             if consecutive > cfg.max_consecutive_misses && !latched {
                 latched = true;
                 c.latch_all(&format!(
