@@ -30,6 +30,13 @@ impl PoseConfig {
             .chain(self.rpy.iter())
             .all(|v| v.is_finite())
     }
+
+    /// Finite, within 100 m of the origin and 100 rad: anything else is a typo, not a cell.
+    fn is_plausible(&self) -> bool {
+        self.is_finite()
+            && self.xyz.iter().all(|v| v.abs() <= 100.0)
+            && self.rpy.iter().all(|v| v.abs() <= 100.0)
+    }
 }
 
 /// One arm: where it stands and how its servo behaves.
@@ -351,14 +358,39 @@ impl SimConfig {
                 reason: format!("{} s is longer than 10 ms", self.control_period),
             });
         }
-        for (name, a) in [("left", &self.left), ("right", &self.right)] {
-            if !a.base.is_finite() || !a.home_tool.is_finite() {
-                return Err(ConfigError::Invalid {
-                    field: "arm pose",
-                    reason: format!("{name}: pose is not finite"),
-                });
+        let pose = |field: &'static str, p: &PoseConfig| -> Result<(), ConfigError> {
+            if p.is_plausible() {
+                Ok(())
+            } else {
+                Err(ConfigError::Invalid {
+                    field,
+                    reason: format!(
+                        "xyz {:?} rpy {:?} must be finite, within 100 m and 100 rad",
+                        p.xyz, p.rpy
+                    ),
+                })
             }
-            pos("servo_lag", a.servo_lag)?;
+        };
+        let finite3 = |field: &'static str, v: &[f64; 3], max: f64| -> Result<(), ConfigError> {
+            match v.iter().position(|x| !(x.is_finite() && x.abs() <= max)) {
+                None => Ok(()),
+                Some(i) => Err(ConfigError::Invalid {
+                    field,
+                    reason: format!("element {i} is {}, not a finite value within {max}", v[i]),
+                }),
+            }
+        };
+        pose("left.base", &self.left.base)?;
+        pose("left.home_tool", &self.left.home_tool)?;
+        pos("left.servo_lag", self.left.servo_lag)?;
+        pose("right.base", &self.right.base)?;
+        pose("right.home_tool", &self.right.home_tool)?;
+        pos("right.servo_lag", self.right.servo_lag)?;
+        finite3("workspace.min", &self.workspace.min, 100.0)?;
+        finite3("workspace.max", &self.workspace.max, 100.0)?;
+        for seg in &self.tool.segments {
+            finite3("tool.segments", &seg.origin.xyz, 1.0)?;
+            finite3("tool.segments", &seg.origin.rpy, 100.0)?;
         }
         for i in 0..3 {
             if self.workspace.min[i].partial_cmp(&self.workspace.max[i])
@@ -414,8 +446,11 @@ impl SimConfig {
             });
         }
         pos("gripper.advance_peak_width", g.advance_peak_width)?;
+        nonneg("gripper.advance_peak", g.advance_peak)?;
         let f = &self.ft;
+        nonneg("ft.sensor_offset", f.sensor_offset)?;
         nonneg("ft.end_effector_mass", f.end_effector_mass)?;
+        finite3("ft.end_effector_com", &f.end_effector_com, 1.0)?;
         for v in f.noise_force.iter().chain(f.noise_torque.iter()) {
             nonneg("ft.noise", *v)?;
         }
@@ -427,6 +462,22 @@ impl SimConfig {
         nonneg("tracker.orientation_error_max", t.orientation_error_max)?;
         nonneg("tracker.position_jitter", t.position_jitter)?;
         nonneg("tracker.orientation_jitter", t.orientation_jitter)?;
+        let t = &self.table;
+        if !(t.top_z.is_finite() && t.top_z.abs() <= 100.0) {
+            return Err(ConfigError::Invalid {
+                field: "table.top_z",
+                reason: format!("{} is not a finite height within 100 m", t.top_z),
+            });
+        }
+        let e = t.extent;
+        if !(e.iter().all(|v| v.is_finite() && v.abs() <= 100.0) && e[0] < e[1] && e[2] < e[3]) {
+            return Err(ConfigError::Invalid {
+                field: "table.extent",
+                reason: format!(
+                    "{e:?} must be finite [xmin, xmax, ymin, ymax] with xmin < xmax and ymin < ymax"
+                ),
+            });
+        }
         let p = &self.pin;
         pos("pin.radius", p.radius)?;
         pos("pin.length", p.length)?;
@@ -475,13 +526,24 @@ impl SimConfig {
                 }
             }
         }
-        if !p.pose.is_finite() || !s.pose.is_finite() {
-            return Err(ConfigError::Invalid {
-                field: "object pose",
-                reason: "not finite".into(),
-            });
-        }
+        pose("pin.pose", &p.pose)?;
+        pose("stick.pose", &s.pose)?;
         Ok(())
+    }
+}
+
+impl ConfigError {
+    /// The offending field's path in the `sim` section (`table.top_z`), when there is one.
+    pub fn field(&self) -> Option<String> {
+        match self {
+            ConfigError::NotPositive { field, .. }
+            | ConfigError::Negative { field, .. }
+            | ConfigError::Invalid { field, .. } => Some(field.to_string()),
+            ConfigError::PinDoesNotFit { .. } => Some("stick.hole_diameter".into()),
+            ConfigError::HoleOutsideStick { index } => Some(format!("stick.holes.{index}")),
+            ConfigError::HolesOverlap { second, .. } => Some(format!("stick.holes.{second}")),
+            ConfigError::HomeUnreachable { side, .. } => Some(format!("{side}.home_tool")),
+        }
     }
 }
 

@@ -182,8 +182,21 @@ impl CellFile {
             ));
         }
         if let Some(sim) = &self.sim {
-            sim.validate()
-                .map_err(|e| (vec![Seg::Key("sim".into())], format!("sim: {e}")))?;
+            sim.validate().map_err(|e| {
+                let mut path = vec![Seg::Key("sim".into())];
+                for part in e.field().iter().flat_map(|f| f.split('.')) {
+                    path.push(match part.parse::<usize>() {
+                        Ok(i) => Seg::Index(i),
+                        Err(_) => Seg::Key(part.into()),
+                    });
+                }
+                // The error's text starts with its field (`table.top_z: ...`).
+                let message = match e.field() {
+                    Some(f) if e.to_string().starts_with(&f) => format!("sim.{e}"),
+                    _ => format!("sim: {e}"),
+                };
+                (path, message)
+            })?;
         }
         let r = &self.runtime;
         let n = 1000.0 / r.control_rate_hz;
@@ -342,6 +355,60 @@ mod tests {
         );
         let c = CellFile::parse(&yaml, "c.yaml").expect("parses");
         assert_eq!(c.sim, Some(SimConfig::paper()));
+    }
+
+    #[test]
+    fn bad_sim_figures_are_refused_at_the_field() {
+        let paper = serde_yaml_ng::to_string(&SimConfig::paper()).unwrap();
+        let indented: String = paper.lines().map(|l| format!("  {l}\n")).collect();
+        let file = format!("name: x\nsim:\n{indented}");
+        CellFile::parse(&file, "c.yaml").expect("the paper's scene parses");
+        for (needle, replacement, field) in [
+            ("top_z: ", "top_z: .nan #", "sim.table.top_z"),
+            (
+                "advance_peak: ",
+                "advance_peak: .nan #",
+                "sim.gripper.advance_peak",
+            ),
+            (
+                "sensor_offset: ",
+                "sensor_offset: .nan #",
+                "sim.ft.sensor_offset",
+            ),
+        ] {
+            let i = file.find(needle).expect(needle);
+            let bad = format!("{}{replacement}{}", &file[..i], &file[i + needle.len()..]);
+            let e = CellFile::parse(&bad, "c.yaml").unwrap_err();
+            assert!(e.message.starts_with(field), "{e}");
+            let line = bad[..i].matches('\n').count() + 1;
+            assert_eq!(e.location.map(|l| l.0), Some(line), "{e}");
+        }
+        let mut s = SimConfig::paper();
+        s.table.extent = [1.0, -1.0, -1.0, 1.0];
+        assert!(
+            s.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("xmin < xmax")
+        );
+        let mut s = SimConfig::paper();
+        s.ft.end_effector_com[1] = f64::NAN;
+        assert_eq!(
+            s.validate().unwrap_err().field().as_deref(),
+            Some("ft.end_effector_com")
+        );
+        let mut s = SimConfig::paper();
+        s.tool.segments[0].origin.xyz[2] = 1e308;
+        assert_eq!(
+            s.validate().unwrap_err().field().as_deref(),
+            Some("tool.segments")
+        );
+        let mut s = SimConfig::paper();
+        s.pin.pose.xyz[0] = 1e308;
+        assert_eq!(
+            s.validate().unwrap_err().field().as_deref(),
+            Some("pin.pose")
+        );
     }
 
     #[test]
