@@ -351,11 +351,24 @@ impl SimConfig {
                 Err(ConfigError::Negative { field, value: v })
             }
         };
+        // Sizes bound the simulator's work (contact probes per millimetre, substeps): a typo such
+        // as `length: 1e308` must be refused, not tried.
+        let dim = |field: &'static str, v: f64, max: f64| -> Result<(), ConfigError> {
+            pos(field, v)?;
+            if v <= max {
+                Ok(())
+            } else {
+                Err(ConfigError::Invalid {
+                    field,
+                    reason: format!("{v} is larger than the simulator handles ({max})"),
+                })
+            }
+        };
         pos("control_period", self.control_period)?;
-        if self.control_period > 0.01 {
+        if !(1e-4..=0.01).contains(&self.control_period) {
             return Err(ConfigError::Invalid {
                 field: "control_period",
-                reason: format!("{} s is longer than 10 ms", self.control_period),
+                reason: format!("{} s is outside [0.1 ms, 10 ms]", self.control_period),
             });
         }
         let pose = |field: &'static str, p: &PoseConfig| -> Result<(), ConfigError> {
@@ -407,7 +420,7 @@ impl SimConfig {
         pos("compliance.axial_stiffness", c.axial_stiffness)?;
         nonneg("compliance.damping_ratio", c.damping_ratio)?;
         pos("compliance.mass", c.mass)?;
-        pos("compliance.max_deflection", c.max_deflection)?;
+        dim("compliance.max_deflection", c.max_deflection, 0.1)?;
         let k = &self.contact;
         pos("contact.stiffness", k.stiffness)?;
         nonneg("contact.damping_ratio", k.damping_ratio)?;
@@ -424,6 +437,12 @@ impl SimConfig {
                 ),
             });
         }
+        if k.max_substeps > 10_000 {
+            return Err(ConfigError::Invalid {
+                field: "contact.max_substeps",
+                reason: format!("{} is more than 10000 substeps per step", k.max_substeps),
+            });
+        }
         if k.max_substeps == 0 {
             return Err(ConfigError::NotPositive {
                 field: "contact.max_substeps",
@@ -431,9 +450,9 @@ impl SimConfig {
             });
         }
         let g = &self.gripper;
-        pos("gripper.pad_width", g.pad_width)?;
-        pos("gripper.pad_length", g.pad_length)?;
-        pos("gripper.tip_probe_radius", g.tip_probe_radius)?;
+        dim("gripper.pad_width", g.pad_width, 0.1)?;
+        dim("gripper.pad_length", g.pad_length, 0.2)?;
+        dim("gripper.tip_probe_radius", g.tip_probe_radius, 0.05)?;
         nonneg("gripper.grasp_friction", g.grasp_friction)?;
         nonneg("gripper.min_grasp_depth", g.min_grasp_depth)?;
         nonneg("gripper.min_grasp_overlap", g.min_grasp_overlap)?;
@@ -445,7 +464,7 @@ impl SimConfig {
                 reason: format!("{} m is beyond the 85 mm stroke", g.initial_width),
             });
         }
-        pos("gripper.advance_peak_width", g.advance_peak_width)?;
+        dim("gripper.advance_peak_width", g.advance_peak_width, 0.085)?;
         nonneg("gripper.advance_peak", g.advance_peak)?;
         let f = &self.ft;
         nonneg("ft.sensor_offset", f.sensor_offset)?;
@@ -457,7 +476,7 @@ impl SimConfig {
         nonneg("ft.offset_force_max", f.offset_force_max)?;
         nonneg("ft.offset_torque_max", f.offset_torque_max)?;
         let t = &self.tracker;
-        pos("tracker.rate_hz", t.rate_hz)?;
+        dim("tracker.rate_hz", t.rate_hz, 10000.0)?;
         nonneg("tracker.position_error_max", t.position_error_max)?;
         nonneg("tracker.orientation_error_max", t.orientation_error_max)?;
         nonneg("tracker.position_jitter", t.position_jitter)?;
@@ -479,9 +498,9 @@ impl SimConfig {
             });
         }
         let p = &self.pin;
-        pos("pin.radius", p.radius)?;
-        pos("pin.length", p.length)?;
-        pos("pin.mass", p.mass)?;
+        dim("pin.radius", p.radius, 0.1)?;
+        dim("pin.length", p.length, 0.5)?;
+        dim("pin.mass", p.mass, 100.0)?;
         nonneg("pin.edge_radius", p.edge_radius)?;
         if 2.0 * p.edge_radius >= p.radius.min(p.length / 2.0) {
             return Err(ConfigError::Invalid {
@@ -491,11 +510,11 @@ impl SimConfig {
         }
         let s = &self.stick;
         for v in s.size {
-            pos("stick.size", v)?;
+            dim("stick.size", v, 2.0)?;
         }
-        pos("stick.mass", s.mass)?;
-        pos("stick.hole_diameter", s.hole_diameter)?;
-        pos("stick.hole_depth", s.hole_depth)?;
+        dim("stick.mass", s.mass, 100.0)?;
+        dim("stick.hole_diameter", s.hole_diameter, 0.2)?;
+        dim("stick.hole_depth", s.hole_depth, 0.5)?;
         nonneg("stick.hole_edge_radius", s.hole_edge_radius)?;
         if s.hole_depth >= s.size[2] {
             return Err(ConfigError::Invalid {
