@@ -117,6 +117,9 @@ pub struct RuntimeConfig {
     pub gripper_stale_ms: f64,
     #[serde(default = "default_arm_stale")]
     pub arm_stale_ms: f64,
+    /// A tracked body's pose older than this is an error when it is read, ms.
+    #[serde(default = "default_tracker_stale")]
+    pub tracker_stale_ms: f64,
 }
 
 fn default_control_rate() -> f64 {
@@ -137,6 +140,9 @@ fn default_gripper_stale() -> f64 {
 fn default_arm_stale() -> f64 {
     100.0
 }
+fn default_tracker_stale() -> f64 {
+    100.0
+}
 
 impl Default for RuntimeConfig {
     fn default() -> Self {
@@ -147,6 +153,7 @@ impl Default for RuntimeConfig {
             ft_stale_ms: default_ft_stale(),
             gripper_stale_ms: default_gripper_stale(),
             arm_stale_ms: default_arm_stale(),
+            tracker_stale_ms: default_tracker_stale(),
         }
     }
 }
@@ -171,6 +178,7 @@ impl RuntimeConfig {
             ft: ms(self.ft_stale_ms),
             gripper: ms(self.gripper_stale_ms),
             arm: ms(self.arm_stale_ms),
+            tracker: ms(self.tracker_stale_ms),
         }
     }
 }

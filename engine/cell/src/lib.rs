@@ -225,6 +225,7 @@ impl CellFile {
             ("ft_stale_ms", r.ft_stale_ms, 1e4),
             ("gripper_stale_ms", r.gripper_stale_ms, 1e5),
             ("arm_stale_ms", r.arm_stale_ms, 1e4),
+            ("tracker_stale_ms", r.tracker_stale_ms, 1e4),
         ] {
             if !(v.is_finite() && v > 0.0 && v <= max) {
                 return Err(rt(field, format!("must be in (0, {max}], got {v}")));

@@ -229,8 +229,8 @@ impl Cell {
         self.deadline_misses
     }
 
-    pub(crate) fn count_deadline_miss(&mut self) {
-        self.deadline_misses += 1;
+    pub(crate) fn count_deadline_misses(&mut self, n: u64) {
+        self.deadline_misses += n;
     }
 
     /// The cell's clock, to read time without taking the cell's lock.
@@ -602,8 +602,19 @@ impl Cell {
             .tracker
             .as_ref()
             .ok_or_else(|| no_such(DeviceKind::Tracker, "tracker"))?;
-        t.pose(body)
-            .map_err(|e| SafetyError::device(format!("tracker body `{body}`"), e))
+        let p = t
+            .pose(body)
+            .map_err(|e| SafetyError::device(format!("tracker body `{body}`"), e))?;
+        // The tracker is read per body, so its watchdog is here: a pose older than the limit is
+        // an error, never a fresh reading.
+        let age = self.clock.now().saturating_sub(p.stamp);
+        if p.valid && age > self.staleness.tracker {
+            return Err(SafetyError::device(
+                format!("tracker body `{body}`"),
+                driver_api::DeviceError::StaleData { age },
+            ));
+        }
+        Ok(p)
     }
 }
 

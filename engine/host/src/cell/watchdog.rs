@@ -18,6 +18,8 @@ pub struct Staleness {
     pub gripper: Duration,
     /// The arm's joint state.
     pub arm: Duration,
+    /// A tracked body's pose (checked on every read: a stale pose is an error, never fresh).
+    pub tracker: Duration,
 }
 
 impl Default for Staleness {
@@ -26,6 +28,7 @@ impl Default for Staleness {
             ft: Duration::from_millis(50),
             gripper: Duration::from_millis(500),
             arm: Duration::from_millis(100),
+            tracker: Duration::from_millis(100),
         }
     }
 }

@@ -160,34 +160,35 @@ fn force_loop(
         }
         last_start = Some(now);
         stats.cycles += 1;
-        if now.saturating_sub(next) > cfg.deadline_tolerance {
-            stats.missed += 1;
-            consecutive += 1;
+        let late = now.saturating_sub(next) > cfg.deadline_tolerance;
+        let mut missed_now = u64::from(late);
+        next += period;
+        let behind = clock.now().saturating_sub(next);
+        if behind > 10 * period {
+            // A stall (a slow device, or the process descheduled): the periods it covered are
+            // missed too; resume from now rather than run them back to back.
+            missed_now += (behind.as_nanos() / period.as_nanos().max(1)) as u64;
+            next = clock.now();
+        }
+        if missed_now > 0 {
+            stats.missed += missed_now;
+            consecutive += missed_now;
             stats.max_consecutive_missed = stats.max_consecutive_missed.max(consecutive);
         } else {
             consecutive = 0;
         }
         world.advance(period);
-        {
-            let mut c = lock_cell(cell);
-            if consecutive > 0 {
-                c.count_deadline_miss();
-            }
-            if consecutive > cfg.max_consecutive_misses && !latched {
-                latched = true;
-                c.latch_all(&format!(
-                    "the force loop missed {consecutive} consecutive deadlines ({} µs tolerance at {} µs)",
-                    cfg.deadline_tolerance.as_micros(),
-                    period.as_micros()
-                ));
-            }
-            c.step(now);
+        let mut c = lock_cell(cell);
+        c.count_deadline_misses(missed_now);
+        if consecutive > cfg.max_consecutive_misses && !latched {
+            latched = true;
+            c.latch_all(&format!(
+                "the force loop missed {consecutive} consecutive deadlines ({} µs tolerance at {} µs)",
+                cfg.deadline_tolerance.as_micros(),
+                period.as_micros()
+            ));
         }
-        next += period;
-        if clock.now() > next + 10 * period {
-            // A stall (the process was descheduled): resume from now; the misses are counted.
-            next = clock.now();
-        }
+        c.step(now);
     }
     stats
 }
