@@ -42,10 +42,13 @@ fn registry(cell: &SharedCell) -> Registry {
     registry
 }
 
-/// A wall-clock run, bounded: 10 s of world time at most.
+/// A wall-clock run, bounded: 10 s of world time at most. These tests are about devices, not
+/// deadlines: on a shared 2-core VM without real-time priority a stall of tens of ms happens,
+/// so the deadline latch is set out of reach (`engine/cell/tests/runtime.rs` tests it).
 fn bounded() -> RunConfig {
     RunConfig {
         max_time: Some(Duration::from_secs(10)),
+        max_consecutive_misses: 10_000,
         ..RunConfig::default()
     }
 }

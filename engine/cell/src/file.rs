@@ -106,7 +106,8 @@ pub struct RuntimeConfig {
     /// misses its deadline, µs.
     #[serde(default = "default_tolerance_us")]
     pub deadline_tolerance_us: f64,
-    /// Wall clock: more consecutive misses than this latch a protective stop on every arm.
+    /// Wall clock: more consecutive misses than this latch a protective stop on every arm (20
+    /// at 1 kHz: a 20 ms stall, while the arms hold their last setpoint).
     #[serde(default = "default_max_misses")]
     pub max_consecutive_misses: u64,
     /// The watchdogs' staleness limits, ms: the wrist F/T stream, the gripper's status, the
@@ -129,7 +130,7 @@ fn default_tolerance_us() -> f64 {
     500.0
 }
 fn default_max_misses() -> u64 {
-    5
+    20
 }
 fn default_ft_stale() -> f64 {
     50.0

@@ -23,6 +23,8 @@ devices:
       netft: {{address: 127.0.0.1, rdt_port: {}, calinfo_port: {}, http_port: {}}}
   right: {{arm: mock, ft: mock, gripper: mock}}
   tracker: mock
+# About the sensor, not deadlines: a shared test VM stalls for tens of ms at times.
+runtime: {{max_consecutive_misses: 10000}}
 ",
         emu.rdt_addr().port(),
         emu.calinfo_addr().port(),

@@ -39,7 +39,9 @@ pub struct RunConfig {
     /// Wall clock: a force-loop cycle that starts later than this after its release time
     /// misses its deadline.
     pub deadline_tolerance: Duration,
-    /// Wall clock: more consecutive misses than this latch a protective stop on every arm.
+    /// Wall clock: more consecutive misses than this latch a protective stop on every arm. The
+    /// default, 20 at 1 kHz, is a 20 ms stall: the arms hold their last setpoint meanwhile, and
+    /// the RC8's own slave-mode deadline (8 ms) is the next line of defence.
     pub max_consecutive_misses: u64,
 }
 
@@ -51,7 +53,7 @@ impl Default for RunConfig {
             max_ticks: None,
             max_time: Some(Duration::from_secs(600)),
             deadline_tolerance: Duration::from_micros(500),
-            max_consecutive_misses: 5,
+            max_consecutive_misses: 20,
         }
     }
 }
