@@ -53,6 +53,10 @@ impl LoopStats {
         for (i, &c) in self.histogram.iter().enumerate() {
             seen += c as u64;
             if seen >= want {
+                // The last bin holds everything longer: the maximum bounds it.
+                if i == BINS - 1 {
+                    return self.max_gap;
+                }
                 return Duration::from_nanos((i as u64 + 1) * BIN_NS).min(self.max_gap);
             }
         }
