@@ -177,12 +177,26 @@ fn ns(d: std::time::Duration) -> u64 {
     u64::try_from(d.as_nanos()).unwrap_or(u64::MAX)
 }
 
-unsafe extern "C" fn cb_now(ctx: *mut BtHostCtx) -> u64 {
+/// Runs a callback that returns a value rather than a code: a panic must not unwind into the
+/// plugin's frames (undefined behaviour across `extern "C"`), so it becomes `fallback`, with the
+/// message recorded for `last_error`.
+fn run_value<T>(ctx: *mut BtHostCtx, fallback: T, f: impl FnOnce(&mut HostCtx<'_, '_>) -> T) -> T {
     if ctx.is_null() {
-        return 0;
+        return fallback;
     }
     // SAFETY: see `hctx`.
-    ns(unsafe { hctx(ctx) }.leaf.now())
+    let h = unsafe { hctx(ctx) };
+    match catch_unwind(AssertUnwindSafe(|| f(&mut *h))) {
+        Ok(v) => v,
+        Err(_) => {
+            h.last_error = "host callback panicked".into();
+            fallback
+        }
+    }
+}
+
+unsafe extern "C" fn cb_now(ctx: *mut BtHostCtx) -> u64 {
+    run_value(ctx, 0, |h| ns(h.leaf.now()))
 }
 
 unsafe extern "C" fn cb_log(ctx: *mut BtHostCtx, level: BtLevel, msg: BtStr) {
@@ -215,12 +229,8 @@ unsafe extern "C" fn cb_log(ctx: *mut BtHostCtx, level: BtLevel, msg: BtStr) {
 }
 
 unsafe extern "C" fn cb_last_error(ctx: *mut BtHostCtx) -> BtStr {
-    if ctx.is_null() {
-        return BtStr::EMPTY;
-    }
-    // SAFETY: see `hctx`; the string lives in the context until the next call.
-    let h = unsafe { hctx(ctx) };
-    BtStr::new(&h.last_error)
+    // The string lives in the context until the next call.
+    run_value(ctx, BtStr::EMPTY, |h| BtStr::new(&h.last_error))
 }
 
 unsafe extern "C" fn cb_get_input(ctx: *mut BtHostCtx, port: BtStr, o: *mut BtValue) -> BtCode {
@@ -271,11 +281,7 @@ unsafe extern "C" fn cb_set_output(ctx: *mut BtHostCtx, port: BtStr, v: *const B
 }
 
 unsafe extern "C" fn cb_is_set(ctx: *mut BtHostCtx, port: BtStr) -> u8 {
-    if ctx.is_null() {
-        return 0;
-    }
-    // SAFETY: see `hctx`.
-    unsafe { hctx(ctx) }.leaf.is_set(&s(&port)) as u8
+    run_value(ctx, 0, |h| h.leaf.is_set(&s(&port)) as u8)
 }
 
 unsafe extern "C" fn cb_arm_move_cartesian(
