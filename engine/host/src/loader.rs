@@ -4,8 +4,12 @@
 //! table, manifests and function pointers point into it, live leaf instances and their vtables
 //! live in it, and a Rust cdylib's thread-locals and statics cannot be torn down safely. The
 //! memory cost is one mapping per plugin for the life of the process.
+//!
+//! **Libraries are loaded once per process.** Opened libraries and their tables are cached by
+//! canonical path, so a second `PluginSet` (e.g. one per trial of `bt-run --trials`) reuses the
+//! mapping and the table instead of opening the file and calling its entry point again.
 
-use crate::abi::PluginFactory;
+use crate::abi::{LeafFns, PluginFactory};
 use crate::cell::SharedCell;
 use crate::convert::{port_to_value, port_type};
 use bt_core::{
@@ -14,8 +18,9 @@ use bt_core::{
 };
 use bt_plugin_api::abi::*;
 use bt_plugin_api::{PortType, PortValue};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// Why plugins could not be loaded or registered.
 #[derive(Debug, thiserror::Error)]
@@ -24,9 +29,18 @@ pub enum LoadError {
     MissingFile(PathBuf),
     #[error("plugin directory `{0}` does not exist")]
     MissingDir(PathBuf),
+    #[error(
+        "plugin file `{0}` is a directory, not a library (a directory of plugins goes on the plugin search path)"
+    )]
+    IsDirectory(PathBuf),
+    #[error("plugin directory `{0}` is not a directory")]
+    NotADirectory(PathBuf),
     #[error("cannot load plugin library `{path}`: {message}")]
     LoadFailed { path: PathBuf, message: String },
-    #[error("`{path}` is not a bt plugin: it exports none of {tried:?}")]
+    #[error(
+        "`{path}` is not a bt plugin: it exports no entry symbol (looked for {})",
+        quoted(tried)
+    )]
     MissingSymbol { path: PathBuf, tried: Vec<String> },
     #[error(
         "`{path}` was built for plugin ABI v{found} (symbol `{symbol}`), but this host speaks v{expected}; rebuild the plugin against this bt-plugin-api"
@@ -66,6 +80,11 @@ pub enum LoadError {
         path: PathBuf,
         source: RegistryError,
     },
+}
+
+fn quoted(names: &[String]) -> String {
+    let q: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+    q.join(" and ")
 }
 
 /// A port as a manifest declares it, in owned form.
@@ -109,7 +128,7 @@ impl PrimitiveInfo {
 /// The loaded primitives, ready to register.
 #[derive(Default)]
 pub struct PluginSet {
-    entries: Vec<(PrimitiveInfo, LeafVTable)>,
+    entries: Vec<(PrimitiveInfo, LeafFns)>,
 }
 
 impl std::fmt::Debug for PluginSet {
@@ -188,6 +207,9 @@ impl PluginSearch {
     /// searched dir is skipped (dirs may hold other libraries); an explicit file must be a plugin.
     pub fn load(&self) -> Result<PluginSet, LoadError> {
         for d in &self.plugin_paths {
+            if d.is_file() {
+                return Err(LoadError::NotADirectory(d.clone()));
+            }
             if !d.is_dir() {
                 return Err(LoadError::MissingDir(d.clone()));
             }
@@ -216,24 +238,69 @@ impl PluginSearch {
             }
         }
         for f in &self.files {
-            if !f.is_file() {
-                return Err(LoadError::MissingFile(f.clone()));
-            }
             let c = f.canonicalize().unwrap_or_else(|_| f.clone());
             if !seen.contains(&c) {
-                seen.push(c.clone());
-                set.load_file(&c)?;
+                seen.push(c);
+                // The path as given, so that errors name what the user wrote.
+                set.load_file(f)?;
             }
         }
         Ok(set)
     }
 }
 
-/// Whether a path looks like a shared library of this platform.
+/// Whether a file in a searched directory is a plugin candidate: the platform's library naming
+/// rule, `lib<name>.so` on Linux (`<name>.dll` on Windows), not hidden. Other files, including
+/// versioned `libfoo.so.1` and `foo.so`, are ignored there; an explicit file is loaded whatever
+/// its name.
 pub fn is_library(p: &Path) -> bool {
-    p.is_file()
-        && p.extension()
-            .is_some_and(|e| e == std::env::consts::DLL_EXTENSION)
+    let Some(name) = p.file_name().and_then(|n| n.to_str()) else {
+        return false;
+    };
+    let suffix = std::env::consts::DLL_SUFFIX;
+    let Some(stem) = name
+        .strip_prefix(std::env::consts::DLL_PREFIX)
+        .and_then(|n| n.strip_suffix(suffix))
+    else {
+        return false;
+    };
+    !stem.is_empty() && !name.starts_with('.') && p.is_file()
+}
+
+/// A library opened by this process, and its table once its entry point returned one.
+struct Opened {
+    lib: &'static libloading::Library,
+    table: Option<&'static BtPluginTable>,
+}
+
+// SAFETY: the table is immutable static data in a never-unloaded library (see the module docs);
+// the cache only hands it out, it never writes through it.
+unsafe impl Send for Opened {}
+
+/// Every library this process opened, by canonical path.
+fn opened() -> std::sync::MutexGuard<'static, HashMap<PathBuf, Opened>> {
+    static CACHE: OnceLock<Mutex<HashMap<PathBuf, Opened>>> = OnceLock::new();
+    CACHE
+        .get_or_init(Default::default)
+        .lock()
+        // The map stays consistent whatever panicked while it was held: entries are inserted whole.
+        .unwrap_or_else(|e| e.into_inner())
+}
+
+/// An error and its sources, `: `-separated: libloading's "dlopen failed" carries dlerror's text
+/// ("invalid ELF header", "file too short") only in its source.
+fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut msg = e.to_string();
+    let mut src = e.source();
+    while let Some(s) = src {
+        let t = s.to_string();
+        if !msg.contains(&t) {
+            msg.push_str(": ");
+            msg.push_str(&t);
+        }
+        src = s.source();
+    }
+    msg
 }
 
 /// The crate name a library file was built from: `libprimitive_approach.so` → `primitive_approach`.
@@ -261,19 +328,58 @@ fn str_of(s: &BtStr) -> Result<String, String> {
 }
 
 impl PluginSet {
-    /// Loads one library file (any path: this is the explicit API).
+    /// Loads one library file (any path: this is the explicit API). A file this process already
+    /// loaded (same canonical path) is not opened again: its cached table is reused.
     pub fn load_file(&mut self, path: &Path) -> Result<(), LoadError> {
-        if !path.is_file() {
-            return Err(LoadError::MissingFile(path.to_path_buf()));
-        }
-        // SAFETY: loading a library runs its initialisers; loading plugins is the point, and only
-        // files from the configured search path or named explicitly are loaded.
-        let lib = unsafe { libloading::Library::new(path) }.map_err(|e| LoadError::LoadFailed {
+        let failed = |message: String| LoadError::LoadFailed {
             path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-        // Never unloaded; see the module docs.
-        let lib: &'static libloading::Library = Box::leak(Box::new(lib));
+            message,
+        };
+        match std::fs::metadata(path) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                return Err(LoadError::MissingFile(path.to_path_buf()));
+            }
+            Err(e) => return Err(failed(e.to_string())),
+            Ok(m) if m.is_dir() => return Err(LoadError::IsDirectory(path.to_path_buf())),
+            Ok(m) if !m.is_file() => return Err(failed("not a regular file".into())),
+            Ok(_) => {}
+        }
+        let canonical = path.canonicalize().map_err(|e| failed(e.to_string()))?;
+        let table = {
+            // Held across dlopen and the entry call, so that two threads loading one file open
+            // it once.
+            let mut cache = opened();
+            if let Some(t) = cache.get(&canonical).and_then(|o| o.table) {
+                t
+            } else {
+                let lib = match cache.get(&canonical) {
+                    Some(o) => o.lib,
+                    None => {
+                        // SAFETY: loading a library runs its initialisers; loading plugins is the
+                        // point, and only files from the search path or named explicitly are loaded.
+                        let lib = unsafe { libloading::Library::new(&canonical) }
+                            .map_err(|e| failed(error_chain(&e)))?;
+                        // Never unloaded; see the module docs.
+                        let lib: &'static libloading::Library = Box::leak(Box::new(lib));
+                        cache.insert(canonical.clone(), Opened { lib, table: None });
+                        lib
+                    }
+                };
+                let t = Self::call_entry(lib, path)?;
+                if let Some(o) = cache.get_mut(&canonical) {
+                    o.table = Some(t);
+                }
+                t
+            }
+        };
+        self.add_table(table, path.to_path_buf())
+    }
+
+    /// Finds the entry symbol in `lib` and calls it.
+    fn call_entry(
+        lib: &'static libloading::Library,
+        path: &Path,
+    ) -> Result<&'static BtPluginTable, LoadError> {
         let krate = crate_name_of(path);
         let tried = vec![
             entry_symbol_for(ABI_VERSION, &krate),
@@ -281,10 +387,21 @@ impl PluginSet {
         ];
         let mut entry = None;
         for name in &tried {
-            // SAFETY: the symbol's type is the ABI's entry signature by the naming contract.
-            if let Ok(sym) = unsafe { lib.get::<BtPluginEntry>(name.as_bytes()) } {
-                entry = Some(*sym);
-                break;
+            // SAFETY: the symbol's type is the ABI's entry signature by the naming contract;
+            // read as an `Option` so that a null symbol (a weak, undefined one) is `None`.
+            if let Ok(sym) = unsafe { lib.get::<Option<BtPluginEntry>>(name.as_bytes()) } {
+                match *sym {
+                    Some(f) => {
+                        entry = Some(f);
+                        break;
+                    }
+                    None => {
+                        return Err(LoadError::LoadFailed {
+                            path: path.to_path_buf(),
+                            message: format!("its entry symbol `{name}` is null"),
+                        });
+                    }
+                }
             }
         }
         let Some(entry) = entry else {
@@ -313,9 +430,26 @@ impl PluginSet {
                 path: path.to_path_buf(),
             });
         }
-        // SAFETY: non-null, points into the library's static.
-        let table: &'static BtPluginTable = unsafe { &*table };
-        self.add_table(table, path.to_path_buf())
+        if !table.is_aligned() {
+            return Err(LoadError::BadManifest {
+                path: path.to_path_buf(),
+                primitive: None,
+                message: "the plugin table is misaligned".into(),
+            });
+        }
+        // The header first, by raw reads: a table of another version may be shorter than ours.
+        // SAFETY: non-null and aligned; every version's table starts with these two fields.
+        let (found, size) = unsafe { ((*table).abi_version, (*table).size) };
+        if found != ABI_VERSION || size != std::mem::size_of::<BtPluginTable>() {
+            return Err(LoadError::AbiMismatch {
+                path: path.to_path_buf(),
+                found,
+                size,
+                expected: ABI_VERSION,
+            });
+        }
+        // SAFETY: non-null, aligned, of our size, and it points into the library's static.
+        Ok(unsafe { &*table })
     }
 
     /// Adds an in-process plugin table (a primitive linked as an rlib).
@@ -344,6 +478,9 @@ impl PluginSet {
         if table.primitives.is_null() && table.primitives_len > 0 {
             return Err(bad(None, "null primitive list".into()));
         }
+        if table.primitives_len > 0 && !table.primitives.is_aligned() {
+            return Err(bad(None, "misaligned primitive list".into()));
+        }
         let vts: &[LeafVTable] = if table.primitives_len == 0 {
             &[]
         } else {
@@ -353,11 +490,17 @@ impl PluginSet {
         let mut new = Vec::new();
         for vt in vts {
             let info = manifest_info(&vt.manifest, &path).map_err(|(p, m)| bad(p, m))?;
+            let fns = LeafFns::from_vtable(vt).map_err(|entry| {
+                bad(
+                    Some(info.name.clone()),
+                    format!("its `{entry}` entry point is null"),
+                )
+            })?;
             if let Some((first, _)) = self
                 .entries
                 .iter()
                 .chain(new.iter())
-                .find(|(i, _): &&(PrimitiveInfo, LeafVTable)| i.name == info.name)
+                .find(|(i, _): &&(PrimitiveInfo, LeafFns)| i.name == info.name)
             {
                 return Err(LoadError::DuplicatePrimitive {
                     name: info.name,
@@ -365,7 +508,7 @@ impl PluginSet {
                     second: path,
                 });
             }
-            new.push((info, *vt));
+            new.push((info, fns));
         }
         self.entries.extend(new);
         Ok(())
@@ -464,6 +607,8 @@ fn manifest_info(m: &BtManifest, path: &Path) -> Result<PrimitiveInfo, (Option<S
         Vec::new()
     } else if m.taxonomy.is_null() {
         return Err(err("null taxonomy list".into()));
+    } else if !m.taxonomy.is_aligned() {
+        return Err(err("misaligned taxonomy list".into()));
     } else {
         // SAFETY: checked non-null; lives in the library.
         unsafe { std::slice::from_raw_parts(m.taxonomy, m.taxonomy_len) }.to_vec()
@@ -484,6 +629,8 @@ fn manifest_info(m: &BtManifest, path: &Path) -> Result<PrimitiveInfo, (Option<S
         &[]
     } else if m.ports.is_null() {
         return Err(err("null port list".into()));
+    } else if !m.ports.is_aligned() {
+        return Err(err("misaligned port list".into()));
     } else {
         // SAFETY: checked non-null; lives in the library.
         unsafe { std::slice::from_raw_parts(m.ports, m.ports_len) }

@@ -145,6 +145,8 @@ macro_rules! code_type {
         pub struct $name(pub u32);
         impl $name {
             $($(#[$cm])* pub const $c: $name = $name($v);)*
+            /// Every named constant, for the C header.
+            pub const ALL: &'static [(&'static str, $name)] = &[$((stringify!($c), $name($v))),*];
             /// The constant's name, or `unknown`.
             pub fn name(self) -> &'static str {
                 match self.0 {
@@ -511,6 +513,10 @@ pub struct BtHostCtx {
 type H = *mut BtHostCtx;
 
 /// The host's callbacks. Every device call names the device by role (`left`, `right`).
+///
+/// The host fills every entry (they are never null). `abi_version` and `size` come first in every
+/// version, so a plugin can check them before it reads anything else: the SDK's shims refuse a
+/// table of another version or smaller than theirs (see [`HostVTable::check`]).
 #[repr(C)]
 #[derive(Clone, Copy)]
 pub struct HostVTable {
@@ -641,14 +647,18 @@ pub struct BtManifest {
 /// writes the new instance to `*out` and returns `OK`, or writes a message to `err`.
 /// `tick`/`halt` get the host vtable and the call's host context. `drop` frees the instance.
 /// No entry point unwinds: a panic becomes `FAILURE` (or `PANIC`) plus an error log.
+///
+/// The entries are `Option`s because a foreign plugin may leave one null: `Option<extern "C" fn>`
+/// has the layout of a plain (nullable) function pointer, so this is still ABI v1, and the host
+/// refuses a table with a null entry at load (`BadManifest` naming the entry).
 #[repr(C)]
 #[derive(Clone, Copy)]
 pub struct LeafVTable {
     pub manifest: BtManifest,
-    pub create: unsafe extern "C" fn(BtStr, *mut *mut c_void, *mut BtStrBuf) -> BtCode,
-    pub tick: unsafe extern "C" fn(*mut c_void, *const HostVTable, H) -> BtStatus,
-    pub halt: unsafe extern "C" fn(*mut c_void, *const HostVTable, H),
-    pub drop: unsafe extern "C" fn(*mut c_void),
+    pub create: Option<unsafe extern "C" fn(BtStr, *mut *mut c_void, *mut BtStrBuf) -> BtCode>,
+    pub tick: Option<unsafe extern "C" fn(*mut c_void, *const HostVTable, H) -> BtStatus>,
+    pub halt: Option<unsafe extern "C" fn(*mut c_void, *const HostVTable, H)>,
+    pub drop: Option<unsafe extern "C" fn(*mut c_void)>,
 }
 
 /// What the entry symbol returns. Lives as long as the library (which is never unloaded).
@@ -663,4 +673,32 @@ pub struct BtPluginTable {
     pub api_crate_version: BtStr,
     pub primitives: *const LeafVTable,
     pub primitives_len: usize,
+}
+
+impl HostVTable {
+    /// Whether the table at `host` is one this plugin can use: non-null, ABI [`ABI_VERSION`] and
+    /// at least as large as this build's `HostVTable`. Reads only the two header fields.
+    ///
+    /// # Safety
+    /// `host` is null or points to at least the header (`abi_version`, `size`) of a host table.
+    pub unsafe fn check(host: *const HostVTable) -> Result<(), String> {
+        if host.is_null() {
+            return Err("the host passed a null HostVTable".into());
+        }
+        // SAFETY: the header is valid by the caller's contract; raw place reads, no reference to
+        // the (possibly shorter) whole table.
+        let (version, size) = unsafe { ((*host).abi_version, (*host).size) };
+        if version != ABI_VERSION {
+            return Err(format!(
+                "the host's HostVTable is ABI v{version}, this plugin speaks v{ABI_VERSION}"
+            ));
+        }
+        let ours = std::mem::size_of::<HostVTable>();
+        if size < ours {
+            return Err(format!(
+                "the host's HostVTable is {size} bytes, this plugin needs {ours}"
+            ));
+        }
+        Ok(())
+    }
 }

@@ -79,7 +79,15 @@ impl<P: Primitive> Shims<P> {
         what: &str,
         f: impl FnOnce(&mut P, &mut PrimitiveContext<'_>) -> BtStatus,
     ) -> BtStatus {
-        if leaf.is_null() || host.is_null() {
+        if leaf.is_null() {
+            return BtStatus::FAILURE;
+        }
+        // Refuse a host table of another version, or one shorter than ours, before reading past
+        // its header. No host callback can be trusted then, so the reason goes to stderr.
+        // SAFETY: every host table starts with the version/size header.
+        if let Err(e) = unsafe { HostVTable::check(host) } {
+            use std::io::Write;
+            let _ = writeln!(std::io::stderr(), "bt plugin: refusing to {what}: {e}");
             return BtStatus::FAILURE;
         }
         // SAFETY: `leaf` came from `create` and is exclusively ours during the call; `host`
@@ -283,10 +291,10 @@ impl TableHolder {
             stores.push(store);
             vtables.push(LeafVTable {
                 manifest,
-                create: d.create,
-                tick: d.tick,
-                halt: d.halt,
-                drop: d.drop,
+                create: Some(d.create),
+                tick: Some(d.tick),
+                halt: Some(d.halt),
+                drop: Some(d.drop),
             });
         }
         let version = concat!("bt-plugin-api ", env!("CARGO_PKG_VERSION")).to_string();

@@ -41,6 +41,7 @@ pub mod abi;
 pub mod compliant;
 pub mod export;
 pub mod json;
+mod layout;
 pub mod math;
 pub mod primitive;
 pub mod stateful;

@@ -8,9 +8,35 @@ use bt_core::{Leaf, LeafConfig, LeafContext, LeafFactory, Level, Status};
 use bt_plugin_api::abi::*;
 use std::ffi::c_void;
 
+type CreateFn = unsafe extern "C" fn(BtStr, *mut *mut c_void, *mut BtStrBuf) -> BtCode;
+type TickFn = unsafe extern "C" fn(*mut c_void, *const HostVTable, *mut BtHostCtx) -> BtStatus;
+type HaltFn = unsafe extern "C" fn(*mut c_void, *const HostVTable, *mut BtHostCtx);
+type DropFn = unsafe extern "C" fn(*mut c_void);
+
+/// A primitive's entry points, checked non-null at load, so no call site can hit a null one.
+#[derive(Clone, Copy)]
+pub(crate) struct LeafFns {
+    create: CreateFn,
+    tick: TickFn,
+    halt: HaltFn,
+    drop: DropFn,
+}
+
+impl LeafFns {
+    /// The entry points of `vt`, or the name of the first null one.
+    pub(crate) fn from_vtable(vt: &LeafVTable) -> Result<Self, &'static str> {
+        Ok(Self {
+            create: vt.create.ok_or("create")?,
+            tick: vt.tick.ok_or("tick")?,
+            halt: vt.halt.ok_or("halt")?,
+            drop: vt.drop.ok_or("drop")?,
+        })
+    }
+}
+
 /// Creates leaves of one plugin primitive.
 pub struct PluginFactory {
-    vt: LeafVTable,
+    vt: LeafFns,
     cell: Option<SharedCell>,
     provider: String,
     ports: Vec<(String, bt_plugin_api::PortType)>,
@@ -24,7 +50,7 @@ unsafe impl Sync for PluginFactory {}
 
 impl PluginFactory {
     pub(crate) fn new(
-        vt: LeafVTable,
+        vt: LeafFns,
         cell: Option<SharedCell>,
         provider: String,
         ports: Vec<(String, bt_plugin_api::PortType)>,
@@ -79,7 +105,7 @@ impl LeafFactory for PluginFactory {
 
 /// One node's plugin instance.
 struct PluginLeaf {
-    vt: LeafVTable,
+    vt: LeafFns,
     ptr: *mut c_void,
     cell: Option<SharedCell>,
     provider: String,
@@ -94,7 +120,7 @@ impl PluginLeaf {
     fn call<R>(
         &mut self,
         leaf: &mut LeafContext<'_>,
-        f: impl FnOnce(&LeafVTable, *mut c_void, *mut BtHostCtx) -> R,
+        f: impl FnOnce(&LeafFns, *mut c_void, *mut BtHostCtx) -> R,
     ) -> R {
         let mut h = HostCtx {
             cell: self.cell.as_ref(),

@@ -14,4 +14,5 @@ mod leaf;
 
 pub use callbacks::HOST_VTABLE;
 pub use error::{HostError, HostResult, device_code};
+pub(crate) use leaf::LeafFns;
 pub use leaf::PluginFactory;
