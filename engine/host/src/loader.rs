@@ -488,14 +488,17 @@ impl PluginSet {
             unsafe { std::slice::from_raw_parts(table.primitives, table.primitives_len) }
         };
         let mut new = Vec::new();
-        for vt in vts {
-            let info = manifest_info(&vt.manifest, &path).map_err(|(p, m)| bad(p, m))?;
+        for (i, vt) in vts.iter().enumerate() {
+            // Entry points first: a zero-filled C table should name the null entry, not its
+            // (also empty) name.
             let fns = LeafFns::from_vtable(vt).map_err(|entry| {
-                bad(
-                    Some(info.name.clone()),
-                    format!("its `{entry}` entry point is null"),
-                )
+                let who = match str_of(&vt.manifest.name) {
+                    Ok(n) if !n.is_empty() => n,
+                    _ => format!("#{i}"),
+                };
+                bad(Some(who), format!("its `{entry}` entry point is null"))
             })?;
+            let info = manifest_info(&vt.manifest, &path).map_err(|(p, m)| bad(p, m))?;
             if let Some((first, _)) = self
                 .entries
                 .iter()
