@@ -190,7 +190,7 @@ fn a_library_is_loaded_once_per_process() {
         let set = PluginSearch::only(&[]).file(&lib).load().expect("load");
         assert_eq!(set.len(), 1);
     }
-    let set = PluginSearch::only(&[link_dir.clone()])
+    let set = PluginSearch::only(std::slice::from_ref(&link_dir))
         .load()
         .expect("load via the link");
     assert_eq!(set.len(), 1);
@@ -244,7 +244,7 @@ fn a_searched_directory_loads_only_files_named_like_libraries() {
         std::fs::copy(&lib, dir.join(other)).expect("copy");
     }
     std::fs::write(dir.join("libnotes.txt"), "not a library").expect("write");
-    let set = PluginSearch::only(&[dir.clone()])
+    let set = PluginSearch::only(std::slice::from_ref(&dir))
         .load()
         .expect("load the dir");
     let list = set.list_primitives();
