@@ -25,6 +25,10 @@ pub const MAX_SCRIPT_REPEAT: usize = 1_000_000;
 /// subtrees that multiplies into billions of nodes.
 pub const MAX_NODES: usize = 100_000;
 
+/// The most errors (and, separately, warnings) a build reports; past it, the rest are counted
+/// and summed up in one last message, so a file with 400,000 mistakes is refused quickly.
+pub const MAX_ERRORS: usize = 50;
+
 /// A mistake in a tree definition.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BuildError {
@@ -112,6 +116,8 @@ pub fn build(registry: &Registry, lib: &TreeLibrary) -> Result<BuildOutput, Vec<
         stack: Vec::new(),
         deferred: Vec::new(),
         too_many_nodes: false,
+        more_errors: (0, None),
+        more_warnings: (0, None),
     };
     let mut names: HashMap<&str, &TreeDef> = HashMap::new();
     for t in &lib.trees {
@@ -145,6 +151,7 @@ pub fn build(registry: &Registry, lib: &TreeLibrary) -> Result<BuildOutput, Vec<
     let root_seg = segment(&main.root);
     b.build_node(&main.root, 0, root_seg, None, 0);
     b.check_deferred();
+    b.summarise_overflow();
     if b.errors.is_empty() {
         // At most one entry per reactive node is ever waiting, so this never reallocates.
         let reactive = b
@@ -231,6 +238,9 @@ struct Builder<'a> {
     deferred: Vec<Deferred>,
     /// Set once [`MAX_NODES`] is reached (reported once).
     too_many_nodes: bool,
+    /// Errors and warnings past [`MAX_ERRORS`]: how many, and the first of them.
+    more_errors: (usize, Option<BuildError>),
+    more_warnings: (usize, Option<BuildError>),
 }
 
 impl Builder<'_> {
@@ -242,7 +252,7 @@ impl Builder<'_> {
         message: String,
         help: Option<String>,
     ) {
-        self.errors.push(BuildError {
+        self.push_error(BuildError {
             source: def.source,
             field: field.map(str::to_string),
             path: path.to_string(),
@@ -251,15 +261,68 @@ impl Builder<'_> {
         });
     }
 
+    /// Whether [`MAX_ERRORS`] errors are already reported (later ones are only counted).
+    fn errors_full(&self) -> bool {
+        self.errors.len() >= MAX_ERRORS
+    }
+
+    fn push_error(&mut self, e: BuildError) {
+        if self.errors_full() {
+            self.more_errors.0 += 1;
+            self.more_errors.1.get_or_insert(e);
+        } else {
+            self.errors.push(e);
+        }
+    }
+
+    fn push_warning(&mut self, w: BuildError) {
+        if self.warnings.len() >= MAX_ERRORS {
+            self.more_warnings.0 += 1;
+            self.more_warnings.1.get_or_insert(w);
+        } else {
+            self.warnings.push(w);
+        }
+    }
+
+    /// Appends the "N more" summaries, located at the first message left out.
+    fn summarise_overflow(&mut self) {
+        for (list, (n, first), what) in [
+            (
+                &mut self.errors,
+                std::mem::take(&mut self.more_errors),
+                "error",
+            ),
+            (
+                &mut self.warnings,
+                std::mem::take(&mut self.more_warnings),
+                "warning",
+            ),
+        ] {
+            if let Some(first) = first {
+                list.push(BuildError {
+                    source: first.source,
+                    field: first.field,
+                    path: first.path,
+                    message: format!(
+                        "{n} more {what}{} not shown (the first {MAX_ERRORS} are listed; the next one is here)",
+                        if n == 1 { "" } else { "s" }
+                    ),
+                    help: Some(format!("fix these and load again; the first left out was: {}", first.message)),
+                });
+            }
+        }
+    }
+
     fn node_err(&mut self, id: NodeId, field: Option<&str>, message: String, help: Option<String>) {
         let info = &self.tree.info[id.index()];
-        self.errors.push(BuildError {
+        let e = BuildError {
             source: info.source,
             field: field.map(str::to_string),
             path: info.path.clone(),
             message,
             help,
-        });
+        };
+        self.push_error(e);
     }
 
     fn new_slot(&mut self, scope: usize, key: &str, ty: ValueType) -> SlotId {
@@ -337,6 +400,17 @@ impl Builder<'_> {
         depth: u32,
     ) -> Option<NodeId> {
         let Some(kind) = self.reg.get(&def.kind).cloned() else {
+            if self.errors_full() {
+                // Only counted: skip the did-you-mean search.
+                self.err(
+                    def,
+                    &path,
+                    None,
+                    format!("unknown node kind `{}`", def.kind),
+                    None,
+                );
+                return None;
+            }
             let help = did_you_mean(&def.kind, self.reg.names())
                 .map(|s| format!("did you mean `{s}`?"))
                 .or_else(|| Some("`bt-run --list-kinds` lists every node kind".into()));
@@ -557,7 +631,7 @@ impl Builder<'_> {
             self.tree.info[eager.index()].path,
             self.tree.info[kids[last_runner].index()].path,
         );
-        self.warnings.push(BuildError {
+        self.push_warning(BuildError {
             source: def.source,
             field: None,
             path: path.to_string(),
@@ -571,22 +645,30 @@ impl Builder<'_> {
     }
 
     /// Children's paths: names (or kinds), with `#i` added where siblings would collide.
+    /// Linear in the number of children (one count per distinct segment).
     fn child_paths(&mut self, def: &NodeDef, path: &str) -> Vec<String> {
         let segs: Vec<String> = def.children.iter().map(segment).collect();
+        // Per segment: how many siblings have it, and the first one's index.
+        let mut seen: HashMap<&str, (usize, usize)> = HashMap::with_capacity(segs.len());
+        for (i, s) in segs.iter().enumerate() {
+            seen.entry(s.as_str()).or_insert((0, i)).0 += 1;
+        }
         let mut out = Vec::with_capacity(segs.len());
         for (i, s) in segs.iter().enumerate() {
-            let dup = segs.iter().filter(|o| *o == s).count() > 1;
-            if dup && def.children[i].name.is_some() {
-                let first = segs.iter().position(|o| o == s).unwrap_or(0);
-                if first != i && def.children[first].name.is_some() {
-                    self.err(
-                        &def.children[i],
-                        &format!("{path}/{s}"),
-                        Some("name"),
-                        format!("two children of `{path}` are both named `{s}`"),
-                        Some("node names must be unique among siblings, so that paths are".into()),
-                    );
-                }
+            let (count, first) = seen[s.as_str()];
+            let dup = count > 1;
+            if dup
+                && def.children[i].name.is_some()
+                && first != i
+                && def.children[first].name.is_some()
+            {
+                self.err(
+                    &def.children[i],
+                    &format!("{path}/{s}"),
+                    Some("name"),
+                    format!("two children of `{path}` are both named `{s}`"),
+                    Some("node names must be unique among siblings, so that paths are".into()),
+                );
             }
             out.push(if dup {
                 format!("{path}/{s}#{i}")
@@ -1362,5 +1444,77 @@ fn literal_text(l: &Literal) -> String {
                 .collect::<Vec<_>>()
                 .join(", ")
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::def::{NodeDef, TreeDef, TreeLibrary};
+
+    fn lib(root: NodeDef) -> TreeLibrary {
+        TreeLibrary {
+            trees: vec![TreeDef {
+                name: "Main".into(),
+                ports: None,
+                root,
+                source: SourceRef::default(),
+            }],
+            main: "Main".into(),
+        }
+    }
+
+    /// Sibling paths were computed with a count over all siblings per child (quadratic: a flat
+    /// list of 400k leaves took minutes). 99,999 unnamed siblings share one segment.
+    #[test]
+    fn a_flat_list_of_many_leaves_builds_in_linear_time() {
+        let n = MAX_NODES - 1;
+        let root = NodeDef::new("Sequence").children((0..n).map(|_| NodeDef::new("AlwaysSuccess")));
+        let reg = Registry::with_builtins();
+        let t = std::time::Instant::now();
+        let out = build(&reg, &lib(root)).expect("builds");
+        assert_eq!(out.tree.len(), MAX_NODES);
+        assert_eq!(
+            out.tree.info[n].path,
+            format!("Sequence/AlwaysSuccess#{}", n - 1)
+        );
+        // Quadratic, this is ~10^10 string comparisons: far beyond the bound even optimised.
+        assert!(t.elapsed().as_secs() < 20, "took {:?}", t.elapsed());
+    }
+
+    #[test]
+    fn duplicate_sibling_names_are_still_found() {
+        let root = NodeDef::new("Sequence").children([
+            NodeDef::new("AlwaysSuccess").named("a"),
+            NodeDef::new("AlwaysFailure").named("b"),
+            NodeDef::new("AlwaysFailure").named("a"),
+        ]);
+        let errs = build(&Registry::with_builtins(), &lib(root)).unwrap_err();
+        assert_eq!(errs.len(), 1, "{errs:?}");
+        assert!(errs[0].message.contains("both named `a`"), "{errs:?}");
+        assert_eq!(errs[0].path, "Sequence/a");
+    }
+
+    #[test]
+    fn errors_stop_after_max_errors_and_say_how_many_more() {
+        let n = 400;
+        let root = NodeDef::new("Sequence")
+            .children((0..n).map(|i| NodeDef::new("AlwaysSucess").named(&format!("l{i}"))));
+        let errs = build(&Registry::with_builtins(), &lib(root)).unwrap_err();
+        assert_eq!(errs.len(), MAX_ERRORS + 1, "{errs:?}");
+        assert!(
+            errs[0]
+                .help
+                .as_deref()
+                .unwrap_or("")
+                .contains("AlwaysSuccess")
+        );
+        let last = &errs[MAX_ERRORS];
+        assert!(
+            last.message
+                .starts_with(&format!("{} more errors not shown", n - MAX_ERRORS)),
+            "{last:?}"
+        );
+        assert_eq!(last.path, format!("Sequence/l{MAX_ERRORS}"));
     }
 }
