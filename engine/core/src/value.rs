@@ -387,8 +387,41 @@ impl ConvertError {
 
 const POSE_FORMS: &str = "a pose: [x, y, z, roll, pitch, yaw] or {position: [x, y, z], rpy: [r, p, y]} or {position: [x, y, z], quat_wxyz: [w, x, y, z]} or quat_xyzw";
 
+/// The first NaN or infinity inside a vector, wrench or pose literal: where (`index 1`,
+/// `position[2]`) and the value.
+fn non_finite(lit: &Literal) -> Option<(String, f64)> {
+    match lit {
+        Literal::Float(x) if !x.is_finite() => Some((String::new(), *x)),
+        Literal::List(items) => items
+            .iter()
+            .enumerate()
+            .find_map(|(i, it)| non_finite(it).map(|(at, x)| (format!("[{i}]{at}"), x))),
+        Literal::Map(m) => m
+            .iter()
+            .find_map(|(k, v)| non_finite(v).map(|(at, x)| (format!("{k}{at}"), x))),
+        _ => None,
+    }
+}
+
 fn scalar_from_literal(lit: &Literal, ty: ScalarType) -> Result<Value, ConvertError> {
     let err = |expected: &str| ConvertError::new(expected, lit);
+    if matches!(ty, ScalarType::Vec3 | ScalarType::Wrench | ScalarType::Pose)
+        && let Some((at, x)) = non_finite(lit)
+    {
+        let at = match at.strip_prefix('[').and_then(|r| r.strip_suffix(']')) {
+            Some(i) if i.bytes().all(|b| b.is_ascii_digit()) => format!("index {i}"),
+            _ => format!("`{at}`"),
+        };
+        let what = match ty {
+            ScalarType::Vec3 => "a 3-vector [x, y, z]",
+            ScalarType::Wrench => "a wrench",
+            _ => "a pose",
+        };
+        return Err(ConvertError {
+            expected: format!("{what} of finite numbers"),
+            found: format!("the non-finite number `{x}` at {at}"),
+        });
+    }
     match ty {
         ScalarType::Bool => match lit {
             Literal::Bool(b) => Ok(Value::Bool(*b)),
@@ -527,6 +560,45 @@ fn infer(lit: &Literal) -> Result<Value, ConvertError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_nan_in_a_vector_pose_or_wrench_is_named_with_its_index() {
+        let f = Literal::Float;
+        let v = Literal::List(vec![Literal::Int(1), f(f64::NAN), Literal::Int(0)]);
+        let e = Value::from_literal(&v, ValueType::VEC3)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`NaN` at index 1"), "{e}");
+        let p = Literal::List(vec![
+            f(0.0),
+            f(0.0),
+            f(0.0),
+            f(0.0),
+            f(f64::INFINITY),
+            f(0.0),
+        ]);
+        let e = Value::from_literal(&p, ValueType::POSE)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`inf` at index 4"), "{e}");
+        // These were accepted: a NaN orientation and a NaN wrench.
+        let m = Literal::Map(vec![
+            ("position".into(), Literal::List(vec![f(0.0); 3])),
+            (
+                "rpy".into(),
+                Literal::List(vec![f(0.0), f(f64::NAN), f(0.0)]),
+            ),
+        ]);
+        let e = Value::from_literal(&m, ValueType::POSE)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("at `rpy[1]`"), "{e}");
+        let w = Literal::List(vec![f(0.0), f(0.0), f(f64::NAN), f(0.0), f(0.0), f(0.0)]);
+        let e = Value::from_literal(&w, ValueType::WRENCH)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("at index 2"), "{e}");
+    }
 
     #[test]
     fn floats_accept_ints_but_not_strings() {
