@@ -36,6 +36,8 @@ pub struct BuildError {
     pub source: SourceRef,
     /// The port or field of that node, when the error is about one.
     pub field: Option<String>,
+    /// The error is about the field's name (a misspelt port), not its value: locate its key.
+    pub at_key: bool,
     /// The node's path in the tree being built (empty for tree-level errors).
     pub path: String,
     pub message: String,
@@ -125,6 +127,7 @@ pub fn build(registry: &Registry, lib: &TreeLibrary) -> Result<BuildOutput, Vec<
             b.errors.push(BuildError {
                 source: t.source,
                 field: None,
+                at_key: false,
                 path: String::new(),
                 message: format!("tree `{}` is defined twice", t.name),
                 help: Some(format!(
@@ -141,6 +144,7 @@ pub fn build(registry: &Registry, lib: &TreeLibrary) -> Result<BuildOutput, Vec<
         return Err(vec![BuildError {
             source: SourceRef::default(),
             field: None,
+            at_key: false,
             path: String::new(),
             message: format!("there is no tree named `{}` to run", lib.main),
             help,
@@ -255,9 +259,22 @@ impl Builder<'_> {
         self.push_error(BuildError {
             source: def.source,
             field: field.map(str::to_string),
+            at_key: false,
             path: path.to_string(),
             message,
             help,
+        });
+    }
+
+    /// An error about a field's name (a misspelt port): located at its key.
+    fn err_key(&mut self, def: &NodeDef, path: &str, field: &str, message: String, help: String) {
+        self.push_error(BuildError {
+            source: def.source,
+            field: Some(field.to_string()),
+            at_key: true,
+            path: path.to_string(),
+            message,
+            help: Some(help),
         });
     }
 
@@ -302,6 +319,7 @@ impl Builder<'_> {
                 list.push(BuildError {
                     source: first.source,
                     field: first.field,
+                    at_key: false,
                     path: first.path,
                     message: format!(
                         "{n} more {what}{} not shown (the first {MAX_ERRORS} are listed; the next one is here)",
@@ -318,6 +336,7 @@ impl Builder<'_> {
         let e = BuildError {
             source: info.source,
             field: field.map(str::to_string),
+            at_key: false,
             path: info.path.clone(),
             message,
             help,
@@ -634,6 +653,7 @@ impl Builder<'_> {
         self.push_warning(BuildError {
             source: def.source,
             field: None,
+            at_key: false,
             path: path.to_string(),
             message,
             help: Some(
@@ -714,12 +734,12 @@ impl Builder<'_> {
                         names.collect::<Vec<_>>().join(", ")
                     ),
                 };
-                self.err(
+                self.err_key(
                     def,
                     &path,
-                    Some(name),
+                    name,
                     format!("`{}` has no port `{name}`", kind.name),
-                    Some(help),
+                    help,
                 );
                 continue;
             };
@@ -1209,12 +1229,12 @@ impl Builder<'_> {
                                 .unwrap_or_else(|| {
                                     format!("tree `{name}` declares ports: {}", names.join(", "))
                                 });
-                        self.err(
+                        self.err_key(
                             def,
                             path,
-                            Some(port),
+                            port,
                             format!("tree `{name}` has no port `{port}`"),
-                            Some(help),
+                            help,
                         );
                         continue;
                     }
