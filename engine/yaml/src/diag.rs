@@ -46,6 +46,12 @@ impl Diagnostic {
         self
     }
 
+    /// The same diagnostic about file `file`.
+    pub fn in_file(mut self, file: &str) -> Self {
+        self.file = file.to_string();
+        self
+    }
+
     pub fn help(mut self, help: Option<String>) -> Self {
         self.help = help;
         self

@@ -18,7 +18,8 @@ pub struct TreeFile {
     pub include: Vec<String>,
     /// The trees this file defines, by name.
     #[serde(default)]
-    pub trees: BTreeMap<String, TreeEntry>,
+    #[schemars(with = "BTreeMap<String, TreeEntry>")]
+    pub trees: Entries<TreeEntry>,
 }
 
 /// A named tree.
@@ -30,7 +31,8 @@ pub struct TreeEntry {
     pub description: Option<String>,
     /// The ports of this tree when used as a subtree. Without it, any remapping is accepted.
     #[serde(default)]
-    pub ports: Option<BTreeMap<String, PortDecl>>,
+    #[schemars(with = "Option<BTreeMap<String, PortDecl>>")]
+    pub ports: Option<Entries<PortDecl>>,
     /// The root node.
     pub root: NodeValue,
 }
@@ -76,5 +78,57 @@ impl JsonSchema for NodeValue {
 
     fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
         schemars::json_schema!({ "$ref": "#/definitions/node" })
+    }
+}
+
+/// A mapping read in file order, keeping keys written twice (a `BTreeMap` keeps only the last),
+/// so the loader can refuse them naming both places.
+#[derive(Debug)]
+pub struct Entries<T>(pub Vec<(String, T)>);
+
+impl<T> Default for Entries<T> {
+    fn default() -> Self {
+        Entries(Vec::new())
+    }
+}
+
+impl<T> Entries<T> {
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+    pub fn keys(&self) -> impl Iterator<Item = &String> {
+        self.0.iter().map(|(k, _)| k)
+    }
+    pub fn contains_key(&self, key: &str) -> bool {
+        self.0.iter().any(|(k, _)| k == key)
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Entries<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for V<T> {
+            type Value = Entries<T>;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a mapping of names")
+            }
+            fn visit_unit<E: serde::de::Error>(self) -> Result<Self::Value, E> {
+                Ok(Entries(Vec::new()))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> Result<Self::Value, A::Error> {
+                let mut out = Vec::new();
+                while let Some(e) = map.next_entry::<String, T>()? {
+                    out.push(e);
+                }
+                Ok(Entries(out))
+            }
+        }
+        d.deserialize_map(V(std::marker::PhantomData))
     }
 }

@@ -3,7 +3,7 @@
 
 use crate::diag::{Diagnostic, Severity};
 use crate::format::{PortDecl, TreeFile};
-use crate::locate::{Seg, locate};
+use crate::locate::{PosIndex, Seg};
 use bt_core::{
     BuildError, GuardKind, Literal, NodeDef, PortDefault, PortDirection, PortSpec, Registry,
     SourceRef, Tree, TreeDef, TreeLibrary, ValueType, did_you_mean,
@@ -20,6 +20,65 @@ pub struct SourceFile {
     pub display: String,
     pub path: PathBuf,
     pub text: String,
+    /// Positions of every node, built on the first diagnostic about this file.
+    pub(crate) index: LazyIndex,
+}
+
+/// A [`PosIndex`] built on first use (`None` inside if the event parser refused the text).
+#[derive(Clone, Default)]
+pub(crate) struct LazyIndex(std::sync::OnceLock<Option<PosIndex>>);
+
+impl std::fmt::Debug for LazyIndex {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.get().is_some() {
+            "built"
+        } else {
+            "not built"
+        })
+    }
+}
+
+impl SourceFile {
+    fn new(display: &str, path: PathBuf, mut text: String) -> Self {
+        // A UTF-8 byte-order mark is not content (serde_yaml_ng reads it as a second document).
+        if text.starts_with('\u{feff}') {
+            text.drain(..'\u{feff}'.len_utf8());
+        }
+        Self {
+            display: display.to_string(),
+            path,
+            text,
+            index: LazyIndex::default(),
+        }
+    }
+
+    fn index(&self) -> Option<&PosIndex> {
+        self.index
+            .0
+            .get_or_init(|| PosIndex::new(&self.text))
+            .as_ref()
+    }
+
+    /// The 1-based line and column of `path` (of its last key, with `key`), and that line.
+    fn position(&self, path: &[Seg], key: bool) -> Option<(usize, usize, Option<String>)> {
+        match self.index() {
+            Some(ix) => {
+                let (l, c) = ix.locate(path, key)?;
+                Some((l, c, ix.line(&self.text, l).map(str::to_string)))
+            }
+            None => {
+                let (l, c) = crate::locate::locate_by_reparse(&self.text, path)?;
+                Some((
+                    l,
+                    c,
+                    self.text
+                        .lines()
+                        .nth(l.saturating_sub(1))
+                        .map(str::to_string),
+                ))
+            }
+        }
+    }
 }
 
 /// Maps the core's opaque [`SourceRef`]s back to a file and a path in its document.
@@ -44,6 +103,17 @@ impl SourceMap {
 
     /// Builds a located diagnostic for a source reference (and optionally one of its fields).
     pub fn diagnostic(&self, src: SourceRef, field: Option<&str>, message: String) -> Diagnostic {
+        self.located(src, field, false, message)
+    }
+
+    /// [`SourceMap::diagnostic`]; with `at_key`, located at the field's key, not its value.
+    fn located(
+        &self,
+        src: SourceRef,
+        field: Option<&str>,
+        at_key: bool,
+        message: String,
+    ) -> Diagnostic {
         let Some((file, path, kind)) = self.refs.get(src.0 as usize) else {
             let name = self.files.first().map_or("<input>", |f| f.display.as_str());
             return Diagnostic::error(message, name);
@@ -57,16 +127,16 @@ impl SourceMap {
             }
             path.push(Seg::Key(field.to_string()));
         }
-        let d = Diagnostic::error(message, &f.display);
-        match locate(&f.text, &path) {
-            Some((line, col)) => d.at(&f.text, line, col),
-            None => d,
+        let mut d = Diagnostic::error(message, &f.display);
+        if let Some((line, col, source_line)) = f.position(&path, at_key && field.is_some()) {
+            (d.line, d.col, d.source_line) = (line, col, source_line);
         }
+        d
     }
 
     fn build_diagnostic(&self, e: &BuildError, severity: Severity) -> Diagnostic {
         let mut d = self
-            .diagnostic(e.source, e.field.as_deref(), e.message.clone())
+            .located(e.source, e.field.as_deref(), e.at_key, e.message.clone())
             .help(e.help.clone())
             .node(&e.path);
         d.severity = severity;
@@ -123,7 +193,7 @@ pub fn validate_file(
     l2.check_include_cycles();
     let cycles = l2.check_subtree_cycles();
     if cycles || l2.diags.iter().any(Diagnostic::is_error) {
-        return Err(l2.diags);
+        return Err(cap(l2.diags));
     }
     let mut built = Vec::new();
     let mut diags = Vec::new();
@@ -163,7 +233,7 @@ pub fn parse_library(
     let mut l = Loader::new(registry);
     l.load_root_file(path);
     if l.diags.iter().any(Diagnostic::is_error) {
-        return Err(l.diags);
+        return Err(cap(l.diags));
     }
     Ok((l.library, l.sources))
 }
@@ -200,16 +270,17 @@ impl<'r> Loader<'r> {
     }
 
     fn load_root_file(&mut self, path: &Path) {
-        match std::fs::read_to_string(path) {
+        match read_text(path) {
             Ok(text) => {
                 let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
                 let key = path.canonicalize().unwrap_or(path.to_path_buf());
                 self.load_text(text, &path.display().to_string(), key, &dir, true);
             }
-            Err(e) => self.diags.push(Diagnostic::error(
+            Err(ReadError::Io(e)) => self.diags.push(Diagnostic::error(
                 format!("cannot read tree file: {e}"),
                 &path.display().to_string(),
             )),
+            Err(ReadError::Text(d)) => self.diags.push((*d).in_file(&path.display().to_string())),
         }
     }
 
@@ -227,17 +298,36 @@ impl<'r> Loader<'r> {
         is_root: bool,
     ) -> NodeIndex {
         let file = self.sources.files.len();
-        self.sources.files.push(SourceFile {
-            display: display.to_string(),
-            path: key.clone(),
-            text,
-        });
+        self.sources
+            .files
+            .push(SourceFile::new(display, key.clone(), text));
         let gidx = self.files.add_node(file);
         self.file_index.insert(key, gidx);
         let text = self.sources.files[file].text.clone();
+        if let Some(d) = control_character(&text, display) {
+            self.diags.push(d);
+            return gidx;
+        }
 
         let parsed: TreeFile = match serde_yaml_ng::from_str(&text) {
             Ok(f) => f,
+            Err(e) if e.to_string().starts_with("recursion limit exceeded") => {
+                let mut d = Diagnostic::error(
+                    format!(
+                        "the file nests deeper than {MAX_YAML_DEPTH} levels of YAML \
+                         (about {MAX_TREE_DEPTH} nested nodes)"
+                    ),
+                    display,
+                );
+                if let Some(loc) = e.location() {
+                    d = d.at(&text, loc.line(), loc.column());
+                }
+                self.diags.push(d.help(Some(
+                    "move deep branches into trees of their own and use them with `SubTree: {tree: ...}`"
+                        .into(),
+                )));
+                return gidx;
+            }
             Err(e) => {
                 let mut d = Diagnostic::error(clean_serde_message(&e.to_string()), display);
                 if let Some(loc) = e.location() {
@@ -295,9 +385,18 @@ impl<'r> Loader<'r> {
             }
         }
 
-        for (name, entry) in &parsed.trees {
+        for (i, (name, entry)) in parsed.trees.0.iter().enumerate() {
             let tpath = vec![Seg::Key("trees".into()), Seg::Key(name.clone())];
             let tsrc = self.sources_ref(file, tpath.clone());
+            let again = parsed.trees.0[..i]
+                .iter()
+                .filter(|(k, _)| k == name)
+                .count();
+            if again > 0 {
+                // Written twice in this file: serde would keep the last silently.
+                self.duplicate_key(file, &tpath[..1], name, again, "tree");
+                continue;
+            }
             if let Some(first) = self.tree_sources.get(name).copied() {
                 let other = self.sources.diagnostic(first, None, String::new());
                 self.diags.push(
@@ -336,13 +435,14 @@ impl<'r> Loader<'r> {
                 self.files.add_edge(gidx, existing, isrc);
                 continue;
             }
-            match std::fs::read_to_string(&p) {
+            match read_text(&p) {
+                Err(ReadError::Text(d)) => self.diags.push((*d).in_file(&p.display().to_string())),
                 Ok(t) => {
                     let idir = p.parent().unwrap_or(Path::new(".")).to_path_buf();
                     let child = self.load_text(t, &p.display().to_string(), key, &idir, false);
                     self.files.add_edge(gidx, child, isrc);
                 }
-                Err(e) => self.diags.push(
+                Err(ReadError::Io(e)) => self.diags.push(
                     self.sources
                         .diagnostic(
                             isrc,
@@ -366,10 +466,17 @@ impl<'r> Loader<'r> {
         &mut self,
         file: usize,
         tpath: &[Seg],
-        ps: &std::collections::BTreeMap<String, PortDecl>,
+        ps: &crate::format::Entries<PortDecl>,
     ) -> Vec<PortSpec> {
         let mut out = Vec::new();
-        for (name, d) in ps {
+        for (i, (name, d)) in ps.0.iter().enumerate() {
+            let again = ps.0[..i].iter().filter(|(k, _)| k == name).count();
+            if again > 0 {
+                let mut at = tpath.to_vec();
+                at.push(Seg::Key("ports".into()));
+                self.duplicate_key(file, &at, name, again, "port");
+                continue;
+            }
             let mut p = tpath.to_vec();
             p.extend([Seg::Key("ports".into()), Seg::Key(name.clone())]);
             let src = self.sources_ref(file, p.clone());
@@ -445,6 +552,27 @@ impl<'r> Loader<'r> {
             });
         }
         out
+    }
+
+    /// A key written more than once in one mapping (`what` `name`, its `again`-th repeat):
+    /// located at the repeat, naming the first.
+    fn duplicate_key(&mut self, file: usize, map: &[Seg], name: &str, again: usize, what: &str) {
+        let f = &self.sources.files[file];
+        let at = f
+            .index()
+            .map(|ix| ix.key_positions(map, name))
+            .unwrap_or_default();
+        let mut d = Diagnostic::error(format!("{what} `{name}` is defined twice"), &f.display);
+        if let Some(&(line, col)) = at.get(again) {
+            d = d.at(&f.text, line, col);
+        }
+        let first = match at.first() {
+            Some((l, c)) => format!("{}:{l}:{c}", f.display),
+            None => f.display.clone(),
+        };
+        self.diags.push(d.help(Some(format!(
+            "it is also defined at {first}; rename one (a YAML mapping keeps only one of them)"
+        ))));
     }
 
     fn error_at(&mut self, file: usize, path: &[Seg], message: String, help: Option<String>) {
@@ -672,7 +800,7 @@ impl<'r> Loader<'r> {
         }
         let cycles = self.check_subtree_cycles();
         if cycles || self.diags.iter().any(Diagnostic::is_error) {
-            return Err(self.diags);
+            return Err(cap(self.diags));
         }
         match bt_core::build(self.registry, &self.library) {
             Ok(out) => {
@@ -833,6 +961,108 @@ pub fn literal_from_str(text: &str) -> Result<Literal, String> {
     let v: Y =
         serde_yaml_ng::from_str(text).map_err(|e| format!("`{text}` is not a valid value: {e}"))?;
     literal(&v)
+}
+
+/// Keeps the first [`bt_core::build::MAX_ERRORS`] errors, then one "N more" located at the
+/// first left out (the build caps its own errors the same way).
+fn cap(mut diags: Vec<Diagnostic>) -> Vec<Diagnostic> {
+    let max = bt_core::build::MAX_ERRORS;
+    let Some(cut) = diags
+        .iter()
+        .enumerate()
+        .filter(|(_, d)| d.is_error())
+        .nth(max)
+        .map(|(i, _)| i)
+    else {
+        return diags;
+    };
+    let rest = diags.split_off(cut);
+    let more = rest.iter().filter(|d| d.is_error()).count();
+    let first = &rest[0];
+    let mut d = first.clone();
+    d.message = format!(
+        "{more} more error{} not shown (the first {max} are listed; the next one is here)",
+        if more == 1 { "" } else { "s" }
+    );
+    d.help = Some(format!(
+        "fix these and load again; the first left out was: {}",
+        first.message
+    ));
+    diags.push(d);
+    diags
+}
+
+/// The deepest YAML nesting serde_yaml_ng parses (a fixed limit inside it).
+pub const MAX_YAML_DEPTH: usize = 128;
+/// Roughly how many nested nodes that is: a node in `children:` is three YAML levels (the list,
+/// the `Kind:` mapping, its fields' mapping).
+pub const MAX_TREE_DEPTH: usize = MAX_YAML_DEPTH / 3;
+
+enum ReadError {
+    Io(std::io::Error),
+    /// Not UTF-8: a located diagnostic (its file is filled in by the caller).
+    Text(Box<Diagnostic>),
+}
+
+/// Reads a tree file; text that is not UTF-8 is refused at its line and column.
+fn read_text(path: &Path) -> Result<String, ReadError> {
+    let bytes = std::fs::read(path).map_err(ReadError::Io)?;
+    String::from_utf8(bytes).map_err(|e| {
+        let bytes = e.as_bytes();
+        let bad = e.utf8_error().valid_up_to();
+        let line_start = bytes[..bad]
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |i| i + 1);
+        let line = 1 + bytes[..bad].iter().filter(|&&b| b == b'\n').count();
+        let col = 1 + String::from_utf8_lossy(&bytes[line_start..bad])
+            .chars()
+            .count();
+        let line_end = bytes[bad..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(bytes.len(), |i| bad + i);
+        let mut d = Diagnostic::error(
+            format!(
+                "the file is not UTF-8: byte 0x{:02X} is not valid here",
+                bytes[bad]
+            ),
+            "",
+        )
+        .help(Some(
+            "save the file as UTF-8 (a byte like 0xE9 alone is Latin-1 `é`)".into(),
+        ));
+        d.line = line;
+        d.col = col;
+        d.source_line = Some(String::from_utf8_lossy(&bytes[line_start..line_end]).into_owned());
+        ReadError::Text(Box::new(d))
+    })
+}
+
+/// The first character YAML does not allow in a file (NUL and other C0 controls but tab and
+/// line breaks, DEL, U+FFFE/U+FFFF), located.
+fn control_character(text: &str, display: &str) -> Option<Diagnostic> {
+    let (at, c) = text.char_indices().find(|&(_, c)| {
+        (c < ' ' && !matches!(c, '\t' | '\n' | '\r'))
+            || c == '\u{7f}'
+            || c == '\u{fffe}'
+            || c == '\u{ffff}'
+    })?;
+    let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+    let line = 1 + text[..at].matches('\n').count();
+    let col = 1 + text[line_start..at].chars().count();
+    let name = if c == '\0' { " (NUL)" } else { "" };
+    Some(
+        Diagnostic::error(
+            format!(
+                "the control character U+{:04X}{name} is not allowed in a tree file",
+                c as u32
+            ),
+            display,
+        )
+        .at(text, line, col)
+        .help(Some("remove it; a binary or corrupted file?".into())),
+    )
 }
 
 /// Makes serde's messages read as tree-file messages.
