@@ -63,6 +63,26 @@ fn bench_load(c: &mut Criterion) {
             text.len()
         );
     }
+    // Issue 10 §2: 400k-leaf flat lists (10 MB), timed once each (too slow for criterion's
+    // loop before the fixes: 327 s and ~17 h).
+    for kind in ["AlwaysSuccess", "AlwaysSucess"] {
+        let mut s =
+            String::from("trees:\n  Main:\n    root:\n      Sequence:\n        children:\n");
+        for _ in 0..400_000 {
+            writeln!(s, "          - {kind}").unwrap();
+        }
+        let t = std::time::Instant::now();
+        let d = bt_yaml::load_str(&s, "big.yaml", &reg)
+            .err()
+            .unwrap_or_default();
+        println!(
+            "load/flat_400k_{kind}: {:.2} s, {} bytes, {} diagnostics, last: {}",
+            t.elapsed().as_secs_f64(),
+            s.len(),
+            d.len(),
+            d.last().map_or(String::new(), |d| d.message.clone())
+        );
+    }
     let mut g = c.benchmark_group("load");
     g.bench_function("yaml_1000_nodes", |b| {
         b.iter(|| black_box(bt_yaml::load_str(black_box(&clean.0), "bench.yaml", &reg).is_ok()))
