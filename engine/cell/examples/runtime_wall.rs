@@ -9,6 +9,9 @@
 //! - `--ft netft`: the left F/T is the real `NetFtSensor`, streaming RDT from a
 //!   `NetFtEmulator` on 127.0.0.1 at `--rate-hz` (default 7000); the emulated gauges read the
 //!   same spring against the mock arm's pose, set once per force cycle.
+//! - `--ft netft-paced`: the same driver fed by the benchmark's own RDT source on 127.0.0.1,
+//!   which paces every datagram on its own absolute deadline (`thread::sleep`), where the
+//!   emulator sends in bursts at the granularity of its socket timeout.
 //!
 //! Reported: the force loop's and the tree loop's period (p50/p99/max of the gap between cycle
 //! starts, from `LoopStats`), missed deadlines; the age of the reading the force loop uses at
@@ -18,6 +21,7 @@
 //! ```sh
 //! cargo run --release -p cell-assembly --example runtime_wall -- --seconds 60
 //! cargo run --release -p cell-assembly --example runtime_wall -- --seconds 60 --ft netft
+//! cargo run --release -p cell-assembly --example runtime_wall -- --seconds 60 --ft netft-paced
 //! ```
 //!
 //! The last line of the output is `RESULT key=value ...` (times in µs), for scripts.
@@ -34,16 +38,33 @@ use driver_api::{
     WrenchReading,
 };
 use driver_mock::{MockArm, MockCell, Side, Spring, WrenchFrame};
-use driver_netft::NetFtSensor;
 use driver_netft::emulator::{EmulatorConfig, NetFtEmulator};
+use driver_netft::protocol::{RdtStatus, Record, Request};
+use driver_netft::{Calibration, CalibrationSetting, NetFtConfig, NetFtSensor};
 use nalgebra::Vector6;
+use std::net::{Ipv4Addr, SocketAddr, UdpSocket};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum FtKind {
     Mock,
     NetFt,
+    /// The Net F/T driver fed by the benchmark's own evenly paced RDT source (see
+    /// [`PacedSource`]), to separate the driver's latency from the emulator's pacing.
+    NetFtPaced,
+}
+
+impl FtKind {
+    fn name(self) -> &'static str {
+        match self {
+            FtKind::Mock => "mock",
+            FtKind::NetFt => "netft",
+            FtKind::NetFtPaced => "netft-paced",
+        }
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -58,7 +79,7 @@ struct Args {
     latch_after: Option<u64>,
 }
 
-const USAGE: &str = "usage: runtime_wall [--seconds S (60)] [--ft mock|netft (mock)] \
+const USAGE: &str = "usage: runtime_wall [--seconds S (60)] [--ft mock|netft|netft-paced (mock)] \
 [--rate-hz HZ (7000, netft)] [--burn-ms MS (5)] [--tick-hz HZ (100)] \
 [--latch-after N (off; the runtime's default is 5)]";
 
@@ -95,7 +116,8 @@ fn parse_args() -> Result<Args, String> {
                 a.ft = match value.as_str() {
                     "mock" => FtKind::Mock,
                     "netft" => FtKind::NetFt,
-                    _ => return Err(format!("--ft: `{value}` is not mock or netft")),
+                    "netft-paced" => FtKind::NetFtPaced,
+                    _ => return Err(format!("--ft: `{value}` is not mock, netft or netft-paced")),
                 }
             }
             _ => return Err(format!("unknown argument {flag}")),
@@ -195,7 +217,114 @@ impl<S: ForceTorqueSensor + Sync> ForceTorqueSensor for AgeProbe<S> {
     }
 }
 
+// ---- an evenly paced RDT source ----
+
+/// The counts per N and per N·m of the paced source (given to the driver, not read).
+const PACED_CPF: u32 = 1_000_000;
+
+/// A minimal RDT box on 127.0.0.1: waits for a start command, then sends one record per
+/// datagram to its sender, each on its own absolute deadline (`t0 + k / rate`; a late sender
+/// sends what is due at once, nothing is skipped). It ignores every later request.
+struct PacedSource {
+    addr: SocketAddr,
+    counts: Arc<Mutex<[i32; 6]>>,
+    sent: Arc<AtomicU64>,
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl PacedSource {
+    fn start(rate_hz: f64) -> std::io::Result<Self> {
+        let socket = UdpSocket::bind((Ipv4Addr::LOCALHOST, 0))?;
+        let addr = socket.local_addr()?;
+        let counts = Arc::new(Mutex::new([0i32; 6]));
+        let sent = Arc::new(AtomicU64::new(0));
+        let stop = Arc::new(AtomicBool::new(false));
+        let period = Duration::from_secs_f64(1.0 / rate_hz);
+        let (c, n, halt) = (counts.clone(), sent.clone(), stop.clone());
+        let thread = std::thread::Builder::new()
+            .name("paced-rdt".into())
+            .spawn(move || {
+                socket
+                    .set_read_timeout(Some(Duration::from_millis(20)))
+                    .expect("timeout");
+                let mut buf = [0u8; 64];
+                let client = loop {
+                    if halt.load(Ordering::Relaxed) {
+                        return;
+                    }
+                    if let Ok((len, from)) = socket.recv_from(&mut buf)
+                        && Request::decode(&buf[..len]).is_ok_and(|r| r.command.starts_stream())
+                    {
+                        break from;
+                    }
+                };
+                let t0 = Instant::now();
+                let mut k: u64 = 0;
+                while !halt.load(Ordering::Relaxed) {
+                    let due = t0 + period.mul_f64(k as f64);
+                    let now = Instant::now();
+                    if now < due {
+                        std::thread::sleep(due - now);
+                        continue;
+                    }
+                    k += 1;
+                    let record = Record {
+                        rdt_sequence: k as u32,
+                        ft_sequence: k as u32,
+                        status: RdtStatus::HEALTHY,
+                        counts: *c.lock().unwrap_or_else(|p| p.into_inner()),
+                    };
+                    if socket.send_to(&record.encode(), client).is_ok() {
+                        n.fetch_add(1, Ordering::Relaxed);
+                    }
+                }
+            })?;
+        Ok(Self {
+            addr,
+            counts,
+            sent,
+            stop,
+            thread: Some(thread),
+        })
+    }
+
+    fn sent(&self) -> u64 {
+        self.sent.load(Ordering::Relaxed)
+    }
+
+    /// Stops sending and joins the thread.
+    fn stop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+
+    fn sensor_config(&self) -> NetFtConfig {
+        NetFtConfig {
+            rdt_port: self.addr.port(),
+            calibration: CalibrationSetting::Given(Calibration::si(PACED_CPF, PACED_CPF)),
+            local: SocketAddr::new(self.addr.ip(), 0),
+            ..NetFtConfig::new(self.addr.ip())
+        }
+    }
+}
+
+impl Drop for PacedSource {
+    fn drop(&mut self) {
+        self.stop();
+    }
+}
+
 // ---- the world ----
+
+/// Where the emulated gauges get the spring's reaction.
+enum Gauges<'a> {
+    None,
+    Emulator(&'a NetFtEmulator),
+    Paced(Arc<Mutex<[i32; 6]>>),
+}
 
 /// The wall-clock world of the mock devices; with a Net F/T emulator, the emulated gauges read
 /// the spring at the mock arm's pose, updated once per force cycle.
@@ -203,7 +332,31 @@ struct BenchWorld<'a> {
     wall: WallWorld,
     arm: MockArm,
     spring: Spring,
-    emu: Option<&'a NetFtEmulator>,
+    gauges: Gauges<'a>,
+    /// The force loop calls `advance` once per cycle, right after reading the cycle's start
+    /// time: the gaps between calls, counted by size (`LoopStats` has only quantiles).
+    gaps: GapCounts,
+}
+
+#[derive(Debug, Default, Clone, Copy)]
+struct GapCounts {
+    last: Option<Duration>,
+    /// Gaps over 1.5 ms, 2 ms and 5 ms.
+    over_1_5ms: u64,
+    over_2ms: u64,
+    over_5ms: u64,
+}
+
+impl GapCounts {
+    fn record(&mut self, now: Duration) {
+        if let Some(last) = self.last {
+            let gap = now.saturating_sub(last);
+            self.over_1_5ms += u64::from(gap > Duration::from_micros(1500));
+            self.over_2ms += u64::from(gap > Duration::from_millis(2));
+            self.over_5ms += u64::from(gap > Duration::from_millis(5));
+        }
+        self.last = Some(now);
+    }
 }
 
 impl World for BenchWorld<'_> {
@@ -212,9 +365,18 @@ impl World for BenchWorld<'_> {
     }
 
     fn advance(&mut self, dt: Duration) {
+        self.gaps.record(self.wall.now());
         self.wall.advance(dt);
-        if let Some(emu) = self.emu {
-            emu.set_wrench(&self.spring.wrench_at(&self.arm.current_pose()));
+        let reaction = || self.spring.wrench_at(&self.arm.current_pose());
+        match &self.gauges {
+            Gauges::None => {}
+            Gauges::Emulator(emu) => emu.set_wrench(&reaction()),
+            Gauges::Paced(counts) => {
+                let v = reaction().to_vector6();
+                let si: [f64; 6] = std::array::from_fn(|i| v[i]);
+                *counts.lock().unwrap_or_else(|p| p.into_inner()) =
+                    Calibration::si(PACED_CPF, PACED_CPF).to_counts(&si);
+            }
         }
     }
 }
@@ -302,11 +464,17 @@ fn main() {
             })
             .expect("the Net F/T emulator binds 127.0.0.1"),
         ),
-        FtKind::Mock => None,
+        FtKind::Mock | FtKind::NetFtPaced => None,
     };
     if let Some(e) = &emu {
         assert!(e.rdt_addr().ip().is_loopback());
     }
+    let mut paced = match args.ft {
+        FtKind::NetFtPaced => {
+            Some(PacedSource::start(args.rate_hz).expect("the paced RDT source binds 127.0.0.1"))
+        }
+        _ => None,
+    };
 
     let mock = MockCell::new();
     let clock = Arc::new(WallClock::new());
@@ -323,7 +491,15 @@ fn main() {
         last_stamp: None,
     }));
     let mut netft: Option<Arc<NetFtSensor>> = None;
-    match &emu {
+    let netft_config = match (&emu, &paced) {
+        (Some(e), _) => {
+            e.set_wrench(&spring.wrench_at(&home));
+            Some(e.sensor_config())
+        }
+        (None, Some(p)) => Some(p.sensor_config()),
+        (None, None) => None,
+    };
+    match netft_config {
         None => {
             let ft = mock.ft(Side::Left);
             ft.set_spring(spring);
@@ -336,9 +512,9 @@ fn main() {
                 }),
             );
         }
-        Some(e) => {
-            e.set_wrench(&spring.wrench_at(&home));
-            let sensor = NetFtSensor::connect(e.sensor_config(), shared_clock.clone())
+        Some(config) => {
+            assert!(config.address.is_loopback() && config.local.ip().is_loopback());
+            let sensor = NetFtSensor::connect(config, shared_clock.clone())
                 .expect("the driver connects to the emulator");
             assert!(
                 sensor.wait_for_records(10, Duration::from_secs(2)),
@@ -377,9 +553,15 @@ fn main() {
         wall: WallWorld::new(clock.clone(), Some(mock.clone())),
         arm: mock.arm(Side::Left),
         spring,
-        emu: emu.as_ref(),
+        gauges: match (&emu, &paced) {
+            (Some(e), _) => Gauges::Emulator(e),
+            (None, Some(p)) => Gauges::Paced(p.counts.clone()),
+            (None, None) => Gauges::None,
+        },
+        gaps: GapCounts::default(),
     };
     world.advance(Duration::ZERO);
+    world.gaps = GapCounts::default();
 
     // The force task: 5 N along −z of the base frame, from the current pose.
     lock_cell(&shared)
@@ -417,9 +599,18 @@ fn main() {
                 "Net F/T driver <- emulator at {} Hz on 127.0.0.1",
                 args.rate_hz
             ),
+            FtKind::NetFtPaced => format!(
+                "Net F/T driver <- paced RDT source at {} Hz on 127.0.0.1",
+                args.rate_hz
+            ),
         }
     );
-    let sent_before = emu.as_ref().map(|e| e.sent().1);
+    let sent_now = |emu: &Option<NetFtEmulator>, paced: &Option<PacedSource>| match (emu, paced) {
+        (Some(e), _) => Some(e.sent().1),
+        (None, Some(p)) => Some(p.sent()),
+        (None, None) => None,
+    };
+    let sent_before = sent_now(&emu, &paced);
     let started = Instant::now();
     let out = bt_host::run_realtime(
         &mut loaded.tree,
@@ -430,7 +621,7 @@ fn main() {
         &mut hooks,
     );
     let wall = started.elapsed();
-    let sent_after = emu.as_ref().map(|e| e.sent().1);
+    let sent_after = sent_now(&emu, &paced);
 
     let force = out.force_loop.expect("the force loop ran");
     let tree = out.tree_loop.expect("the tree loop ran");
@@ -442,6 +633,11 @@ fn main() {
     );
     println!("{}", loop_line("force loop", &force));
     println!("{}", loop_line("tree loop ", &tree));
+    let g = world.gaps;
+    println!(
+        "force loop gaps over 1.5 ms: {}, over 2 ms: {}, over 5 ms: {}",
+        g.over_1_5ms, g.over_2ms, g.over_5ms
+    );
     println!(
         "force task: active and unstopped in {}/{} one-second samples, in contact in {}, last contact force {:.2} N, stop: {}",
         hooks.active,
@@ -468,11 +664,9 @@ fn main() {
     let mut result = format!(
         "RESULT ft={} seconds={:.1} force_p50={:.0} force_p99={:.0} force_max={:.0} force_missed={} \
          force_run={} force_cycles={} tree_p50={:.0} tree_p99={:.0} tree_max={:.0} tree_missed={} \
-         ticks={} age_p50={:.0} age_p99={:.0} age_max={:.0} repeats={} task_ok={}/{}",
-        match args.ft {
-            FtKind::Mock => "mock",
-            FtKind::NetFt => "netft",
-        },
+         ticks={} age_p50={:.0} age_p99={:.0} age_max={:.0} repeats={} task_ok={}/{} \
+         gaps_1_5ms={} gaps_2ms={} gaps_5ms={}",
+        args.ft.name(),
         wall.as_secs_f64(),
         us(force.gap_quantile(0.5)),
         us(force.gap_quantile(0.99)),
@@ -491,21 +685,29 @@ fn main() {
         a.repeats,
         hooks.active,
         hooks.samples,
+        g.over_1_5ms,
+        g.over_2ms,
+        g.over_5ms,
     );
     drop(a);
 
-    if let (Some(emu), Some(sensor)) = (&emu, &netft) {
-        // Silence the box, let the datagrams in flight arrive, then compare the whole stream's
-        // counts: every record the emulator sent is accepted, counted as out of order, or lost.
-        emu.set_silent(true);
+    if let Some(sensor) = &netft {
+        // Silence the source, let the datagrams in flight arrive, then compare the whole
+        // stream's counts: every record sent is accepted, counted as out of order, or lost.
+        if let Some(e) = &emu {
+            e.set_silent(true);
+        }
+        if let Some(p) = paced.as_mut() {
+            p.stop();
+        }
         std::thread::sleep(Duration::from_millis(100));
-        let (_, sent) = emu.sent();
+        let sent = sent_now(&emu, &paced).unwrap_or(0);
         let st = sensor.stats();
         let lost = sent.saturating_sub(st.records + st.out_of_order);
         let during = sent_after.unwrap_or(0) - sent_before.unwrap_or(0);
         let rate = during as f64 / wall.as_secs_f64();
         println!(
-            "RDT: the emulator sent {during} records during the run = {rate:.0} Hz (asked {} Hz, {:.1} %)",
+            "RDT: the source sent {during} records during the run = {rate:.0} Hz (asked {} Hz, {:.1} %)",
             args.rate_hz,
             100.0 * rate / args.rate_hz
         );
