@@ -337,7 +337,13 @@ impl NatNetEmulator {
     }
 
     fn with_body(&self, name: &str, f: impl FnOnce(&mut EmulatedBody)) {
-        if let Some(b) = self.shared.lock().bodies.iter_mut().find(|b| b.name == name) {
+        if let Some(b) = self
+            .shared
+            .lock()
+            .bodies
+            .iter_mut()
+            .find(|b| b.name == name)
+        {
             f(b);
         }
     }
@@ -545,7 +551,11 @@ fn frame_bytes(shared: &EmuShared, st: &mut EmuState) -> Vec<u8> {
         timestamp: secs,
         camera_mid_exposure: ticks,
         transmit: ticks,
-        params: if changed { wire::FRAME_MODELS_CHANGED } else { 0 },
+        params: if changed {
+            wire::FRAME_MODELS_CHANGED
+        } else {
+            0
+        },
     };
     let mut bytes = wire::frame_datagram(&frame, version).unwrap_or_default();
     if let Some(n) = st.faults.truncate_frames_to {

@@ -184,9 +184,7 @@ impl NatNetTracker {
     pub fn connect(config: NatNetConfig, clock: SharedClock) -> Result<Self, NatNetError> {
         let server = SocketAddr::V4(SocketAddrV4::new(config.server, config.command_port));
         let command = UdpSocket::bind((config.local_interface, 0)).map_err(sock_err)?;
-        command
-            .set_read_timeout(Some(POLL))
-            .map_err(sock_err)?;
+        command.set_read_timeout(Some(POLL)).map_err(sock_err)?;
         let data = match config.transport {
             Transport::Unicast => None,
             Transport::Multicast { group } => {
@@ -601,7 +599,9 @@ impl Receiver {
         }
         st.last_modeldef_request = Some(Instant::now());
         st.stats.modeldef_requests += 1;
-        let _ = self.socket.send_to(&wire::request_modeldef_datagram(), self.server);
+        let _ = self
+            .socket
+            .send_to(&wire::request_modeldef_datagram(), self.server);
     }
 
     fn handle(&self, datagram: &[u8]) {

@@ -136,7 +136,9 @@ pub enum Incoming {
     ModelDef(Vec<BodyDescription>),
     Frame(Frame),
     /// Any other message (RESPONSE, MESSAGESTRING, KEEPALIVE, an unknown id): not an error.
-    Other { id: u16 },
+    Other {
+        id: u16,
+    },
 }
 
 fn malformed(id: u16) -> impl Fn(natnet::Error) -> DecodeError {
@@ -179,7 +181,11 @@ pub fn decode(datagram: &[u8], version: Version) -> Result<Incoming, DecodeError
             let decoder = Decoder::new(version)
                 .map_err(malformed(id))?
                 .with_policy(ParsePolicy::Strict);
-            match decoder.parse(datagram).map_err(malformed(id))?.into_message() {
+            match decoder
+                .parse(datagram)
+                .map_err(malformed(id))?
+                .into_message()
+            {
                 Message::ModelDef(m) => Ok(Incoming::ModelDef(bodies_of(&m))),
                 Message::FrameOfData(f) => frame_of(&f).map(Incoming::Frame),
                 _ => Ok(Incoming::Other { id }),
@@ -231,7 +237,11 @@ fn frame_of(f: &FrameOfData) -> Result<Frame, DecodeError> {
 /// a wrong layout lands far outside). Motive zeroes or repeats the pose of an untracked body,
 /// so only finiteness is required of those.
 fn check_plausible(rb: &RigidBody) -> Result<(), DecodeError> {
-    let finite = rb.position.iter().chain(&rb.orientation).all(|v| v.is_finite());
+    let finite = rb
+        .position
+        .iter()
+        .chain(&rb.orientation)
+        .all(|v| v.is_finite());
     if !finite {
         return Err(DecodeError::Implausible {
             id: rb.id,
@@ -346,9 +356,7 @@ pub fn modeldef_datagram(
             })
             .collect(),
     };
-    model
-        .to_datagram(version)
-        .map_err(malformed(id::MODELDEF))
+    model.to_datagram(version).map_err(malformed(id::MODELDEF))
 }
 
 /// FRAMEOFDATA in `version`'s layout, with eod = 0. Sections other than rigid bodies are empty.

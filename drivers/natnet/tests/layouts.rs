@@ -87,7 +87,10 @@ fn rigid_body_entry_is_38_bytes_and_3x_layout_is_byte_exact() {
     assert_eq!(wire::decode(&hand, V3_1).unwrap(), Incoming::Frame(frame()));
     // frame, marker sets, other markers, RB count, one RB, four empty sections, timecode,
     // timestamp, three u64 stamps, params, eod.
-    assert_eq!(hand.len(), 4 + (4 + 4 + 4 + 4 + 38 + 4 * 4 + 8 + 8 + 24 + 2 + 4));
+    assert_eq!(
+        hand.len(),
+        4 + (4 + 4 + 4 + 4 + 38 + 4 * 4 + 8 + 8 + 24 + 2 + 4)
+    );
 }
 
 #[test]
@@ -119,8 +122,8 @@ fn tracking_valid_bit_and_models_changed_bit() {
     let mut f = frame();
     f.bodies[0].tracking_valid = false;
     f.params = wire::FRAME_MODELS_CHANGED;
-    let Incoming::Frame(back) = wire::decode(&wire::frame_datagram(&f, V4_1).unwrap(), V4_1)
-        .unwrap()
+    let Incoming::Frame(back) =
+        wire::decode(&wire::frame_datagram(&f, V4_1).unwrap(), V4_1).unwrap()
     else {
         panic!("not a frame");
     };

@@ -84,16 +84,25 @@ fn happy_path_in_each_version_sees_bodies_with_poses_in_the_cell_frame() {
             pin.pose.translation.vector
         );
         let stick = t.pose("stick").unwrap();
-        assert!(near(stick.pose.translation.vector, Vector3::new(-0.4, -0.6, 0.05)));
+        assert!(near(
+            stick.pose.translation.vector,
+            Vector3::new(-0.4, -0.6, 0.05)
+        ));
         // The body's own axes stay as Motive defines them: its y (up in Motive) is cell up.
         let up = stick.pose.rotation * Vector3::y();
         assert!(near(up, Vector3::z()), "{v}: up {up}");
         let x = stick.pose.rotation * Vector3::x();
-        assert!((x - Vector3::new(0.0, 1.0, 0.0)).norm() < 1e-6, "{v}: x {x}");
+        assert!(
+            (x - Vector3::new(0.0, 1.0, 0.0)).norm() < 1e-6,
+            "{v}: x {x}"
+        );
         let r = t.report("pin").unwrap();
         assert!(r.frame_number > 0 && r.motive_timestamp > 0.0);
         assert!(r.mid_exposure_secs.is_some());
-        assert!(matches!(t.pose("nope"), Err(DeviceError::UnknownBody { .. })));
+        assert!(matches!(
+            t.pose("nope"),
+            Err(DeviceError::UnknownBody { .. })
+        ));
         assert!(t.stats().keepalives_sent == 0 || t.stats().frames > 0);
         t.close();
     }
@@ -147,7 +156,10 @@ fn lost_tracking_reports_the_last_good_pose_as_invalid() {
     emu.set_valid("pin", false);
     eventually("lost", || t.pose("pin").is_ok_and(|p| !p.valid));
     let p = t.pose("pin").unwrap();
-    assert!(near(p.pose.translation.vector, Vector3::new(0.1, -0.3, 0.2)));
+    assert!(near(
+        p.pose.translation.vector,
+        Vector3::new(0.1, -0.3, 0.2)
+    ));
     emu.set_valid("pin", true);
     eventually("found again", || t.pose("pin").is_ok_and(|p| p.valid));
 }
@@ -286,7 +298,10 @@ fn no_serverinfo_reply_is_a_bounded_error() {
     emu.set_faults(|f| f.ignore_connect = true);
     let start = Instant::now();
     let err = NatNetTracker::connect(emu.tracker_config(), wall()).unwrap_err();
-    assert!(matches!(err, NatNetError::NoServerInfo { attempts: 4, .. }), "{err}");
+    assert!(
+        matches!(err, NatNetError::NoServerInfo { attempts: 4, .. }),
+        "{err}"
+    );
     assert!(start.elapsed() < WAIT);
     assert_eq!(emu.counts().connects, 4);
     assert_eq!(DeviceError::from(err), DeviceError::NotConnected);
@@ -296,7 +311,10 @@ fn no_serverinfo_reply_is_a_bounded_error() {
 fn an_unsupported_version_is_refused_at_connect() {
     let emu = emulator(Version::new(2, 9, 0, 0));
     let err = NatNetTracker::connect(emu.tracker_config(), wall()).unwrap_err();
-    assert_eq!(err, NatNetError::UnsupportedVersion(Version::new(2, 9, 0, 0)));
+    assert_eq!(
+        err,
+        NatNetError::UnsupportedVersion(Version::new(2, 9, 0, 0))
+    );
 }
 
 #[test]
