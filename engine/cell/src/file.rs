@@ -110,6 +110,10 @@ pub struct RuntimeConfig {
     /// at 1 kHz: a 20 ms stall, while the arms hold their last setpoint).
     #[serde(default = "default_max_misses")]
     pub max_consecutive_misses: u64,
+    /// Wall clock: SCHED_FIFO priority (1..=99) for the force loop's thread; left out, normal
+    /// scheduling. Needs CAP_SYS_NICE (or root); refused, the run goes on with a warning.
+    #[serde(default)]
+    pub force_loop_priority: Option<i32>,
     /// The watchdogs' staleness limits, ms: the wrist F/T stream, the gripper's status, the
     /// arm's joint state. A reading older than its limit latches a protective stop.
     #[serde(default = "default_ft_stale")]
@@ -151,6 +155,7 @@ impl Default for RuntimeConfig {
             control_rate_hz: default_control_rate(),
             deadline_tolerance_us: default_tolerance_us(),
             max_consecutive_misses: default_max_misses(),
+            force_loop_priority: None,
             ft_stale_ms: default_ft_stale(),
             gripper_stale_ms: default_gripper_stale(),
             arm_stale_ms: default_arm_stale(),
@@ -171,6 +176,7 @@ impl RuntimeConfig {
         run.deadline_tolerance =
             std::time::Duration::from_secs_f64(self.deadline_tolerance_us / 1e6);
         run.max_consecutive_misses = self.max_consecutive_misses;
+        run.force_loop_priority = self.force_loop_priority;
     }
 
     pub fn staleness(&self) -> bt_host::Staleness {

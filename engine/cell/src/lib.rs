@@ -220,6 +220,14 @@ impl CellFile {
                 ),
             ));
         }
+        if let Some(p) = r.force_loop_priority
+            && !(1..=99).contains(&p)
+        {
+            return Err(rt(
+                "force_loop_priority",
+                format!("SCHED_FIFO priorities are 1..=99, got {p}"),
+            ));
+        }
         for (field, v, max) in [
             ("deadline_tolerance_us", r.deadline_tolerance_us, 1e6),
             ("ft_stale_ms", r.ft_stale_ms, 1e4),

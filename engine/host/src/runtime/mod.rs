@@ -39,6 +39,10 @@ pub struct RunConfig {
     /// Wall clock: a force-loop cycle that starts later than this after its release time
     /// misses its deadline.
     pub deadline_tolerance: Duration,
+    /// Wall clock: run the force loop's thread under SCHED_FIFO at this priority (1..=99), as a
+    /// real cell should. `None`: normal scheduling. If the OS refuses (no privilege), the run
+    /// goes on at normal priority with a warning.
+    pub force_loop_priority: Option<i32>,
     /// Wall clock: more consecutive misses than this latch a protective stop on every arm. The
     /// default, 20 at 1 kHz, is a 20 ms stall: the arms hold their last setpoint meanwhile, and
     /// the RC8's own slave-mode deadline (8 ms) is the next line of defence.
@@ -54,6 +58,7 @@ impl Default for RunConfig {
             max_time: Some(Duration::from_secs(600)),
             deadline_tolerance: Duration::from_micros(500),
             max_consecutive_misses: 20,
+            force_loop_priority: None,
         }
     }
 }

@@ -145,6 +145,11 @@ fn force_loop(
     cfg: &RunConfig,
     stop: &AtomicBool,
 ) -> LoopStats {
+    if let Some(priority) = cfg.force_loop_priority {
+        if let Err(e) = set_realtime_priority(priority) {
+            tracing::warn!(target: "bt_host", "force loop: cannot use SCHED_FIFO {priority}: {e}; running at normal priority");
+        }
+    }
     let clock = lock_cell(cell).clock();
     let period = cfg.control_period;
     let mut stats = LoopStats::new(period);
@@ -191,4 +196,25 @@ fn force_loop(
         c.step(now);
     }
     stats
+}
+
+/// Puts the calling thread under SCHED_FIFO at `priority`.
+#[cfg(unix)]
+fn set_realtime_priority(priority: i32) -> std::io::Result<()> {
+    let param = libc::sched_param {
+        sched_priority: priority,
+    };
+    // SAFETY: `pthread_self()` is the calling thread, and `param` is a valid, initialised
+    // `sched_param` that outlives the call.
+    let rc = unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_FIFO, &param) };
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::from_raw_os_error(rc))
+    }
+}
+
+#[cfg(not(unix))]
+fn set_realtime_priority(_priority: i32) -> std::io::Result<()> {
+    Err(std::io::Error::other("real-time priority is only supported on unix"))
 }
