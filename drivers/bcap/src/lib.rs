@@ -1,0 +1,2 @@
+//! DENSO RC8 driver over b-CAP.
+pub mod protocol;
