@@ -405,12 +405,12 @@ impl BcapClient {
         };
         let mut chunk = [0u8; 512];
         loop {
-            if let Some(n) = frame_len(buf)? {
-                if buf.len() >= n {
-                    let rest = buf.split_off(n);
-                    let frame = std::mem::replace(buf, rest);
-                    return Ok(Some(Packet::decode(&frame)?));
-                }
+            if let Some(n) = frame_len(buf)?
+                && buf.len() >= n
+            {
+                let rest = buf.split_off(n);
+                let frame = std::mem::replace(buf, rest);
+                return Ok(Some(Packet::decode(&frame)?));
             }
             let now = Instant::now();
             if now >= deadline {

@@ -431,6 +431,15 @@ fn serve_tcp(mut stream: TcpStream, shared: Arc<Shared>) {
             let _ = stream.shutdown(std::net::Shutdown::Both);
             return;
         }
+        if buf.is_empty() && std::mem::take(&mut shared.lock().reset_next) {
+            // Closing with unread data makes the kernel send RST: wait until the next request
+            // is in the socket's buffer (unread), then close.
+            let _ = stream.set_read_timeout(Some(Duration::from_secs(2)));
+            let mut one = [0u8; 1];
+            let _ = stream.peek(&mut one);
+            lose_client(&shared, "connection reset");
+            return;
+        }
         let packet = match frame_len(&buf) {
             Err(_) => {
                 lose_client(&shared, "bad frame from client");
@@ -465,20 +474,7 @@ fn serve_tcp(mut stream: TcpStream, shared: Arc<Shared>) {
             continue;
         };
         last_packet = Instant::now();
-        let reset = {
-            let mut s = shared.lock();
-            s.see(&req);
-            std::mem::take(&mut s.reset_next)
-        };
-        if reset {
-            // Closing with unread data makes the kernel send RST: wait for the next request
-            // to be in the socket's buffer, then close.
-            let _ = stream.set_read_timeout(Some(Duration::from_secs(2)));
-            let mut one = [0u8; 1];
-            let _ = stream.peek(&mut one);
-            lose_client(&shared, "connection reset");
-            return;
-        }
+        shared.lock().see(&req);
         if req.id == func::SERVICE_START {
             wdt = req
                 .args
@@ -489,11 +485,11 @@ fn serve_tcp(mut stream: TcpStream, shared: Arc<Shared>) {
         for out in respond(&shared, &req) {
             match out {
                 Out::Send(p) => {
-                    if let Ok(b) = p.encode() {
-                        if stream.write_all(&b).is_err() {
-                            lose_client(&shared, "connection closed");
-                            return;
-                        }
+                    if let Ok(b) = p.encode()
+                        && stream.write_all(&b).is_err()
+                    {
+                        lose_client(&shared, "connection closed");
+                        return;
                     }
                 }
                 Out::Raw(b) => {

@@ -598,7 +598,7 @@ impl<'a> Reader<'a> {
 
     fn bstr(&mut self) -> Result<String, DecodeError> {
         let n = self.u32()? as usize;
-        if n % 2 != 0 {
+        if !n.is_multiple_of(2) {
             return Err(DecodeError::BadString);
         }
         let bytes = self.take(n)?;
