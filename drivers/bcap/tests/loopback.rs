@@ -182,7 +182,6 @@ fn move_cartesian_and_servo_reach_their_targets() {
         let q = arm.joint_state().unwrap().positions;
         (model.tool_pose(&q).translation.vector - sp.translation.vector).norm() < 1e-5
     });
-    // A servo setpoint cancels nothing running; a new move cancels the servo hold.
     arm.close().unwrap();
 }
 
