@@ -77,11 +77,13 @@ struct Args {
     /// `RunConfig::max_consecutive_misses`; `None` (the default here) never latches, so the
     /// force task runs for the whole measurement.
     latch_after: Option<u64>,
+    /// `RunConfig::force_loop_priority` (SCHED_FIFO), off by default.
+    priority: Option<i32>,
 }
 
 const USAGE: &str = "usage: runtime_wall [--seconds S (60)] [--ft mock|netft|netft-paced (mock)] \
 [--rate-hz HZ (7000, netft)] [--burn-ms MS (5)] [--tick-hz HZ (100)] \
-[--latch-after N (off; the runtime's default is 5)]";
+[--latch-after N (off; the runtime's default is 20)] [--priority P (SCHED_FIFO for the force loop; off)]";
 
 fn parse_args() -> Result<Args, String> {
     let mut a = Args {
@@ -91,6 +93,7 @@ fn parse_args() -> Result<Args, String> {
         burn: Duration::from_millis(5),
         tick_hz: 100.0,
         latch_after: None,
+        priority: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -112,6 +115,7 @@ fn parse_args() -> Result<Args, String> {
             "--tick-hz" => a.tick_hz = num()?,
             "--burn-ms" => a.burn = Duration::from_secs_f64(num()? / 1e3),
             "--latch-after" => a.latch_after = Some(num()? as u64),
+            "--priority" => a.priority = Some(num()? as i32),
             "--ft" => {
                 a.ft = match value.as_str() {
                     "mock" => FtKind::Mock,
@@ -452,6 +456,7 @@ fn main() {
         tick_period: Duration::from_secs_f64(1.0 / args.tick_hz),
         max_time: Some(Duration::from_secs_f64(args.seconds)),
         max_consecutive_misses: args.latch_after.unwrap_or(u64::MAX),
+        force_loop_priority: args.priority,
         ..RunConfig::default()
     };
 
