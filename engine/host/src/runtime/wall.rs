@@ -216,5 +216,7 @@ fn set_realtime_priority(priority: i32) -> std::io::Result<()> {
 
 #[cfg(not(unix))]
 fn set_realtime_priority(_priority: i32) -> std::io::Result<()> {
-    Err(std::io::Error::other("real-time priority is only supported on unix"))
+    Err(std::io::Error::other(
+        "real-time priority is only supported on unix",
+    ))
 }
