@@ -650,3 +650,71 @@ fn a_gripper_that_stops_answering_mid_run_ends_in_a_protective_stop() {
         "gripper `left`",
     );
 }
+
+// ---------------------------------------------------------------------------------------------
+// The arm over b-CAP and the tracker over NatNet, selected in a cell file
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn a_tree_moves_an_arm_over_bcap_and_reads_the_tracker_over_natnet() {
+    use driver_bcap::emulator::{EmulatorConfig as Rc8EmulatorConfig, Rc8Emulator};
+    use driver_natnet::emulator::{EmulatedBody, NatNetEmulator};
+    let rc8 =
+        Rc8Emulator::start(Rc8EmulatorConfig::ephemeral()).expect("RC8 emulator on 127.0.0.1");
+    let motive = NatNetEmulator::start().expect("NatNet emulator on 127.0.0.1");
+    // The pin 0.4 m ahead, 0.1 m to the side, on a table 0.02 m high, in Motive's y-up frame.
+    motive.set_body(EmulatedBody::at("pin", 7, [0.4, 0.02, -0.1]));
+    let text = format!(
+        "name: b-CAP and NatNet bench (loopback)
+devices:
+  left:
+    arm: {{bcap: {{address: 127.0.0.1, port: {}}}}}
+    ft: mock
+    gripper: mock
+  right: {{arm: mock, ft: mock, gripper: mock}}
+  tracker: {{natnet: {{server: 127.0.0.1, command_port: {}, data_port: {}}}}}
+",
+        rc8.port(),
+        motive.command_addr().port(),
+        motive.data_port()
+    );
+    let file = CellFile::parse(&text, "bcap_natnet.yaml").unwrap_or_else(|e| panic!("{e}"));
+    assert!(file.has_hardware());
+    let mut built = file.build(1).unwrap_or_else(|e| panic!("{e}"));
+    assert!(built.wall_clock);
+    assert!(rc8.arm_taken() && rc8.motor_on(), "the RC8 session is up");
+    let before = lock_cell(&built.shared)
+        .arm_tool_pose("left")
+        .expect("the tool pose from the RC8's joints");
+    // The tracker: Motive's y-up pose comes out in the cell's z-up frame.
+    let pin = lock_cell(&built.shared)
+        .tracker_pose("pin")
+        .expect("the pin over NatNet");
+    let p = pin.pose.translation.vector;
+    assert!(
+        (p - Vector3::new(0.4, 0.1, 0.02)).norm() < 1e-6, // f32 on the wire
+        "y-up (0.4, 0.02, -0.1) is z-up (0.4, 0.1, 0.02): {p:?}"
+    );
+    // A 50 mm lift at 25 mm/s through the standard Approach primitive, streamed in slave mode.
+    let tree = std::env::temp_dir().join(format!("bcap-lift-{}.yaml", std::process::id()));
+    std::fs::write(
+        &tree,
+        "trees:\n  Main:\n    root:\n      Approach: {name: lift, arm: left, from_current: true, offset: {position: [0.0, 0.0, 0.05]}, speed: 0.025}\n",
+    )
+    .expect("write the tree");
+    let ran = run_tree(&tree, &built.shared, built.world.as_mut());
+    assert_eq!(ran.status, Status::Success, "{:#?}", ran.errors());
+    let after = lock_cell(&built.shared)
+        .arm_tool_pose("left")
+        .expect("pose");
+    let lift = after.translation.vector - before.translation.vector;
+    assert!(
+        (lift - Vector3::new(0.0, 0.0, 0.05)).norm() < 0.002,
+        "the tool rose 50 mm: {lift:?}"
+    );
+    assert!(
+        rc8.slv_moves() > 100,
+        "streamed: {} slvMove calls",
+        rc8.slv_moves()
+    );
+}

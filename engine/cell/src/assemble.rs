@@ -87,6 +87,9 @@ impl CellFile {
             cell.add_ft(role, ft);
             let arm = match &a.arm {
                 ArmBackend::Mock => mock.boxed_arm(side),
+                ArmBackend::Bcap(s) => s
+                    .connect(clock.clone())
+                    .map_err(|e| format!("{}: {e}", what("arm")))?,
                 ArmBackend::Sim => unreachable!("validated: no sim device in a mock/real cell"),
             };
             let base = a
@@ -118,8 +121,12 @@ impl CellFile {
                 .map_err(|e| format!("{}: {e}", what("tool")))?;
             }
         }
-        match self.devices.tracker {
+        match &self.devices.tracker {
             TrackerBackend::Mock => cell.set_tracker(mock.boxed_tracker()),
+            TrackerBackend::Natnet(s) => cell.set_tracker(
+                s.connect(clock.clone())
+                    .map_err(|e| format!("devices.tracker: {e}"))?,
+            ),
             TrackerBackend::Sim => unreachable!("validated: no sim device in a mock/real cell"),
         }
         let (world, label): (Box<dyn World>, String) = match wall {

@@ -7,7 +7,9 @@
 //! without buffering, so a misspelt backend or a bad setting is reported at its own line and
 //! column.
 
-use crate::backends::{netft::NetFtSettings, robotiq::RobotiqSettings};
+use crate::backends::{
+    bcap::BcapSettings, natnet::NatNetSettings, netft::NetFtSettings, robotiq::RobotiqSettings,
+};
 use driver_sim::{PoseConfig, SimConfig};
 use schemars::JsonSchema;
 use serde::Deserialize;
@@ -255,6 +257,8 @@ pub enum ArmBackend {
     /// The mock arm (`driver-mock`): follows its commands exactly, no physics. For bench tests
     /// of real grippers and sensors without an arm.
     Mock,
+    /// A Denso RC8 (the VS060) over b-CAP, in slave mode (`driver-bcap`).
+    Bcap(BcapSettings),
 }
 
 /// The gripper's driver.
@@ -292,6 +296,8 @@ pub enum TrackerBackend {
     Sim,
     /// The mock tracker: knows no bodies unless scripted.
     Mock,
+    /// OptiTrack Motive over NatNet (`driver-natnet`).
+    Natnet(NatNetSettings),
 }
 
 /// Cell-wide force and torque limits.
@@ -304,10 +310,10 @@ pub struct LimitsConfig {
     pub max_torque: f64,
 }
 
-backend_deserialize!(ArmBackend, units: [Sim = "sim", Mock = "mock"], settings: []);
+backend_deserialize!(ArmBackend, units: [Sim = "sim", Mock = "mock"], settings: [Bcap(BcapSettings) = "bcap"]);
 backend_deserialize!(GripperBackend, units: [Sim = "sim", Mock = "mock"], settings: [Robotiq(RobotiqSettings) = "robotiq"]);
 backend_deserialize!(FtBackend, units: [Sim = "sim", Mock = "mock"], settings: [Netft(NetFtSettings) = "netft"]);
-backend_deserialize!(TrackerBackend, units: [Sim = "sim", Mock = "mock"], settings: []);
+backend_deserialize!(TrackerBackend, units: [Sim = "sim", Mock = "mock"], settings: [Natnet(NatNetSettings) = "natnet"]);
 
 /// Which family a backend belongs to: the simulator couples its devices through physics, so it
 /// serves all of them or none; mock and real devices mix freely.
@@ -323,6 +329,7 @@ impl ArmBackend {
         match self {
             ArmBackend::Sim => "sim",
             ArmBackend::Mock => "mock",
+            ArmBackend::Bcap(_) => "bcap",
         }
     }
 
@@ -330,6 +337,7 @@ impl ArmBackend {
         match self {
             ArmBackend::Sim => Family::Sim,
             ArmBackend::Mock => Family::Mock,
+            ArmBackend::Bcap(_) => Family::Real,
         }
     }
 }
@@ -375,6 +383,7 @@ impl TrackerBackend {
         match self {
             TrackerBackend::Sim => "sim",
             TrackerBackend::Mock => "mock",
+            TrackerBackend::Natnet(_) => "natnet",
         }
     }
 
@@ -382,6 +391,7 @@ impl TrackerBackend {
         match self {
             TrackerBackend::Sim => Family::Sim,
             TrackerBackend::Mock => Family::Mock,
+            TrackerBackend::Natnet(_) => Family::Real,
         }
     }
 }

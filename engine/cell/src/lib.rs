@@ -109,6 +109,13 @@ impl CellFile {
                     (p, msg)
                 })?;
             }
+            if let ArmBackend::Bcap(s) = &a.arm {
+                s.validate().map_err(|e| {
+                    let p = key(&["devices", role, "arm", "bcap", e.field]);
+                    let msg = format!("{}: {}", pretty(&p), e.reason);
+                    (p, msg)
+                })?;
+            }
             if let FtBackend::Netft(s) = &a.ft {
                 s.validate().map_err(|e| {
                     let p = key(&["devices", role, "ft", "netft", e.field]);
@@ -159,6 +166,13 @@ impl CellFile {
                     ),
                 ));
             }
+        }
+        if let TrackerBackend::Natnet(s) = &self.devices.tracker {
+            s.validate().map_err(|e| {
+                let p = key(&["devices", "tracker", "natnet", e.field]);
+                let msg = format!("{}: {}", pretty(&p), e.reason);
+                (p, msg)
+            })?;
         }
         let all = self.devices.all();
         let sims: Vec<&String> = all
@@ -418,6 +432,29 @@ mod tests {
             s.validate().unwrap_err().field().as_deref(),
             Some("pin.pose")
         );
+    }
+
+    #[test]
+    fn bcap_and_natnet_settings_are_checked_and_located() {
+        let rest = "  right: {arm: mock, ft: mock, gripper: mock}\n";
+        let c = CellFile::parse(
+            &format!("name: x\ndevices:\n  left:\n    arm: {{bcap: {{address: 127.0.0.1}}}}\n    ft: mock\n    gripper: mock\n{rest}  tracker: {{natnet: {{server: 127.0.0.1}}}}\n"),
+            "c.yaml",
+        )
+        .expect("parses");
+        assert!(c.has_hardware());
+        let e = err(&format!(
+            "name: x\ndevices:\n  left:\n    arm:\n      bcap:\n        address: 127.0.0.1\n        wdt_ms: -3\n    ft: mock\n    gripper: mock\n{rest}  tracker: mock\n"
+        ));
+        assert_eq!(e.location, Some((7, 17)), "{e}");
+        assert!(e.message.starts_with("devices.left.arm.bcap.wdt_ms"), "{e}");
+        let e = err(&format!(
+            "name: x\ndevices:\n  left: {{arm: mock, ft: mock, gripper: mock}}\n{rest}  tracker:\n    natnet: {{server: 127.0.0.1, multicast: 10.0.0.1}}\n"
+        ));
+        assert!(e.message.contains("not a multicast group"), "{e}");
+        assert_eq!(e.location.map(|l| l.0), Some(6), "{e}");
+        let e = err("name: x\ndevices:\n  tracker: {natnet: {server: motive.local}}\n");
+        assert!(e.message.contains("invalid"), "an address, not a name: {e}");
     }
 
     #[test]

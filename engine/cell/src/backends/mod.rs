@@ -5,7 +5,9 @@
 //! The enum's `name`/`family` and `assemble.rs`'s match then say the rest; the schema follows
 //! from the types.
 
+pub mod bcap;
 pub mod mock;
+pub mod natnet;
 pub mod netft;
 pub mod robotiq;
 pub mod sim;

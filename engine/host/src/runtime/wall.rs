@@ -145,10 +145,10 @@ fn force_loop(
     cfg: &RunConfig,
     stop: &AtomicBool,
 ) -> LoopStats {
-    if let Some(priority) = cfg.force_loop_priority {
-        if let Err(e) = set_realtime_priority(priority) {
-            tracing::warn!(target: "bt_host", "force loop: cannot use SCHED_FIFO {priority}: {e}; running at normal priority");
-        }
+    if let Some(priority) = cfg.force_loop_priority
+        && let Err(e) = set_realtime_priority(priority)
+    {
+        tracing::warn!(target: "bt_host", "force loop: cannot use SCHED_FIFO {priority}: {e}; running at normal priority");
     }
     let clock = lock_cell(cell).clock();
     let period = cfg.control_period;
