@@ -1,6 +1,8 @@
 //! The devices of a cell file, each with its path in the file and its backend's settings.
 
-use cell_assembly::backends::{netft::NetFtSettings, robotiq::RobotiqSettings};
+use cell_assembly::backends::{
+    bcap::BcapSettings, natnet::NatNetSettings, netft::NetFtSettings, robotiq::RobotiqSettings,
+};
 use cell_assembly::{ArmBackend, ArmDevices, CellFile, FtBackend, GripperBackend, TrackerBackend};
 
 /// One device's backend, with the settings of a real one.
@@ -10,6 +12,8 @@ pub enum Backend<'a> {
     Mock,
     Netft(&'a NetFtSettings),
     Robotiq(&'a RobotiqSettings),
+    Bcap(&'a BcapSettings),
+    Natnet(&'a NatNetSettings),
 }
 
 /// A device: its path in the file (`devices.left.ft`), its role (`left`, or `tracker`) and
@@ -38,9 +42,10 @@ impl Device<'_> {
 pub fn devices(cell: &CellFile) -> Vec<Device<'_>> {
     let mut v = Vec::new();
     for (role, a) in [("left", &cell.devices.left), ("right", &cell.devices.right)] {
-        let arm = match a.arm {
+        let arm = match &a.arm {
             ArmBackend::Sim => Backend::Sim,
             ArmBackend::Mock => Backend::Mock,
+            ArmBackend::Bcap(s) => Backend::Bcap(s),
         };
         let ft = match &a.ft {
             FtBackend::Sim => Backend::Sim,
@@ -61,9 +66,10 @@ pub fn devices(cell: &CellFile) -> Vec<Device<'_>> {
             });
         }
     }
-    let tracker = match cell.devices.tracker {
+    let tracker = match &cell.devices.tracker {
         TrackerBackend::Sim => Backend::Sim,
         TrackerBackend::Mock => Backend::Mock,
+        TrackerBackend::Natnet(s) => Backend::Natnet(s),
     };
     v.push(Device {
         role: "tracker",

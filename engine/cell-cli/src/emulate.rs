@@ -65,6 +65,10 @@ pub fn plan(cell: &CellFile, pty: bool) -> Result<Vec<Plan>, Vec<String>> {
             Backend::Sim | Backend::Mock => continue,
             Backend::Netft(s) => plan_netft(&d, s),
             Backend::Robotiq(s) => plan_robotiq(&d, s, pty),
+            Backend::Bcap(_) | Backend::Natnet(_) => Err(
+                "the RC8 and NatNet emulators are not served by `emulate` yet (their tests run them in-process)"
+                    .to_string(),
+            ),
         };
         match r {
             Ok(p) => plans.push(p),

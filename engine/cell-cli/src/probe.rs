@@ -5,6 +5,7 @@
 use crate::devices::{Backend, devices};
 use cell_assembly::backends::netft::{NetFtCalibration, NetFtMode, NetFtSettings};
 use cell_assembly::backends::robotiq::RobotiqSettings;
+use cell_assembly::backends::{bcap::BcapSettings, natnet::NatNetSettings};
 use driver_api::{ObjectDetection, SharedClock, WallClock};
 use driver_netft::{CalibrationSource, NetFtInfo, NetFtSensor};
 use driver_robotiq::registers::ActivationStatus;
@@ -35,6 +36,8 @@ pub fn run(path: &Path, seconds: f64) -> anyhow::Result<ExitCode> {
             }
             Backend::Netft(s) => probe_netft(&p, s, interval),
             Backend::Robotiq(s) => probe_robotiq(&p, s, interval),
+            Backend::Bcap(s) => probe_bcap(&p, s),
+            Backend::Natnet(s) => probe_natnet(&p, s, interval),
         };
         real += 1;
         if let Err(e) = result {
@@ -322,6 +325,99 @@ fn probe_robotiq(p: &str, s: &RobotiqSettings, interval: Duration) -> Result<(),
             "the gripper stopped answering: no good status in {:.2} s",
             info.interval.as_secs_f64()
         ));
+    }
+    Ok(())
+}
+
+/// An RC8 over b-CAP, read only: Service_Start, Controller_Connect, the robot names, then
+/// Disconnect and Service_Stop. It never takes the arm or turns the motor on, so nothing moves.
+fn probe_bcap(p: &str, s: &BcapSettings) -> Result<(), String> {
+    let config = s.config();
+    out!(
+        "{p}: Denso RC8 at {}:{} (b-CAP over {:?})",
+        s.address,
+        s.port,
+        s.transport
+    );
+    let client_config = driver_bcap::ClientConfig {
+        transport: config.transport,
+        connect_timeout: config.connect_timeout,
+        call_timeout: config.call_timeout,
+        executing_timeout: config.call_timeout,
+        udp_retries: config.udp_retries,
+    };
+    let mut c = driver_bcap::BcapClient::connect(config.peer(), client_config)
+        .map_err(|e| format!("cannot connect: {e}"))?;
+    c.service_start("")
+        .map_err(|e| format!("Service_Start: {e}"))?;
+    let result = (|| {
+        let h = c
+            .controller_connect("", &config.provider, &config.machine, "")
+            .map_err(|e| format!("Controller_Connect ({}): {e}", config.provider))?;
+        let names = c.controller_get_robot_names(h);
+        let _ = c.controller_disconnect(h);
+        let names = names.map_err(|e| format!("GetRobotNames: {e}"))?;
+        out!(
+            "  provider {}, robots: {}",
+            clean(&config.provider),
+            clean(&names.join(", "))
+        );
+        if !names.iter().any(|n| n == &s.robot_name) {
+            return Err(format!(
+                "the controller has no robot `{}` (it has: {})",
+                s.robot_name,
+                names.join(", ")
+            ));
+        }
+        out!("  read only: the arm was not taken and the motor not turned on");
+        Ok(())
+    })();
+    let _ = c.service_stop();
+    result
+}
+
+/// Motive over NatNet: the server's identity, the rigid bodies, and the frame rate measured.
+fn probe_natnet(p: &str, s: &NatNetSettings, interval: Duration) -> Result<(), String> {
+    out!(
+        "{p}: NatNet server {} (command port {}, data port {})",
+        s.server,
+        s.command_port,
+        s.data_port
+    );
+    let t =
+        driver_natnet::NatNetTracker::connect(s.config(), clock()).map_err(|e| e.to_string())?;
+    let start = t.stats();
+    std::thread::sleep(interval);
+    let info = t.info();
+    let frames = t.stats().frames.saturating_sub(start.frames);
+    out!(
+        "  {} {:?}, NatNet {:?} (layout {:?})",
+        clean(&info.app_name),
+        info.app_version,
+        info.natnet_version,
+        info.layout
+    );
+    let bodies: Vec<String> = info
+        .bodies
+        .iter()
+        .map(|(n, id)| format!("{} (id {id})", clean(n)))
+        .collect();
+    out!(
+        "  rigid bodies: {}",
+        if bodies.is_empty() {
+            "none".into()
+        } else {
+            bodies.join(", ")
+        }
+    );
+    out!(
+        "  frames: {:.1}/s measured over {:.2} s",
+        frames as f64 / interval.as_secs_f64(),
+        interval.as_secs_f64()
+    );
+    let _ = t.close();
+    if frames == 0 {
+        return Err("no frames arrived".into());
     }
     Ok(())
 }
