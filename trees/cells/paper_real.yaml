@@ -5,13 +5,14 @@
 #
 #   bt-run trees/pin_insertion.yaml --cell trees/cells/paper_real.yaml --validate
 #
-# NOT YET REAL: the arms (Denso RC8 over b-CAP) and the tracker (OptiTrack over NatNet) have
-# no drivers yet (the next issue adds the `bcap` and `natnet` backends), so they are mock
-# devices here; the wrist sensors and the grippers are real.
+# Every device is real: the arms are Denso RC8 controllers over b-CAP (slave mode), the wrist
+# sensors ATI Net F/T boxes, the grippers Robotiq 2F-85 over RS-485, the tracker OptiTrack
+# Motive over NatNet. Run it with the force loop under SCHED_FIFO (runtime.force_loop_priority).
 name: paper bimanual cell (hardware)
 devices:
   left:
-    arm: mock                              # next: {bcap: {address: 192.168.0.1}}
+    arm:
+      bcap: {address: 192.168.0.1, wdt_ms: 400, ext_speed: [100, 100, 100]}
     ft:
       netft:
         address: 192.168.1.1               # the Net F/T box's factory address
@@ -29,7 +30,8 @@ devices:
       mass: 0.9
       com: [0.0, 0.0, 0.07]
   right:
-    arm: mock                              # next: {bcap: {address: 192.168.0.2}}
+    arm:
+      bcap: {address: 192.168.0.2, wdt_ms: 400, ext_speed: [100, 100, 100]}
     ft:
       netft:
         address: 192.168.1.2
@@ -42,7 +44,10 @@ devices:
       tcp_in_sensor: {xyz: [0.0, 0.0, 0.159]}
       mass: 0.9
       com: [0.0, 0.0, 0.07]
-  tracker: mock                            # next: {natnet: {server: 192.168.0.10}}
+  tracker:
+    natnet: {server: 192.168.0.10}         # Motive's y-up frame to the cell's z-up by default
 limits:
   max_force: 30.0
   max_torque: 2.0
+runtime:
+  force_loop_priority: 80                  # SCHED_FIFO; needs CAP_SYS_NICE or root
