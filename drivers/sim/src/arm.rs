@@ -297,6 +297,22 @@ impl ArmSim {
         Ok(())
     }
 
+    /// Joint-space servo: aim at `q_target` (rad) from this period on, through the same
+    /// velocity- and acceleration-limited step and servo lag as [`Self::servo_cartesian`], with no
+    /// IK. For a bridge that receives joint targets (an RC8's slvMove).
+    pub fn servo_joints(&mut self, q_target: &JointVector) -> Result<(), DeviceError> {
+        self.check_fault()?;
+        self.limits.check_joint_positions(q_target)?;
+        self.check_workspace(&self.model.tool_pose(q_target))?;
+        if !matches!(self.motion, Motion::Servo { .. }) {
+            self.finish(CommandStatus::Cancelled);
+        }
+        self.motion = Motion::Servo {
+            q_target: *q_target,
+        };
+        Ok(())
+    }
+
     pub fn stop(&mut self) {
         self.finish(CommandStatus::Cancelled);
         // Brake each joint to rest at its acceleration limit.
