@@ -96,6 +96,10 @@ struct EmuState {
     bad_crc_requests: u64,
     replies: u64,
     last_step: Instant,
+    /// The fingers are moved from outside ([`GripperEmulator::set_external_fingers`]).
+    external: bool,
+    /// Writes to the output block so far.
+    outputs_written: u64,
 }
 
 impl EmuState {
@@ -149,7 +153,7 @@ impl EmuState {
                 self.start_motion();
             }
         }
-        if !self.moving {
+        if !self.moving || self.external {
             return;
         }
         if self.scripted_fault.is_some() {
@@ -191,6 +195,7 @@ impl EmuState {
     /// Applies a write to the output block.
     fn write_outputs(&mut self, offset: usize, values: &[u16], now: Instant) {
         let before = self.request();
+        self.outputs_written += 1;
         for (i, v) in values.iter().enumerate() {
             self.outputs[offset + i] = *v;
         }
@@ -267,6 +272,8 @@ impl GripperEmulator {
                 bad_crc_requests: 0,
                 replies: 0,
                 last_step: now,
+                external: false,
+                outputs_written: 0,
             }),
             config,
             stop: AtomicBool::new(false),
@@ -359,6 +366,39 @@ impl GripperEmulator {
                 _ => None,
             })
             .collect()
+    }
+
+    /// Hands the fingers to an outside model (a simulator): while on, the emulator still runs
+    /// the register map, activation and faults, but never moves the fingers itself; the model
+    /// reads the action requests ([`Self::action_request`], [`Self::outputs_written`]) and
+    /// reports the fingers with [`Self::set_fingers`]. Off by default.
+    pub fn set_external_fingers(&self, external: bool) {
+        self.state().external = external;
+    }
+
+    /// Writes to the action-request block so far (FC16 and FC23), including repeats of the
+    /// same request: a new count is a new command even when the registers did not change.
+    pub fn outputs_written(&self) -> u64 {
+        self.state().outputs_written
+    }
+
+    /// With external fingers: the finger gap (m, through the emulator's calibration), whether
+    /// they are moving, and what the gripper reports about an object (gOBJ). Ignored until
+    /// activation completes (the fingers of a gripper in reset report what activation left).
+    pub fn set_fingers(&self, width_m: f64, moving: bool, object: ObjectDetection) {
+        let cal = self.shared.config.calibration;
+        let mut s = self.state();
+        if s.activation != ActivationStatus::Activated {
+            return;
+        }
+        s.position = f64::from(cal.width_to_count(width_m));
+        s.moving = moving;
+        s.object = object;
+    }
+
+    /// The emulator's calibration (counts, speeds and forces of the register map).
+    pub fn calibration(&self) -> Calibration {
+        self.shared.config.calibration
     }
 
     /// Requests dropped for a bad CRC.
