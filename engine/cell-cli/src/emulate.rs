@@ -21,7 +21,15 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-static STOP: AtomicBool = AtomicBool::new(false);
+/// Set by Ctrl-C, SIGTERM or SIGHUP (the handler is [`install_stop_handler`]).
+pub(crate) static STOP: AtomicBool = AtomicBool::new(false);
+
+/// Makes Ctrl-C, SIGTERM and SIGHUP set [`STOP`]; a refusal is a warning.
+pub(crate) fn install_stop_handler() {
+    if let Err(e) = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst)) {
+        eprintln!("warning: cannot handle Ctrl-C and SIGTERM ({e}); they will kill bt-cell");
+    }
+}
 
 /// The tool's mass when the cell file does not say it: the paper's Gamma + 2F-85 stack.
 const DEFAULT_TOOL_MASS: f64 = 0.9;
@@ -202,9 +210,7 @@ pub fn run(path: &Path, pty: bool, for_seconds: Option<f64>) -> anyhow::Result<E
         return Ok(ExitCode::SUCCESS);
     }
     // Installed before anything binds, so a signal during start-up still stops cleanly.
-    if let Err(e) = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst)) {
-        eprintln!("warning: cannot handle Ctrl-C and SIGTERM ({e}); they will kill bt-cell");
-    }
+    install_stop_handler();
     let mut running = Vec::new();
     for (i, p) in plans.into_iter().enumerate() {
         match start(p, i as u64) {

@@ -13,6 +13,7 @@ macro_rules! out {
 
 mod devices;
 mod emulate;
+mod emulate_sim;
 mod probe;
 
 use clap::{Parser, Subcommand};
@@ -24,7 +25,33 @@ const PROBE_EXIT_CODES: &str = "Exit codes:
   1  a real device did not answer (each one is named, with the error)
   2  invalid input: the cell file (file:line:col) or an option";
 
-const EMULATE_HELP: &str = "What the emulators play:
+const EMULATE_HELP: &str = "Three modes, by the cell file:
+  every device `sim` (trees/cells/paper_sim.yaml)
+           the emulated cell: the simulated cell (the file's `sim` section, else the paper's;
+           --seed) run in real time and served over the real protocols on 127.0.0.1, on the
+           ports of trees/cells/paper_emulated.yaml (point a cell's real drivers at them with
+           that file)
+  --sim    the same, on the real devices the file names (bcap, netft, robotiq, natnet) at its
+           loopback addresses and ports: `bt-cell emulate trees/cells/paper_emulated.yaml --sim`;
+           its sim and mock devices are not served
+  neither  scripted emulators for the file's netft and robotiq devices (below)
+
+The emulated cell serves, driven by the simulation (docs/cells.md, \"The emulated cell\"):
+  bcap     an RC8 per arm (b-CAP over TCP): slvMove joint targets (slave mode) drive the
+           simulated arm through its servo (velocity and acceleration limits, 15 ms lag); the
+           joints reported are the simulated arm's
+  netft    a Net F/T per arm (RDT at 1 kHz, READCALINFO, netftapi2.xml): the simulated
+           sensor's reading (the tool's weight, contact, noise, offset)
+  robotiq  a 2F-85 per arm (Modbus RTU over TCP, or a pty with --pty): action requests drive
+           the simulated gripper (width, speed, force); gPO and gOBJ are its width and object
+           detection
+  natnet   Motive (NatNet 4.1, unicast, 120 Hz): the simulated tracker's pin and stick (its
+           error, 50 Hz), in Motive's y-up frame
+  The simulation advances on the wall clock in 1 ms periods on its own thread; more than 100 ms
+  behind, it restarts from now (a warning says so). At the end a line gives the simulated and
+  the wall time, the stalls and the commands taken.
+
+What the scripted emulators play:
   netft    an ATI Net F/T box (RDT at 1 kHz, READCALINFO, netftapi2.xml with serial number
            EMULATED-<ROLE>): a constant wrench, the weight of the tool after the sensor
            (devices.<role>.tool.mass, else 0.9 kg) along +z of the sensor (its z axis points to
@@ -65,7 +92,8 @@ enum Command {
         #[arg(long, value_name = "S", default_value = "1.0", value_parser = parse_seconds_60)]
         seconds: f64,
     },
-    /// Serve a loopback emulator for every real device of the cell, until Ctrl-C or SIGTERM.
+    /// Serve a loopback emulator for every real device of the cell, scripted or driven by the
+    /// simulated cell (`--sim`, or a simulated cell file), until Ctrl-C or SIGTERM.
     #[command(after_help = EMULATE_HELP)]
     Emulate {
         /// The cell file (see trees/cells/).
@@ -77,6 +105,14 @@ enum Command {
         /// Stop by itself after this many seconds (0 < S <= 86400).
         #[arg(long = "for", value_name = "S", value_parser = parse_seconds_day)]
         for_seconds: Option<f64>,
+        /// Drive the devices the file names with the simulated cell (the emulated cell), at the
+        /// file's addresses: `bt-cell emulate trees/cells/paper_emulated.yaml --sim`. Implied
+        /// for a file whose devices are all `sim`.
+        #[arg(long)]
+        sim: bool,
+        /// The simulated cell's seed (its sensor offsets, tracker errors, noise).
+        #[arg(long, value_name = "N", default_value_t = 1)]
+        seed: u64,
     },
 }
 
@@ -110,7 +146,9 @@ fn main() -> ExitCode {
             cell,
             pty,
             for_seconds,
-        } => emulate::run(cell, *pty, *for_seconds),
+            sim,
+            seed,
+        } => emulate_sim::emulate(cell, *pty, *for_seconds, *sim, *seed),
     };
     match result {
         Ok(code) => code,

@@ -490,3 +490,130 @@ fn a_cell_without_real_devices_has_nothing_to_probe_or_emulate() {
         out.stdout
     );
 }
+
+#[test]
+fn emulate_sim_serves_the_simulated_cell_to_probe_and_stops_on_sigterm() {
+    let dir = TempDir::new("emulated-sim");
+    let ports = free_ports();
+    let cell = dir.write("cell.yaml", &loopback_cell(&ports));
+    let mut emu = spawn(&["emulate", p(&cell), "--sim", "--seed", "2", "--for", "20"]);
+    emu.wait_for_line(
+        "the simulated cell (seed 2) in real time",
+        Duration::from_secs(10),
+    );
+    let ft_line = emu.wait_for_line("devices.left.ft:", Duration::from_secs(5));
+    assert!(
+        ft_line.contains(&format!("udp://127.0.0.1:{}", ports.rdt))
+            && ft_line.contains("streaming the simulated sensor"),
+        "{ft_line}"
+    );
+    let g_line = emu.wait_for_line("devices.left.gripper:", Duration::from_secs(5));
+    assert!(
+        g_line.contains(&format!("tcp://127.0.0.1:{}", ports.gripper))
+            && g_line.contains("driving the simulated gripper"),
+        "{g_line}"
+    );
+    emu.wait_for_line("emulating 2 devices", Duration::from_secs(5));
+    let out = run(
+        &["probe", p(&cell), "--seconds", "0.5"],
+        Duration::from_secs(20),
+    );
+    assert_eq!(out.code, Some(0), "{}\n{}", out.stdout, out.stderr);
+    let s = &out.stdout;
+    assert!(s.contains("serial number EMULATED-LEFT"), "{s}");
+    // The simulated 0.9 kg tool, with the simulated sensor's offset (up to 0.5 N) and noise.
+    let fz = number_before(s, "reading: force", "] N");
+    assert!((fz - 0.9 * 9.806_65).abs() < 0.8, "{s}");
+    assert!(s.contains("slave id 9 answered"), "{s}");
+    assert!(s.contains("every real device answered (2)"), "{s}");
+    let killed = Command::new("kill")
+        .args(["-TERM", &emu.child.id().to_string()])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    let status = emu.wait(Duration::from_secs(if killed { 5 } else { 30 }));
+    assert_eq!(status.code(), Some(0));
+    let why = if killed { "a signal" } else { "--for" };
+    let end = emu.wait_for_line("stopping the emulated cell", Duration::from_secs(2));
+    assert!(end.contains(why) && end.contains("0 stalls"), "{end}");
+}
+
+#[test]
+fn emulate_sim_serves_bcap_and_natnet_at_the_files_ports_and_refuses_other_addresses() {
+    let dir = TempDir::new("emulated-bcap");
+    let (arm, nn) = (free_tcp_port(), free_udp_port());
+    let cell = dir.write(
+        "cell.yaml",
+        &format!(
+            "name: t\ndevices:\n  left: {{arm: {{bcap: {{address: 127.0.0.1, port: {arm}}}}}, ft: mock, gripper: mock}}\n  right: {{arm: mock, ft: mock, gripper: mock}}\n  tracker: {{natnet: {{server: 127.0.0.1, command_port: {nn}, data_port: {}}}}}\n",
+            nn + 1
+        ),
+    );
+    let mut emu = spawn(&["emulate", p(&cell), "--sim", "--for", "0.5"]);
+    let a = emu.wait_for_line("devices.left.arm:", Duration::from_secs(10));
+    assert!(a.contains(&format!("tcp://127.0.0.1:{arm}")), "{a}");
+    let t = emu.wait_for_line("devices.tracker:", Duration::from_secs(5));
+    assert!(t.contains(&format!("udp://127.0.0.1:{nn}")), "{t}");
+    emu.wait_for_line("emulating 2 devices for 0.5 s", Duration::from_secs(5));
+    assert!(std::net::TcpStream::connect(("127.0.0.1", arm)).is_ok());
+    assert_eq!(emu.wait(Duration::from_secs(10)).code(), Some(0));
+
+    // Without --sim the file cannot be read today (no bcap backend in cell files yet): a hint.
+    let out = run(&["emulate", p(&cell)], Duration::from_secs(10));
+    assert_eq!(out.code, Some(2), "{}", out.stderr);
+    assert!(out.stderr.contains("add --sim"), "{}", out.stderr);
+
+    let bad = dir.write(
+        "bad.yaml",
+        "name: t\ndevices:\n  left: {arm: {bcap: {address: 192.168.0.1}}, ft: mock, gripper: mock}\n  right: {arm: mock, ft: mock, gripper: mock}\n  tracker: {natnet: {server: 10.0.0.1}}\n",
+    );
+    let out = run(&["emulate", p(&bad), "--sim"], Duration::from_secs(10));
+    assert_eq!(out.code, Some(2), "{}", out.stderr);
+    assert!(
+        out.stderr
+            .contains("devices.left.arm: address: 192.168.0.1 is not loopback")
+            && out
+                .stderr
+                .contains("devices.tracker: server: 10.0.0.1 is not loopback"),
+        "{}",
+        out.stderr
+    );
+}
+
+#[test]
+fn a_simulated_cell_file_is_served_on_the_paper_emulated_ports() {
+    let out = run(
+        &[
+            "emulate",
+            concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../trees/cells/paper_sim.yaml"
+            ),
+            "--for",
+            "0.3",
+        ],
+        Duration::from_secs(20),
+    );
+    // Exit 1 only if another emulated cell already holds the fixed ports.
+    if out.code == Some(1) && out.stderr.contains("in use") {
+        eprintln!(
+            "skipped: the paper_emulated.yaml ports are in use: {}",
+            out.stderr
+        );
+        return;
+    }
+    assert_eq!(out.code, Some(0), "{}\n{}", out.stdout, out.stderr);
+    for needle in [
+        "devices.left.arm: RC8 (b-CAP) on tcp://127.0.0.1:28007",
+        "devices.right.arm: RC8 (b-CAP) on tcp://127.0.0.1:28017",
+        "devices.left.ft: Net F/T on udp://127.0.0.1:28152",
+        "devices.right.ft: Net F/T on udp://127.0.0.1:28252",
+        "devices.left.gripper: Robotiq 2F-85 on tcp://127.0.0.1:28502",
+        "devices.right.gripper: Robotiq 2F-85 on tcp://127.0.0.1:28503",
+        "devices.tracker: Motive (NatNet 4.1, unicast) on udp://127.0.0.1:28510",
+        "emulating 7 devices for 0.3 s",
+        "stopping the emulated cell (--for)",
+    ] {
+        assert!(out.stdout.contains(needle), "{needle}:\n{}", out.stdout);
+    }
+}
