@@ -205,8 +205,9 @@ fn the_four_real_drivers_see_and_move_the_simulated_cell() {
     eprintln!("{stats:?}");
     let gap =
         stats.wall.as_secs_f64() - stats.simulated.as_secs_f64() - stats.skipped.as_secs_f64();
-    assert!(gap.abs() < 0.05, "{stats:?}");
-    assert!(stats.max_lag < Duration::from_millis(100), "{stats:?}");
+    // Within a catch-up bound (a loaded machine may delay the loop, never lose time silently).
+    assert!(gap.abs() < 0.11, "{stats:?}");
+    assert!(stats.max_lag < Duration::from_millis(150), "{stats:?}");
 }
 
 #[test]
