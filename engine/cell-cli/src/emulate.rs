@@ -74,7 +74,7 @@ pub fn plan(cell: &CellFile, pty: bool) -> Result<Vec<Plan>, Vec<String>> {
             Backend::Netft(s) => plan_netft(&d, s),
             Backend::Robotiq(s) => plan_robotiq(&d, s, pty),
             Backend::Bcap(_) | Backend::Natnet(_) => Err(
-                "the RC8 and NatNet emulators are not served by `emulate` yet (their tests run them in-process)"
+                "the RC8 and NatNet emulators are served behind the simulator: add --sim"
                     .to_string(),
             ),
         };

@@ -558,7 +558,7 @@ fn emulate_sim_serves_bcap_and_natnet_at_the_files_ports_and_refuses_other_addre
     assert!(std::net::TcpStream::connect(("127.0.0.1", arm)).is_ok());
     assert_eq!(emu.wait(Duration::from_secs(10)).code(), Some(0));
 
-    // Without --sim the file cannot be read today (no bcap backend in cell files yet): a hint.
+    // Without --sim the arm and the tracker have no scripted emulator: a hint.
     let out = run(&["emulate", p(&cell)], Duration::from_secs(10));
     assert_eq!(out.code, Some(2), "{}", out.stderr);
     assert!(out.stderr.contains("add --sim"), "{}", out.stderr);
