@@ -39,6 +39,14 @@ pub enum PortError {
     },
     #[error("port `{0}` is an input; it cannot be written")]
     NotWritable(String),
+    /// A blackboard value outside the port's declared constraints (literals are checked at load).
+    #[error("{message} (read from blackboard entry `{entry}`)")]
+    Constraint {
+        port: String,
+        entry: String,
+        /// Names the port and the constraint: "port `speed` must be in (0, 0.01], found 0.5".
+        message: String,
+    },
 }
 
 /// What a leaf sees during a tick or halt: the clock, its ports and the event stream.
@@ -110,12 +118,24 @@ impl<'a> LeafContext<'a> {
         match self.bindings.get(i) {
             Some(PortBinding::Literal(v)) => Ok(v),
             Some(PortBinding::Entry(id)) => {
-                self.blackboard
+                let v = self
+                    .blackboard
                     .read(*id)
                     .map_err(|source| PortError::Blackboard {
                         port: name(),
                         source,
-                    })
+                    })?;
+                // Literals and defaults were checked at load; an entry is checked as it is read.
+                if let Some(spec) = self.specs.get(i)
+                    && !spec.constraints.is_empty()
+                {
+                    spec.check(v).map_err(|message| PortError::Constraint {
+                        port: spec.name.clone(),
+                        entry: self.blackboard.entry_name(*id).to_string(),
+                        message,
+                    })?;
+                }
+                Ok(v)
             }
             Some(PortBinding::Unset) => Err(PortError::Unset(name())),
             None => Err(PortError::NoSuchPort(format!("#{i}"))),

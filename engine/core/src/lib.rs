@@ -25,7 +25,7 @@ pub use event::{
     Event, EventKind, EventMask, EventSink, Level, NullSink, RecordedEvent, RecordedKind, Recorder,
 };
 pub use leaf::{Leaf, LeafConfig, LeafContext, LeafFactory, PortError};
-pub use ports::{PortBinding, PortDefault, PortDirection, PortSpec};
+pub use ports::{Bound, PortBinding, PortConstraints, PortDefault, PortDirection, PortSpec};
 pub use registry::{
     ChildCount, KindMeta, LeafKindDecl, NodeCategory, NodeKind, Registry, RegistryError,
 };

@@ -254,8 +254,14 @@ impl Registry {
             if decl.ports[..i].iter().any(|q| q.name == p.name) {
                 return Err(bad(&p.name, "declared twice".into()));
             }
+            p.constraints
+                .applies_to(p.ty)
+                .map_err(|e| bad(&p.name, e))?;
             if let PortDefault::Literal(lit) = &p.default {
-                Value::from_literal(lit, p.ty).map_err(|e| bad(&p.name, e.to_string()))?;
+                let v = Value::from_literal(lit, p.ty).map_err(|e| bad(&p.name, e.to_string()))?;
+                p.constraints
+                    .check(&v)
+                    .map_err(|e| bad(&p.name, format!("its default {e}")))?;
             }
         }
         self.kinds.insert(

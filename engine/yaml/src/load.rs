@@ -549,6 +549,7 @@ impl<'r> Loader<'r> {
                 default,
                 doc: d.doc.clone().unwrap_or_default(),
                 literal_only: false,
+                constraints: Default::default(),
             });
         }
         out
