@@ -359,21 +359,20 @@ impl PortConstraints {
                     ));
                 }
             }
-            Value::String(s) => {
-                if !self.one_of.is_empty() && !self.one_of.iter().any(|o| o.as_str() == &**s) {
-                    let help =
-                        crate::build::did_you_mean(s, self.one_of.iter().map(String::as_str))
-                            .map(|m| format!(" (did you mean `{m}`?)"))
-                            .unwrap_or_default();
-                    return Err(format!(
-                        "must be one of {}, found `{s}`{help}",
-                        self.one_of
-                            .iter()
-                            .map(|o| format!("`{o}`"))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ));
-                }
+            Value::String(s)
+                if !self.one_of.is_empty() && !self.one_of.iter().any(|o| o.as_str() == &**s) =>
+            {
+                let help = crate::build::did_you_mean(s, self.one_of.iter().map(String::as_str))
+                    .map(|m| format!(" (did you mean `{m}`?)"))
+                    .unwrap_or_default();
+                return Err(format!(
+                    "must be one of {}, found `{s}`{help}",
+                    self.one_of
+                        .iter()
+                        .map(|o| format!("`{o}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
             }
             Value::Vec3(x) => {
                 let n = x.norm();

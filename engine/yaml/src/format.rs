@@ -43,9 +43,11 @@ pub struct TreeEntry {
 pub struct PortDecl {
     /// bool, int, float, string, vec3, pose, wrench, list<...> or any.
     #[serde(rename = "type")]
+    #[schemars(schema_with = "port_type_schema")]
     pub ty: String,
     /// in (default), out or inout.
     #[serde(default)]
+    #[schemars(schema_with = "direction_schema")]
     pub direction: Option<String>,
     /// The value when the SubTree does not set the port; a `{key}` string names a parent key.
     #[serde(default)]
@@ -54,6 +56,25 @@ pub struct PortDecl {
     /// One line saying what the port is for.
     #[serde(default)]
     pub doc: Option<String>,
+}
+
+/// The type names `bt_core::ValueType::parse` accepts (it trims; an editor sees the exact names).
+fn port_type_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+    let names = bt_core::ValueType::all_names();
+    schemars::json_schema!({
+        "description": "bool, int, float, string, vec3, pose, wrench, list<...> or any.",
+        "type": "string",
+        "enum": names,
+    })
+}
+
+/// The directions `bt_core::PortDirection::parse` accepts.
+fn direction_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+    schemars::json_schema!({
+        "description": "in (default), out or inout.",
+        "type": ["string", "null"],
+        "enum": ["in", "input", "out", "output", "inout", null],
+    })
 }
 
 /// A node: `Kind: {fields}` or a bare `Kind`. Checked against the registry, not by serde.

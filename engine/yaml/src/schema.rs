@@ -2,7 +2,9 @@
 //! alternative per registered node kind. The YAML language server does not support 2020-12.
 
 use crate::format::TreeFile;
-use bt_core::{NodeCategory, NodeKind, PortDefault, Registry, ScalarType, ValueType};
+use bt_core::{
+    NodeCategory, NodeKind, PortConstraints, PortDefault, Registry, ScalarType, ValueType,
+};
 use serde_json::{Value as J, json};
 
 /// The schema for tree files whose nodes are the registry's kinds.
@@ -99,7 +101,11 @@ fn kind_schema(k: &NodeKind) -> J {
             PortDefault::Key(key) => doc.push_str(&format!("; default {{{key}}}")),
             PortDefault::Optional => {}
         }
-        let typed = type_schema(p.ty);
+        let constraints = p.constraints.describe();
+        if !constraints.is_empty() {
+            doc.push_str(&format!("; {constraints}"));
+        }
+        let typed = constrained(type_schema(p.ty), p.ty, &p.constraints);
         props.insert(
             p.name.clone(),
             json!({"description": doc.trim_start(),
@@ -150,6 +156,54 @@ fn scalar_schema(s: ScalarType) -> J {
             "properties": {"position": nums(3), "rpy": nums(3), "quat_wxyz": nums(4), "quat_xyzw": nums(4)}}]})
         }
     }
+}
+
+/// Adds a port's constraints to its type's schema: `minimum`/`maximum` (or the exclusive
+/// forms), `enum` for `one_of`, and for a non-zero vector `not: {items: {const: 0}}` (not every
+/// component zero); a unit vector's components are also within [-1, 1], which is as much as JSON
+/// Schema can say about a length. A list's constraints apply to its items.
+pub fn constrained(mut schema: J, ty: ValueType, c: &PortConstraints) -> J {
+    if c.is_empty() {
+        return schema;
+    }
+    if let ValueType::List(s) = ty {
+        if let Some(items) = schema.get_mut("items") {
+            *items = constrained(items.take(), ValueType::Scalar(s), c);
+        }
+        return schema;
+    }
+    let Some(obj) = schema.as_object_mut() else {
+        return schema;
+    };
+    if let Some(b) = c.min {
+        let key = if b.exclusive {
+            "exclusiveMinimum"
+        } else {
+            "minimum"
+        };
+        obj.insert(key.into(), json!(b.value));
+    }
+    if let Some(b) = c.max {
+        let key = if b.exclusive {
+            "exclusiveMaximum"
+        } else {
+            "maximum"
+        };
+        obj.insert(key.into(), json!(b.value));
+    }
+    if !c.one_of.is_empty() {
+        obj.insert("enum".into(), json!(c.one_of));
+    }
+    if c.non_zero || c.unit {
+        obj.insert("not".into(), json!({"items": {"const": 0}}));
+    }
+    if c.unit {
+        obj.insert(
+            "items".into(),
+            json!({"type": "number", "minimum": -1, "maximum": 1}),
+        );
+    }
+    schema
 }
 
 fn type_schema(t: ValueType) -> J {
