@@ -13,8 +13,8 @@ use crate::abi::{LeafFns, PluginFactory};
 use crate::cell::SharedCell;
 use crate::convert::{port_to_value, port_type};
 use bt_core::{
-    KindMeta, LeafKindDecl, NodeCategory, PortDefault, PortDirection, PortSpec, Registry,
-    RegistryError,
+    Bound, KindMeta, LeafKindDecl, NodeCategory, PortConstraints, PortDefault, PortDirection,
+    PortSpec, Registry, RegistryError,
 };
 use bt_plugin_api::abi::*;
 use bt_plugin_api::{PortType, PortValue};
@@ -95,6 +95,8 @@ pub struct PortInfo {
     pub direction: PortDirection,
     pub default: bt_plugin_api::PortDefault,
     pub doc: String,
+    /// What the port accepts beyond its type (none for a v1 plugin).
+    pub constraints: PortConstraints,
 }
 
 /// One primitive, as `bt-run --list-primitives` shows it.
@@ -109,6 +111,8 @@ pub struct PrimitiveInfo {
     pub ports: Vec<PortInfo>,
     /// The library file, or `in-process:<crate>` for an rlib.
     pub provider: PathBuf,
+    /// The plugin ABI version of its table (1 or 2).
+    pub abi_version: u32,
 }
 
 impl PrimitiveInfo {
@@ -381,18 +385,23 @@ impl PluginSet {
         path: &Path,
     ) -> Result<&'static BtPluginTable, LoadError> {
         let krate = crate_name_of(path);
+        // This ABI first, then v1 (whose plugins load without constraints).
         let tried = vec![
             entry_symbol_for(ABI_VERSION, &krate),
             entry_symbol_for(ABI_VERSION, ""),
+            entry_symbol_for(ABI_VERSION_V1, &krate),
+            entry_symbol_for(ABI_VERSION_V1, ""),
         ];
         let mut entry = None;
-        for name in &tried {
+        let mut version = ABI_VERSION;
+        for (k, name) in tried.iter().enumerate() {
             // SAFETY: the symbol's type is the ABI's entry signature by the naming contract;
             // read as an `Option` so that a null symbol (a weak, undefined one) is `None`.
             if let Ok(sym) = unsafe { lib.get::<Option<BtPluginEntry>>(name.as_bytes()) } {
                 match *sym {
                     Some(f) => {
                         entry = Some(f);
+                        version = if k < 2 { ABI_VERSION } else { ABI_VERSION_V1 };
                         break;
                     }
                     None => {
@@ -405,7 +414,7 @@ impl PluginSet {
             }
         }
         let Some(entry) = entry else {
-            for v in (0..=9).filter(|v| *v != ABI_VERSION) {
+            for v in (0..=9).filter(|v| *v != ABI_VERSION && *v != ABI_VERSION_V1) {
                 for name in [entry_symbol_for(v, &krate), entry_symbol_for(v, "")] {
                     // SAFETY: only probing for presence; never called.
                     if unsafe { lib.get::<*const u8>(name.as_bytes()) }.is_ok() {
@@ -423,7 +432,7 @@ impl PluginSet {
                 tried,
             });
         };
-        // SAFETY: calling the entry point of ABI v1; it catches its own panics.
+        // SAFETY: calling an entry point of ABI `version`; it catches its own panics.
         let table = unsafe { entry() };
         if table.is_null() {
             return Err(LoadError::EntryFailed {
@@ -439,13 +448,14 @@ impl PluginSet {
         }
         // The header first, by raw reads: a table of another version may be shorter than ours.
         // SAFETY: non-null and aligned; every version's table starts with these two fields.
+        // v1 and v2 tables have one layout; the symbol's version must match the table's.
         let (found, size) = unsafe { ((*table).abi_version, (*table).size) };
-        if found != ABI_VERSION || size != std::mem::size_of::<BtPluginTable>() {
+        if found != version || size != std::mem::size_of::<BtPluginTable>() {
             return Err(LoadError::AbiMismatch {
                 path: path.to_path_buf(),
                 found,
                 size,
-                expected: ABI_VERSION,
+                expected: version,
             });
         }
         // SAFETY: non-null, aligned, of our size, and it points into the library's static.
@@ -462,7 +472,10 @@ impl PluginSet {
     }
 
     fn add_table(&mut self, table: &'static BtPluginTable, path: PathBuf) -> Result<(), LoadError> {
-        if table.abi_version != ABI_VERSION || table.size != std::mem::size_of::<BtPluginTable>() {
+        let abi = table.abi_version;
+        if !(abi == ABI_VERSION || abi == ABI_VERSION_V1)
+            || table.size != std::mem::size_of::<BtPluginTable>()
+        {
             return Err(LoadError::AbiMismatch {
                 path,
                 found: table.abi_version,
@@ -491,14 +504,14 @@ impl PluginSet {
         for (i, vt) in vts.iter().enumerate() {
             // Entry points first: a zero-filled C table should name the null entry, not its
             // (also empty) name.
-            let fns = LeafFns::from_vtable(vt).map_err(|entry| {
+            let fns = LeafFns::from_vtable(vt, abi).map_err(|entry| {
                 let who = match str_of(&vt.manifest.name) {
                     Ok(n) if !n.is_empty() => n,
                     _ => format!("#{i}"),
                 };
                 bad(Some(who), format!("its `{entry}` entry point is null"))
             })?;
-            let info = manifest_info(&vt.manifest, &path).map_err(|(p, m)| bad(p, m))?;
+            let info = manifest_info(&vt.manifest, &path, abi).map_err(|(p, m)| bad(p, m))?;
             if let Some((first, _)) = self
                 .entries
                 .iter()
@@ -573,6 +586,7 @@ pub fn leaf_decl(info: &PrimitiveInfo) -> LeafKindDecl {
                 default: PortDefault::Required,
                 doc: p.doc.clone(),
                 literal_only: false,
+                constraints: p.constraints.clone(),
             };
             spec.default = match &p.default {
                 bt_plugin_api::PortDefault::Required => PortDefault::Required,
@@ -599,7 +613,52 @@ pub fn leaf_decl(info: &PrimitiveInfo) -> LeafKindDecl {
     }
 }
 
-fn manifest_info(m: &BtManifest, path: &Path) -> Result<PrimitiveInfo, (Option<String>, String)> {
+/// A manifest's port constraints as bt-core's, checked: known flag bits, no NaN bound, UTF-8
+/// strings, and only constraints that apply to the port's type.
+fn constraints_of(c: &BtPortConstraints, ty: PortType) -> Result<PortConstraints, String> {
+    use BtConstraintFlags as F;
+    let known = F::ALL.iter().fold(0, |a, (_, f)| a | f.0);
+    if c.flags.0 & !known != 0 {
+        return Err(format!(
+            "unknown constraint flags {:#x}",
+            c.flags.0 & !known
+        ));
+    }
+    let bound = |has: F, exclusive: F, value: f64| {
+        c.flags.has(has).then_some(Bound {
+            value,
+            exclusive: c.flags.has(exclusive),
+        })
+    };
+    let mut out = PortConstraints {
+        min: bound(F::MIN, F::MIN_EXCLUSIVE, c.min),
+        max: bound(F::MAX, F::MAX_EXCLUSIVE, c.max),
+        one_of: Vec::new(),
+        non_zero: c.flags.has(F::NON_ZERO),
+        unit: c.flags.has(F::UNIT),
+    };
+    if c.one_of_len > 0 {
+        if c.one_of.is_null() {
+            return Err("null `one_of` list".into());
+        }
+        if !c.one_of.is_aligned() {
+            return Err("misaligned `one_of` list".into());
+        }
+        // SAFETY: checked non-null and aligned; lives in the library.
+        let list = unsafe { std::slice::from_raw_parts(c.one_of, c.one_of_len) };
+        for s in list {
+            out.one_of.push(str_of(s)?);
+        }
+    }
+    out.applies_to(port_type(ty))?;
+    Ok(out)
+}
+
+fn manifest_info(
+    m: &BtManifest,
+    path: &Path,
+    abi: u32,
+) -> Result<PrimitiveInfo, (Option<String>, String)> {
     let name = str_of(&m.name).map_err(|e| (None, e))?;
     let err = |msg: String| (Some(name.clone()), msg);
     if name.is_empty() {
@@ -628,18 +687,24 @@ fn manifest_info(m: &BtManifest, path: &Path) -> Result<PrimitiveInfo, (Option<S
         BtCategory::CONDITION => NodeCategory::Condition,
         other => return Err(err(format!("unknown category code {}", other.0))),
     };
-    let decls: &[BtPortDecl] = if m.ports_len == 0 {
-        &[]
+    let decls: Vec<BtPortDecl> = if m.ports_len == 0 {
+        Vec::new()
     } else if m.ports.is_null() {
         return Err(err("null port list".into()));
     } else if !m.ports.is_aligned() {
         return Err(err("misaligned port list".into()));
+    } else if abi == ABI_VERSION_V1 {
+        // A v1 plugin's ports are the shorter v1 declarations (same alignment).
+        let v1 = m.ports.cast::<BtPortDeclV1>();
+        // SAFETY: checked non-null and aligned; lives in the library, laid out as v1.
+        let v1 = unsafe { std::slice::from_raw_parts(v1, m.ports_len) };
+        v1.iter().map(|d| BtPortDecl::from(*d)).collect()
     } else {
         // SAFETY: checked non-null; lives in the library.
-        unsafe { std::slice::from_raw_parts(m.ports, m.ports_len) }
+        unsafe { std::slice::from_raw_parts(m.ports, m.ports_len) }.to_vec()
     };
     let mut ports: Vec<PortInfo> = Vec::new();
-    for d in decls {
+    for d in &decls {
         let pname = str_of(&d.name).map_err(err)?;
         let perr = |msg: String| err(format!("port `{pname}`: {msg}"));
         if pname.is_empty() {
@@ -692,12 +757,14 @@ fn manifest_info(m: &BtManifest, path: &Path) -> Result<PrimitiveInfo, (Option<S
             }
             other => return Err(perr(format!("unknown default kind {}", other.0))),
         };
+        let constraints = constraints_of(&d.constraints, ty).map_err(perr)?;
         ports.push(PortInfo {
             name: pname.clone(),
             ty,
             direction,
             default,
             doc: str_of(&d.doc).map_err(perr)?,
+            constraints,
         });
     }
     Ok(PrimitiveInfo {
@@ -708,5 +775,6 @@ fn manifest_info(m: &BtManifest, path: &Path) -> Result<PrimitiveInfo, (Option<S
         category,
         ports,
         provider: path.to_path_buf(),
+        abi_version: abi,
     })
 }

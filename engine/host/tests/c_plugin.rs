@@ -33,6 +33,17 @@ fn layout_asserts() -> String {
     a("offsetof(BtValue, wrench)", offset_of!(BtValue, wrench));
     a("sizeof(BtPortDecl)", size_of::<BtPortDecl>());
     a("offsetof(BtPortDecl, doc)", offset_of!(BtPortDecl, doc));
+    a(
+        "offsetof(BtPortDecl, constraints)",
+        offset_of!(BtPortDecl, constraints),
+    );
+    a("sizeof(BtPortConstraints)", size_of::<BtPortConstraints>());
+    a(
+        "offsetof(BtPortConstraints, one_of_len)",
+        offset_of!(BtPortConstraints, one_of_len),
+    );
+    a("sizeof(BtPortDeclV1)", size_of::<BtPortDeclV1>());
+    a("offsetof(BtPortDeclV1, doc)", offset_of!(BtPortDeclV1, doc));
     a("sizeof(BtManifest)", size_of::<BtManifest>());
     a("sizeof(BtForceTask)", size_of::<BtForceTask>());
     a(
@@ -106,20 +117,13 @@ fn load_err(set: Result<PluginSet, LoadError>) -> LoadError {
     }
 }
 
-#[test]
-fn a_c_plugin_loads_and_ticks_through_a_tree() {
-    let dir = temp_dir("tick");
-    let lib = build_c_plugin(&dir, "libbt_c_doubler.so", &[]);
-    let set = PluginSearch::only(&[])
-        .file(&lib)
-        .load()
-        .expect("load the C plugin");
-    let list = set.list_primitives();
-    assert_eq!(list.len(), 1);
-    assert_eq!(list[0].name, "CDouble");
-    assert_eq!(list[0].taxonomy, vec![99]);
-    assert_eq!(list[0].ports.len(), 2);
-
+/// Builds a tree of one `CDouble` with `x` (a literal or a `{key}`), ticks it to the end, and
+/// returns the status, the log messages and the tree.
+fn run_doubler(
+    set: &PluginSet,
+    x: Literal,
+    bb: &[(&str, f64)],
+) -> (Status, Vec<String>, bt_core::Tree) {
     let mut registry = Registry::with_builtins();
     set.register_into(&mut registry, None).expect("register");
     let lib_def = TreeLibrary {
@@ -128,7 +132,7 @@ fn a_c_plugin_loads_and_ticks_through_a_tree() {
             ports: None,
             root: NodeDef::new("Sequence").child(
                 NodeDef::new("CDouble")
-                    .port("x", Literal::Float(21.0))
+                    .port("x", x)
                     .port("y", Literal::Str("{y}".into())),
             ),
             source: Default::default(),
@@ -138,6 +142,11 @@ fn a_c_plugin_loads_and_ticks_through_a_tree() {
     let mut tree = bt_core::build(&registry, &lib_def)
         .unwrap_or_else(|e| panic!("build: {e:?}"))
         .tree;
+    for (k, v) in bb {
+        tree.blackboard_mut()
+            .set_root(k, bt_core::Value::Float(*v))
+            .expect("set");
+    }
     let mut rec = Recorder::default();
     let mut status = Status::Running;
     for i in 0..10u64 {
@@ -154,6 +163,26 @@ fn a_c_plugin_loads_and_ticks_through_a_tree() {
             _ => None,
         })
         .collect();
+    (status, logs, tree)
+}
+
+#[test]
+fn a_c_plugin_loads_and_ticks_through_a_tree() {
+    let dir = temp_dir("tick");
+    let lib = build_c_plugin(&dir, "libbt_c_doubler.so", &[]);
+    let set = PluginSearch::only(&[])
+        .file(&lib)
+        .load()
+        .expect("load the C plugin");
+    let list = set.list_primitives();
+    assert_eq!(list.len(), 1);
+    assert_eq!(list[0].name, "CDouble");
+    assert_eq!(list[0].taxonomy, vec![99]);
+    assert_eq!(list[0].ports.len(), 2);
+    assert_eq!(list[0].abi_version, ABI_VERSION);
+    assert_eq!(list[0].ports[0].constraints.describe(), "in [0, 100)");
+
+    let (status, logs, tree) = run_doubler(&set, Literal::Float(21.0), &[]);
     assert_eq!(status, Status::Success, "logs: {logs:?}");
     assert!(
         logs.iter().any(|m| m == "c plugin: y = 42"),
@@ -162,6 +191,61 @@ fn a_c_plugin_loads_and_ticks_through_a_tree() {
     let bb = tree.blackboard();
     let y = bb.root_slot("y").and_then(|s| bb.get(s));
     assert_eq!(y, Some(&bt_core::Value::Float(42.0)));
+}
+
+#[test]
+fn a_c_plugins_constraints_refuse_a_literal_at_load_and_a_blackboard_value_at_run_time() {
+    let dir = temp_dir("constraints");
+    let lib = build_c_plugin(&dir, "libbt_c_doubler.so", &[]);
+    let set = PluginSearch::only(&[]).file(&lib).load().expect("load");
+    let mut registry = Registry::with_builtins();
+    set.register_into(&mut registry, None).expect("register");
+    let lib_def = TreeLibrary {
+        trees: vec![TreeDef {
+            name: "main".into(),
+            ports: None,
+            root: NodeDef::new("CDouble").port("x", Literal::Float(100.0)),
+            source: Default::default(),
+        }],
+        main: "main".into(),
+    };
+    let errs = bt_core::build(&registry, &lib_def).unwrap_err();
+    assert_eq!(errs.len(), 1, "{errs:?}");
+    assert_eq!(errs[0].field.as_deref(), Some("x"));
+    assert_eq!(
+        errs[0].message,
+        "port `x` (float) must be in [0, 100), found 100"
+    );
+
+    let (status, logs, _) = run_doubler(&set, Literal::Str("{x}".into()), &[("x", -1.0)]);
+    assert_eq!(status, Status::Failure, "logs: {logs:?}");
+    assert!(
+        logs.iter().any(|m| m
+            == "port `x` must be in [0, 100), found -1 (read from blackboard entry `x`)"),
+        "logs: {logs:?}"
+    );
+}
+
+#[test]
+fn an_abi_v1_c_plugin_still_loads_and_ticks_without_constraints() {
+    let dir = temp_dir("v1");
+    let lib = build_c_plugin(&dir, "libbt_c_doubler_v1.so", &["ABI_V1"]);
+    let set = PluginSearch::only(&[])
+        .file(&lib)
+        .load()
+        .expect("load the v1 plugin");
+    let list = set.list_primitives();
+    assert_eq!(list[0].abi_version, 1);
+    assert_eq!(list[0].ports.len(), 2);
+    assert_eq!(list[0].ports[0].doc, "the input");
+    assert!(list[0].ports[0].constraints.is_empty());
+    // The v1 plugin checks that the host table it gets says v1.
+    let (status, logs, _) = run_doubler(&set, Literal::Float(500.0), &[]);
+    assert_eq!(status, Status::Success, "logs: {logs:?}");
+    assert!(
+        logs.iter().any(|m| m == "c plugin: y = 1000"),
+        "logs: {logs:?}"
+    );
 }
 
 /// Calls the C plugin's own counter of entry-point calls (a second dlopen of one file is the

@@ -1,6 +1,7 @@
-/* The bt plugin C ABI, version 1. Generated from engine/plugin-api/src/abi.rs by
+/* The bt plugin C ABI, version 2. Generated from engine/plugin-api/src/abi.rs by
  * tests/header.rs (cbindgen); do not edit: UPDATE_HEADER=1 cargo test -p bt-plugin-api --test header.
- * A C plugin exports `const BtPluginTable *bt_plugin_entry_v1(void)`; see docs/plugins.md. */
+ * A C plugin exports `const BtPluginTable *bt_plugin_entry_v2(void)`; see docs/plugins.md.
+ * A v1 plugin (`bt_plugin_entry_v1`, `BtPortDeclV1` ports, no constraints) still loads. */
 
 #ifndef BT_PLUGIN_H
 #define BT_PLUGIN_H
@@ -8,7 +9,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#define BT_ABI_VERSION 1u
+#define BT_ABI_VERSION 2u
+#define BT_ABI_VERSION_V1 1u
 
 /* Opaque host state for one call; valid only during the tick/halt it is passed to. */
 typedef struct BtHostCtx BtHostCtx;
@@ -44,6 +46,7 @@ typedef uint32_t BtCode;
 #define BT_CODE_PORT_UNSET ((BtCode)31u)
 #define BT_CODE_PORT_WRONG_TYPE ((BtCode)32u)
 #define BT_CODE_PORT_NOT_WRITABLE ((BtCode)33u)
+#define BT_CODE_PORT_CONSTRAINT ((BtCode)34u)
 #define BT_CODE_FORCE_CONFIG ((BtCode)40u)
 #define BT_CODE_FORCE_NOT_ACTIVE ((BtCode)41u)
 #define BT_CODE_PANIC ((BtCode)50u)
@@ -141,6 +144,14 @@ typedef uint32_t BtDefaultKind;
 #define BT_DEFAULT_KIND_VALUE ((BtDefaultKind)2u)
 #define BT_DEFAULT_KIND_KEY ((BtDefaultKind)3u)
 
+typedef uint32_t BtConstraintFlags;
+#define BT_CONSTRAINT_FLAGS_MIN ((BtConstraintFlags)1u)
+#define BT_CONSTRAINT_FLAGS_MIN_EXCLUSIVE ((BtConstraintFlags)2u)
+#define BT_CONSTRAINT_FLAGS_MAX ((BtConstraintFlags)4u)
+#define BT_CONSTRAINT_FLAGS_MAX_EXCLUSIVE ((BtConstraintFlags)8u)
+#define BT_CONSTRAINT_FLAGS_NON_ZERO ((BtConstraintFlags)16u)
+#define BT_CONSTRAINT_FLAGS_UNIT ((BtConstraintFlags)32u)
+
 
 
 /**
@@ -203,6 +214,27 @@ typedef struct {
   BtWrench wrench;
 } BtValue;
 
+/**
+ * What a port accepts beyond its type (ABI v2). The host checks literals and defaults at load
+ * (a located load error) and blackboard values when the primitive reads them (the read fails
+ * with `PORT_CONSTRAINT`), so a primitive need not repeat these checks. Ranges apply to int and
+ * float ports, `one_of` to string ports, `NON_ZERO`/`UNIT` to vec3 ports; a constraint on a port
+ * of another type is a bad manifest. All zero: no constraint.
+ */
+typedef struct {
+  BtConstraintFlags flags;
+  double min;
+  double max;
+  /**
+   * The allowed strings (`one_of_len == 0`: any string).
+   */
+  const BtStr *one_of;
+  size_t one_of_len;
+} BtPortConstraints;
+
+/**
+ * One port of a primitive (ABI v2: v1's fields, then `constraints`).
+ */
 typedef struct {
   BtStr name;
   BtPortType ty;
@@ -211,6 +243,7 @@ typedef struct {
   BtValue default_value;
   BtStr default_key;
   BtStr doc;
+  BtPortConstraints constraints;
 } BtPortDecl;
 
 /**
@@ -223,6 +256,9 @@ typedef struct {
   size_t taxonomy_len;
   BtControlMode control_mode;
   BtCategory category;
+  /**
+   * `BtPortDecl`s; in a v1 plugin's table, `BtPortDeclV1`s.
+   */
   const BtPortDecl *ports;
   size_t ports_len;
 } BtManifest;
@@ -465,7 +501,7 @@ typedef struct {
  * No entry point unwinds: a panic becomes `FAILURE` (or `PANIC`) plus an error log.
  *
  * The entries are `Option`s because a foreign plugin may leave one null: `Option<extern "C" fn>`
- * has the layout of a plain (nullable) function pointer, so this is still ABI v1, and the host
+ * has the layout of a plain (nullable) function pointer, so this is still the C ABI, and the host
  * refuses a table with a null entry at load (`BadManifest` naming the entry).
  */
 typedef struct {
@@ -500,5 +536,19 @@ typedef struct {
  * Signature of the entry point: returns the plugin table, or null if building it failed.
  */
 typedef const BtPluginTable *(*BtPluginEntry)(void);
+
+/**
+ * A port as ABI v1 declared it (no constraints): what a v2 host reads from a v1 plugin's
+ * manifest, whose `ports` point to an array of these.
+ */
+typedef struct {
+  BtStr name;
+  BtPortType ty;
+  BtDirection direction;
+  BtDefaultKind default_kind;
+  BtValue default_value;
+  BtStr default_key;
+  BtStr doc;
+} BtPortDeclV1;
 
 #endif  /* BT_PLUGIN_H */

@@ -15,10 +15,17 @@ use std::ffi::c_void;
 use std::marker::PhantomData;
 
 /// The ABI version. It is part of the exported symbol's name and is checked in the returned table.
-pub const ABI_VERSION: u32 = 1;
+///
+/// v2 (this one) added port constraints to [`BtPortDecl`] ([`BtPortConstraints`]); nothing else
+/// changed. A v2 host still loads v1 plugins: it reads their ports as [`BtPortDeclV1`] (no
+/// constraints) and hands them a host table that says v1 (the same layout).
+pub const ABI_VERSION: u32 = 2;
 
-/// Prefix of the entry symbol: the full name is `bt_plugin_entry_v1_<crate name>` (see
-/// [`entry_symbol_for`]), or plain `bt_plugin_entry_v1` for a library that exports one table only
+/// The oldest plugin ABI this host still loads.
+pub const ABI_VERSION_V1: u32 = 1;
+
+/// Prefix of the entry symbol: the full name is `bt_plugin_entry_v2_<crate name>` (see
+/// [`entry_symbol_for`]), or plain `bt_plugin_entry_v2` for a library that exports one table only
 /// and is never linked together with another plugin (e.g. a plugin written in C).
 pub const ENTRY_SYMBOL_PREFIX: &str = "bt_plugin_entry_v";
 
@@ -201,6 +208,8 @@ code_type!(
         PORT_UNSET = 31,
         PORT_WRONG_TYPE = 32,
         PORT_NOT_WRITABLE = 33,
+        /// A blackboard value outside the port's declared constraints (v2).
+        PORT_CONSTRAINT = 34,
         /// The force controller refused the task configuration.
         FORCE_CONFIG = 40,
         /// No force task is active on that arm.
@@ -615,6 +624,64 @@ code_type!(
     }
 );
 
+code_type!(
+    /// Bits of [`BtPortConstraints::flags`]; combine with `|`. No bit set: no constraint.
+    BtConstraintFlags {
+        /// `min` applies: the value must be `>= min` (`> min` with `MIN_EXCLUSIVE`).
+        MIN = 1,
+        MIN_EXCLUSIVE = 2,
+        /// `max` applies: the value must be `<= max` (`< max` with `MAX_EXCLUSIVE`).
+        MAX = 4,
+        MAX_EXCLUSIVE = 8,
+        /// A vec3 port: finite and not zero.
+        NON_ZERO = 16,
+        /// A vec3 port: of length 1.
+        UNIT = 32,
+    }
+);
+
+impl BtConstraintFlags {
+    pub fn has(self, bit: BtConstraintFlags) -> bool {
+        self.0 & bit.0 != 0
+    }
+}
+
+impl std::ops::BitOr for BtConstraintFlags {
+    type Output = BtConstraintFlags;
+    fn bitor(self, o: BtConstraintFlags) -> BtConstraintFlags {
+        BtConstraintFlags(self.0 | o.0)
+    }
+}
+
+/// What a port accepts beyond its type (ABI v2). The host checks literals and defaults at load
+/// (a located load error) and blackboard values when the primitive reads them (the read fails
+/// with `PORT_CONSTRAINT`), so a primitive need not repeat these checks. Ranges apply to int and
+/// float ports, `one_of` to string ports, `NON_ZERO`/`UNIT` to vec3 ports; a constraint on a port
+/// of another type is a bad manifest. All zero: no constraint.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct BtPortConstraints {
+    pub flags: BtConstraintFlags,
+    pub min: f64,
+    pub max: f64,
+    /// The allowed strings (`one_of_len == 0`: any string).
+    pub one_of: *const BtStr,
+    pub one_of_len: usize,
+}
+
+impl Default for BtPortConstraints {
+    fn default() -> Self {
+        Self {
+            flags: BtConstraintFlags(0),
+            min: 0.0,
+            max: 0.0,
+            one_of: std::ptr::null(),
+            one_of_len: 0,
+        }
+    }
+}
+
+/// One port of a primitive (ABI v2: v1's fields, then `constraints`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct BtPortDecl {
@@ -625,6 +692,36 @@ pub struct BtPortDecl {
     pub default_value: BtValue,
     pub default_key: BtStr,
     pub doc: BtStr,
+    pub constraints: BtPortConstraints,
+}
+
+/// A port as ABI v1 declared it (no constraints): what a v2 host reads from a v1 plugin's
+/// manifest, whose `ports` point to an array of these.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct BtPortDeclV1 {
+    pub name: BtStr,
+    pub ty: BtPortType,
+    pub direction: BtDirection,
+    pub default_kind: BtDefaultKind,
+    pub default_value: BtValue,
+    pub default_key: BtStr,
+    pub doc: BtStr,
+}
+
+impl From<BtPortDeclV1> for BtPortDecl {
+    fn from(d: BtPortDeclV1) -> BtPortDecl {
+        BtPortDecl {
+            name: d.name,
+            ty: d.ty,
+            direction: d.direction,
+            default_kind: d.default_kind,
+            default_value: d.default_value,
+            default_key: d.default_key,
+            doc: d.doc,
+            constraints: BtPortConstraints::default(),
+        }
+    }
 }
 
 /// What a primitive declares about itself.
@@ -637,6 +734,7 @@ pub struct BtManifest {
     pub taxonomy_len: usize,
     pub control_mode: BtControlMode,
     pub category: BtCategory,
+    /// `BtPortDecl`s; in a v1 plugin's table, `BtPortDeclV1`s.
     pub ports: *const BtPortDecl,
     pub ports_len: usize,
 }
@@ -649,7 +747,7 @@ pub struct BtManifest {
 /// No entry point unwinds: a panic becomes `FAILURE` (or `PANIC`) plus an error log.
 ///
 /// The entries are `Option`s because a foreign plugin may leave one null: `Option<extern "C" fn>`
-/// has the layout of a plain (nullable) function pointer, so this is still ABI v1, and the host
+/// has the layout of a plain (nullable) function pointer, so this is still the C ABI, and the host
 /// refuses a table with a null entry at load (`BadManifest` naming the entry).
 #[repr(C)]
 #[derive(Clone, Copy)]

@@ -162,6 +162,8 @@ struct ManifestStore {
     strings: Vec<String>,
     taxonomy: Vec<u32>,
     ports: Vec<BtPortDecl>,
+    /// Per port, its `one_of` strings and the `BtStr`s pointing into them.
+    _one_of: Vec<(Vec<String>, Vec<BtStr>)>,
 }
 
 /// A plugin table and everything its pointers point into. Built once, kept for the life of the
@@ -211,6 +213,36 @@ fn port_type(t: PortType) -> BtPortType {
     }
 }
 
+/// A port's constraints in ABI form; `one_of` points into the store.
+fn port_constraints(c: &crate::primitive::Constraints, one_of: &[BtStr]) -> BtPortConstraints {
+    let mut out = BtPortConstraints::default();
+    if let Some((v, exclusive)) = c.min {
+        out.flags = out.flags | BtConstraintFlags::MIN;
+        if exclusive {
+            out.flags = out.flags | BtConstraintFlags::MIN_EXCLUSIVE;
+        }
+        out.min = v;
+    }
+    if let Some((v, exclusive)) = c.max {
+        out.flags = out.flags | BtConstraintFlags::MAX;
+        if exclusive {
+            out.flags = out.flags | BtConstraintFlags::MAX_EXCLUSIVE;
+        }
+        out.max = v;
+    }
+    if c.non_zero {
+        out.flags = out.flags | BtConstraintFlags::NON_ZERO;
+    }
+    if c.unit {
+        out.flags = out.flags | BtConstraintFlags::UNIT;
+    }
+    if !one_of.is_empty() {
+        out.one_of = one_of.as_ptr();
+        out.one_of_len = one_of.len();
+    }
+    out
+}
+
 impl TableHolder {
     pub fn new(primitives: Vec<Described>) -> TableHolder {
         let mut stores = Vec::new();
@@ -229,6 +261,15 @@ impl TableHolder {
                 });
             }
             let s = |i: usize| BtStr::new(&strings[i]);
+            let one_of: Vec<(Vec<String>, Vec<BtStr>)> = m
+                .ports
+                .iter()
+                .map(|p| {
+                    let owned = p.constraints.one_of.clone();
+                    let strs = owned.iter().map(|o| BtStr::new(o)).collect();
+                    (owned, strs)
+                })
+                .collect();
             let ports: Vec<BtPortDecl> = m
                 .ports
                 .iter()
@@ -262,6 +303,7 @@ impl TableHolder {
                         default_value,
                         default_key,
                         doc: s(base + 1),
+                        constraints: port_constraints(&p.constraints, &one_of[k].1),
                     }
                 })
                 .collect();
@@ -269,6 +311,7 @@ impl TableHolder {
                 taxonomy: m.taxonomy.clone(),
                 strings,
                 ports,
+                _one_of: one_of,
             };
             let manifest = BtManifest {
                 name: BtStr::new(&store.strings[0]),
@@ -339,7 +382,7 @@ pub fn entry(build: fn() -> &'static TableHolder) -> *const BtPluginTable {
 /// It defines:
 /// - `pub fn bt_plugin_table() -> &'static bt_plugin_api::abi::BtPluginTable`, for in-process use
 ///   through the rlib (the test host registers it without dlopen);
-/// - the entry symbol `bt_plugin_entry_v1_<crate name>`, for the host's loader. The crate name is
+/// - the entry symbol `bt_plugin_entry_v2_<crate name>`, for the host's loader. The crate name is
 ///   in the symbol so that several primitive rlibs link into one binary.
 #[macro_export]
 macro_rules! export_primitives {
@@ -358,10 +401,10 @@ macro_rules! export_primitives {
             __bt_plugin_holder().table()
         }
 
-        const _: () = assert!($crate::abi::ABI_VERSION == 1, "update the entry symbol's version");
+        const _: () = assert!($crate::abi::ABI_VERSION == 2, "update the entry symbol's version");
 
         #[doc(hidden)]
-        #[unsafe(export_name = concat!("bt_plugin_entry_v1_", env!("CARGO_CRATE_NAME")))]
+        #[unsafe(export_name = concat!("bt_plugin_entry_v2_", env!("CARGO_CRATE_NAME")))]
         pub extern "C" fn __bt_plugin_entry() -> *const $crate::abi::BtPluginTable {
             $crate::export::entry(__bt_plugin_holder)
         }

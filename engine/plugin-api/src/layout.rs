@@ -1,5 +1,6 @@
-//! The ABI v1 layout, pinned: a field that moves, a type that grows or an alignment that changes
-//! fails the build here, not in a plugin at run time. The numbers are for 64-bit targets (the
+//! The ABI layout (v2, and v1's port declaration, which v2 hosts still read), pinned: a field
+//! that moves, a type that grows or an alignment that changes fails the build here, not in a
+//! plugin at run time. The numbers are for 64-bit targets (the
 //! only ones built); the C header (`include/bt_plugin.h`) must agree, and the C plugin test checks
 //! it with `_Static_assert`s. Changing a number here means a new ABI version (see `abi.rs`).
 
@@ -11,11 +12,11 @@ use std::mem::{align_of, offset_of, size_of};
 macro_rules! pin_layout {
     ($t:ty, size $s:expr, align $a:expr $(, $f:ident @ $o:expr)* $(,)?) => {
         const _: () = {
-            assert!(size_of::<$t>() == $s, concat!("ABI v1: size of ", stringify!($t), " changed"));
-            assert!(align_of::<$t>() == $a, concat!("ABI v1: alignment of ", stringify!($t), " changed"));
+            assert!(size_of::<$t>() == $s, concat!("ABI: size of ", stringify!($t), " changed"));
+            assert!(align_of::<$t>() == $a, concat!("ABI: alignment of ", stringify!($t), " changed"));
             $(assert!(
                 offset_of!($t, $f) == $o,
-                concat!("ABI v1: offset of ", stringify!($t), ".", stringify!($f), " changed")
+                concat!("ABI: offset of ", stringify!($t), ".", stringify!($f), " changed")
             );)*
         };
     };
@@ -38,9 +39,10 @@ pin_layout!(BtCategory, size 4, align 4);
 pin_layout!(BtPortType, size 4, align 4);
 pin_layout!(BtDirection, size 4, align 4);
 pin_layout!(BtDefaultKind, size 4, align 4);
+pin_layout!(BtConstraintFlags, size 4, align 4);
 
 // Nullable function pointers are plain pointers (the null-pointer optimisation is guaranteed for
-// `Option<extern "C" fn>`), which is what keeps `LeafVTable`'s `Option` entries ABI v1.
+// `Option<extern "C" fn>`), which is what keeps `LeafVTable`'s `Option` entries plain C function pointers.
 pin_layout!(Option<BtPluginEntry>, size 8, align 8);
 pin_layout!(BtHostCtx, size 0, align 1);
 
@@ -64,7 +66,11 @@ pin_layout!(BtStopConditions, size 128, align 8, force_reached @ 0, force_reache
 pin_layout!(BtForceTask, size 712, align 8, frame @ 0, axes @ 56, gains @ 296, limits @ 416, stop @ 536, reference_velocity @ 664);
 pin_layout!(BtForceState, size 304, align 8, active @ 0, phase @ 4, in_contact @ 8, contact_force @ 16, contact_wrench @ 24, force_error @ 72, perturbation @ 120, displacement @ 168, elapsed_s @ 216, stop @ 224, stop_value @ 232, stop_reference @ 240, commanded_pose @ 248);
 pin_layout!(HostVTable, size 232, align 8, abi_version @ 0, size @ 8, now_ns @ 16, log @ 24, last_error @ 32, get_input @ 40, set_output @ 48, is_set @ 56, arm_move_cartesian @ 64, arm_move_joints @ 72, arm_servo @ 80, arm_status @ 88, arm_stop @ 96, arm_tool_pose @ 104, arm_joint_state @ 112, arm_base_pose @ 120, gripper_move_to @ 128, gripper_stop @ 136, gripper_status @ 144, gripper_state @ 152, ft_read @ 160, ft_bias @ 168, tracker_pose @ 176, force_start @ 184, force_set_setpoint @ 192, force_set_reference @ 200, force_set_velocity @ 208, force_state @ 216, force_release @ 224);
-pin_layout!(BtPortDecl, size 232, align 8, name @ 0, ty @ 16, direction @ 20, default_kind @ 24, default_value @ 32, default_key @ 200, doc @ 216);
+pin_layout!(BtPortConstraints, size 40, align 8, flags @ 0, min @ 8, max @ 16, one_of @ 24, one_of_len @ 32);
+// v2: v1's port declaration, then the constraints.
+pin_layout!(BtPortDecl, size 272, align 8, name @ 0, ty @ 16, direction @ 20, default_kind @ 24, default_value @ 32, default_key @ 200, doc @ 216, constraints @ 232);
+// v1, as v1 plugins lay it out (unchanged since v1).
+pin_layout!(BtPortDeclV1, size 232, align 8, name @ 0, ty @ 16, direction @ 20, default_kind @ 24, default_value @ 32, default_key @ 200, doc @ 216);
 pin_layout!(BtManifest, size 72, align 8, name @ 0, doc @ 16, taxonomy @ 32, taxonomy_len @ 40, control_mode @ 48, category @ 52, ports @ 56, ports_len @ 64);
 pin_layout!(LeafVTable, size 104, align 8, manifest @ 0, create @ 72, tick @ 80, halt @ 88, drop @ 96);
 pin_layout!(BtPluginTable, size 48, align 8, abi_version @ 0, size @ 8, api_crate_version @ 16, primitives @ 32, primitives_len @ 40);

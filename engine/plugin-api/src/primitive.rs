@@ -205,6 +205,30 @@ pub enum PortDefault {
     Key(String),
 }
 
+/// What a port accepts beyond its type, declared once in the manifest. The host checks it: a
+/// literal or default outside it is a load error located at the value, and a blackboard value
+/// outside it fails the primitive's read of the port (`PORT_CONSTRAINT`, naming the port and the
+/// constraint). `create` and `tick` need not check it again.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Constraints {
+    /// `(bound, exclusive)`: the value must be `>= bound` (`> bound` if exclusive).
+    pub min: Option<(f64, bool)>,
+    /// `(bound, exclusive)`: the value must be `<= bound` (`< bound` if exclusive).
+    pub max: Option<(f64, bool)>,
+    /// The allowed strings (empty: any).
+    pub one_of: Vec<String>,
+    /// A vec3 that is finite and not zero.
+    pub non_zero: bool,
+    /// A vec3 of length 1.
+    pub unit: bool,
+}
+
+impl Constraints {
+    pub fn is_empty(&self) -> bool {
+        *self == Constraints::default()
+    }
+}
+
 /// One port of a primitive.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PortDecl {
@@ -213,6 +237,7 @@ pub struct PortDecl {
     pub direction: Direction,
     pub default: PortDefault,
     pub doc: String,
+    pub constraints: Constraints,
 }
 
 impl PortDecl {
@@ -224,6 +249,7 @@ impl PortDecl {
             direction: Direction::Input,
             default: PortDefault::Required,
             doc: String::new(),
+            constraints: Constraints::default(),
         }
     }
 
@@ -260,6 +286,58 @@ impl PortDecl {
 
     pub fn doc(mut self, doc: &str) -> Self {
         self.doc = doc.into();
+        self
+    }
+
+    /// The value must be `>= v` (int and float ports).
+    pub fn min(mut self, v: f64) -> Self {
+        self.constraints.min = Some((v, false));
+        self
+    }
+
+    /// The value must be `> v`.
+    pub fn min_exclusive(mut self, v: f64) -> Self {
+        self.constraints.min = Some((v, true));
+        self
+    }
+
+    /// The value must be `<= v`.
+    pub fn max(mut self, v: f64) -> Self {
+        self.constraints.max = Some((v, false));
+        self
+    }
+
+    /// The value must be `< v`.
+    pub fn max_exclusive(mut self, v: f64) -> Self {
+        self.constraints.max = Some((v, true));
+        self
+    }
+
+    /// The value must be `> 0`.
+    pub fn positive(self) -> Self {
+        self.min_exclusive(0.0)
+    }
+
+    /// The value must be `>= 0`.
+    pub fn non_negative(self) -> Self {
+        self.min(0.0)
+    }
+
+    /// The value must be one of these strings (string ports).
+    pub fn one_of(mut self, allowed: &[&str]) -> Self {
+        self.constraints.one_of = allowed.iter().map(|s| s.to_string()).collect();
+        self
+    }
+
+    /// A finite, non-zero vector (vec3 ports).
+    pub fn non_zero(mut self) -> Self {
+        self.constraints.non_zero = true;
+        self
+    }
+
+    /// A vector of length 1 (vec3 ports).
+    pub fn unit(mut self) -> Self {
+        self.constraints.unit = true;
         self
     }
 }

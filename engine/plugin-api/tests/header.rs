@@ -36,6 +36,9 @@ fn codes() -> String {
     one(&mut out, "BtPortType", BtPortType::ALL, |v| v.0);
     one(&mut out, "BtDirection", BtDirection::ALL, |v| v.0);
     one(&mut out, "BtDefaultKind", BtDefaultKind::ALL, |v| v.0);
+    one(&mut out, "BtConstraintFlags", BtConstraintFlags::ALL, |v| {
+        v.0
+    });
     out
 }
 
@@ -65,10 +68,11 @@ fn generate() -> String {
         header: Some(format!(
             "/* The bt plugin C ABI, version {ABI_VERSION}. Generated from engine/plugin-api/src/abi.rs by\n \
              * tests/header.rs (cbindgen); do not edit: UPDATE_HEADER=1 cargo test -p bt-plugin-api --test header.\n \
-             * A C plugin exports `const BtPluginTable *bt_plugin_entry_v{ABI_VERSION}(void)`; see docs/plugins.md. */"
+             * A C plugin exports `const BtPluginTable *bt_plugin_entry_v{ABI_VERSION}(void)`; see docs/plugins.md.\n \
+             * A v1 plugin (`bt_plugin_entry_v1`, `BtPortDeclV1` ports, no constraints) still loads. */"
         )),
         after_includes: Some(format!(
-            "\n#define BT_ABI_VERSION {ABI_VERSION}u\n\n\
+            "\n#define BT_ABI_VERSION {ABI_VERSION}u\n#define BT_ABI_VERSION_V1 {ABI_VERSION_V1}u\n\n\
              /* Opaque host state for one call; valid only during the tick/halt it is passed to. */\n\
              typedef struct BtHostCtx BtHostCtx;\n\n{}",
             codes()
@@ -82,13 +86,19 @@ fn generate() -> String {
         "BtPluginEntry",
         "BtForceTask",
         "BtForceState",
+        "BtPortDeclV1",
     ]
     .map(String::from)
     .to_vec();
     // Written by hand above: the opaque context and the code newtypes.
-    config.export.exclude = ["BtHostCtx", "ABI_VERSION", "ENTRY_SYMBOL_PREFIX"]
-        .map(String::from)
-        .to_vec();
+    config.export.exclude = [
+        "BtHostCtx",
+        "ABI_VERSION",
+        "ABI_VERSION_V1",
+        "ENTRY_SYMBOL_PREFIX",
+    ]
+    .map(String::from)
+    .to_vec();
     config
         .export
         .rename

@@ -53,7 +53,14 @@ pub(crate) struct HostCtx<'a, 'b> {
     pub(crate) provider: &'a str,
 }
 
-/// The vtable every plugin gets.
+/// The vtable a v1 plugin gets: the same table (v2 changed no host callback) labelled v1, since
+/// a v1 plugin's SDK refuses a host table of another version.
+pub static HOST_VTABLE_V1: HostVTable = HostVTable {
+    abi_version: ABI_VERSION_V1,
+    ..HOST_VTABLE
+};
+
+/// The vtable every (v2) plugin gets.
 pub static HOST_VTABLE: HostVTable = HostVTable {
     abi_version: ABI_VERSION,
     size: std::mem::size_of::<HostVTable>(),
@@ -241,6 +248,7 @@ unsafe extern "C" fn cb_get_input(ctx: *mut BtHostCtx, port: BtStr, o: *mut BtVa
                 bt_core::PortError::NoSuchPort(_) => BtCode::NO_SUCH_PORT,
                 bt_core::PortError::Unset(_) => BtCode::PORT_UNSET,
                 bt_core::PortError::WrongType { .. } => BtCode::PORT_WRONG_TYPE,
+                bt_core::PortError::Constraint { .. } => BtCode::PORT_CONSTRAINT,
                 _ => BtCode::PORT_UNSET,
             };
             HostError::new(code, e.to_string())

@@ -1,7 +1,7 @@
 //! The adapter between bt-core's `Leaf`/`LeafFactory` and a plugin's `LeafVTable`.
 //! In-process (rlib) and dlopen'd primitives both go through it, so they behave identically.
 
-use super::callbacks::{HOST_VTABLE, HostCtx, Used};
+use super::callbacks::{HOST_VTABLE, HOST_VTABLE_V1, HostCtx, Used};
 use crate::cell::{SharedCell, lock_cell};
 use crate::convert::*;
 use bt_core::{Leaf, LeafConfig, LeafContext, LeafFactory, Level, Status};
@@ -20,16 +20,23 @@ pub(crate) struct LeafFns {
     tick: TickFn,
     halt: HaltFn,
     drop: DropFn,
+    /// The host table for the plugin's ABI version (v1 plugins get one labelled v1).
+    host: &'static HostVTable,
 }
 
 impl LeafFns {
-    /// The entry points of `vt`, or the name of the first null one.
-    pub(crate) fn from_vtable(vt: &LeafVTable) -> Result<Self, &'static str> {
+    /// The entry points of `vt` from a table of ABI `abi`, or the name of the first null one.
+    pub(crate) fn from_vtable(vt: &LeafVTable, abi: u32) -> Result<Self, &'static str> {
         Ok(Self {
             create: vt.create.ok_or("create")?,
             tick: vt.tick.ok_or("tick")?,
             halt: vt.halt.ok_or("halt")?,
             drop: vt.drop.ok_or("drop")?,
+            host: if abi == ABI_VERSION_V1 {
+                &HOST_VTABLE_V1
+            } else {
+                &HOST_VTABLE
+            },
         })
     }
 }
@@ -210,9 +217,7 @@ impl Leaf for PluginLeaf {
             self.running = true;
         }
         // SAFETY: a plugin entry point; the shim catches panics and returns PANICKED.
-        let st = self.call(leaf, |vt, p, ctx| unsafe {
-            (vt.tick)(p, &HOST_VTABLE, ctx)
-        });
+        let st = self.call(leaf, |vt, p, ctx| unsafe { (vt.tick)(p, vt.host, ctx) });
         let status = match st {
             BtStatus::RUNNING => Status::Running,
             BtStatus::SUCCESS => Status::Success,
@@ -245,9 +250,7 @@ impl Leaf for PluginLeaf {
 
     fn halt(&mut self, leaf: &mut LeafContext<'_>) {
         // SAFETY: a plugin entry point; the shim catches panics.
-        self.call(leaf, |vt, p, ctx| unsafe {
-            (vt.halt)(p, &HOST_VTABLE, ctx)
-        });
+        self.call(leaf, |vt, p, ctx| unsafe { (vt.halt)(p, vt.host, ctx) });
         // Safety net: whatever the primitive did in its halt, force control it started ends, and
         // the arms and grippers it commanded stop.
         let arms = std::mem::take(&mut self.used.arms);

@@ -12,7 +12,7 @@ mod error;
 mod force_task;
 mod leaf;
 
-pub use callbacks::HOST_VTABLE;
+pub use callbacks::{HOST_VTABLE, HOST_VTABLE_V1};
 pub use error::{HostError, HostResult, device_code};
 pub(crate) use leaf::LeafFns;
 pub use leaf::PluginFactory;

@@ -1,10 +1,11 @@
 /* A primitive written in C against include/bt_plugin.h, for tests/c_plugin.rs.
  *
- * `CDouble` reads the float port `x` (default 1.5), returns RUNNING once, then writes `y = 2x`,
- * logs "c plugin: y = <y>" and succeeds. Variants, by -D flag:
+ * `CDouble` reads the float port `x` (default 1.5, constrained to [0, 100)), returns RUNNING once,
+ * then writes `y = 2x`, logs "c plugin: y = <y>" and succeeds. Variants, by -D flag:
  *   ZERO_LEAF  the primitive's LeafVTable is left zero-filled;
  *   NULL_TICK  only its `tick` entry is null;
- *   NO_ENTRY   the entry symbol has another name. */
+ *   NO_ENTRY   the entry symbol has another name;
+ *   ABI_V1     an ABI v1 plugin: `bt_plugin_entry_v1`, `BtPortDeclV1` ports, no constraints. */
 #include "bt_plugin.h"
 
 #include <stdio.h>
@@ -52,7 +53,12 @@ static BtStatus fail(const HostVTable *host, BtHostCtx *ctx) {
 
 static BtStatus tick(void *leaf, const HostVTable *host, BtHostCtx *ctx) {
     /* A C plugin checks the host table as the Rust SDK does, before reading past its header. */
-    if (leaf == NULL || host == NULL || host->abi_version != BT_ABI_VERSION ||
+#ifdef ABI_V1
+    const uint32_t abi = BT_ABI_VERSION_V1;
+#else
+    const uint32_t abi = BT_ABI_VERSION;
+#endif
+    if (leaf == NULL || host == NULL || host->abi_version != abi ||
         host->size < sizeof(HostVTable))
         return BT_STATUS_FAILURE;
     Doubler *d = leaf;
@@ -85,14 +91,20 @@ static void halt(void *leaf, const HostVTable *host, BtHostCtx *ctx) {
 static void drop_leaf(void *leaf) { free(leaf); }
 
 static uint32_t taxonomy[1] = {99};
+#ifdef ABI_V1
+static BtPortDeclV1 ports[2];
+#else
 static BtPortDecl ports[2];
+#endif
 static LeafVTable leaves[1];
 static BtPluginTable table;
 
-#ifdef NO_ENTRY
+#if defined(NO_ENTRY)
 const BtPluginTable *not_the_entry(void)
-#else
+#elif defined(ABI_V1)
 const BtPluginTable *bt_plugin_entry_v1(void)
+#else
+const BtPluginTable *bt_plugin_entry_v2(void)
 #endif
 {
     entry_calls++;
@@ -104,6 +116,12 @@ const BtPluginTable *bt_plugin_entry_v1(void)
     ports[0].default_value.tag = BT_VALUE_TAG_FLOAT;
     ports[0].default_value.f = 1.5;
     ports[0].doc = str("the input");
+#ifndef ABI_V1
+    ports[0].constraints.flags = BT_CONSTRAINT_FLAGS_MIN | BT_CONSTRAINT_FLAGS_MAX |
+                                 BT_CONSTRAINT_FLAGS_MAX_EXCLUSIVE;
+    ports[0].constraints.min = 0.0;
+    ports[0].constraints.max = 100.0;
+#endif
     ports[1].name = str("y");
     ports[1].ty = BT_PORT_TYPE_FLOAT;
     ports[1].direction = BT_DIRECTION_OUTPUT;
@@ -124,7 +142,7 @@ const BtPluginTable *bt_plugin_entry_v1(void)
     leaves[0].manifest.taxonomy_len = 1;
     leaves[0].manifest.control_mode = BT_CONTROL_MODE_NONE;
     leaves[0].manifest.category = BT_CATEGORY_ACTION;
-    leaves[0].manifest.ports = ports;
+    leaves[0].manifest.ports = (const BtPortDecl *)ports;
     leaves[0].manifest.ports_len = 2;
     leaves[0].create = create;
 #ifdef NULL_TICK
@@ -136,7 +154,11 @@ const BtPluginTable *bt_plugin_entry_v1(void)
     leaves[0].drop = drop_leaf;
 #endif
 
+#ifdef ABI_V1
+    table.abi_version = BT_ABI_VERSION_V1;
+#else
     table.abi_version = BT_ABI_VERSION;
+#endif
     table.size = sizeof table;
     table.api_crate_version = str("c test plugin");
     table.primitives = leaves;
