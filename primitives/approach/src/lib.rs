@@ -145,30 +145,20 @@ impl Primitive for Approach {
             .doc("Moves the tool to a pose given in a tracked object's frame (position mode); succeeds within tolerance.")
             .taxonomy(&[2, 10, 11])
             .control_mode(ControlMode::Position)
-            .port(PortDecl::input("arm", PortType::String).default("left").doc("arm role: left or right"))
+            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).doc("arm role: left or right"))
             .port(PortDecl::input("object", PortType::String).default("").doc("tracked body whose frame `offset` is in; empty = the arm's base frame"))
             .port(PortDecl::input("offset", PortType::Pose).default(Pose::IDENTITY).doc("target tool pose in the object's frame (e.g. 50 mm above the pin)"))
             .port(PortDecl::input("object_orientation", PortType::Bool).default(true).doc("use the tracked orientation; false = only the tracked position, `offset` in base-frame axes at it"))
             .port(PortDecl::input("from_current", PortType::Bool).default(false).doc("`offset` is relative to the current tool pose (position in base-frame axes, rotation applied in the base frame)"))
-            .port(PortDecl::input("speed", PortType::Float).default(0.05).doc("tool linear speed, m/s (refused above the arm's limit)"))
-            .port(PortDecl::input("tolerance", PortType::Float).default(0.001).doc("position tolerance, m"))
-            .port(PortDecl::input("angle_tolerance", PortType::Float).default(0.01).doc("orientation tolerance, rad"))
-            .port(PortDecl::input("timeout_ms", PortType::Int).default(10_000i64).doc("fail if not there after this long, ms"))
+            .port(PortDecl::input("speed", PortType::Float).default(0.05).positive().doc("tool linear speed, m/s (refused above the arm's limit)"))
+            .port(PortDecl::input("tolerance", PortType::Float).default(0.001).positive().doc("position tolerance, m"))
+            .port(PortDecl::input("angle_tolerance", PortType::Float).default(0.01).positive().doc("orientation tolerance, rad"))
+            .port(PortDecl::input("timeout_ms", PortType::Int).default(10_000i64).non_negative().doc("fail if not there after this long, ms"))
             .port(PortDecl::output("reached", PortType::Pose).doc("the tool pose reached (base frame)"))
     }
 
-    fn create(config: &Config) -> Result<Self, String> {
-        if let Some(arm) = config.literal_str("arm")
-            && arm != "left"
-            && arm != "right"
-        {
-            return Err(format!(
-                "port `arm`: expected `left` or `right`, found `{arm}`"
-            ));
-        }
-        if config.literal_f64("speed").is_some_and(|s| s <= 0.0) {
-            return Err("port `speed`: must be > 0".into());
-        }
+    // The ports' ranges and allowed values are declared in the manifest; the host checks them.
+    fn create(_config: &Config) -> Result<Self, String> {
         Ok(Approach::default())
     }
 

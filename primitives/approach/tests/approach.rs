@@ -179,7 +179,7 @@ fn bad_arm_literal_is_a_load_error() {
         .build(NodeDef::new("Approach").port("arm", Literal::Str("middle".into())))
         .unwrap_err();
     assert!(
-        format!("{err:?}").contains("expected `left` or `right`"),
+        format!("{err:?}").contains("must be one of `left`, `right`, found `middle`"),
         "{err:?}"
     );
 }
@@ -249,4 +249,17 @@ fn from_current_lifts_relative_to_the_tool() {
         .port("from_current", Literal::Bool(true))
         .port("object", Literal::Str("pin".into()));
     fails_with(&mut h, bad, "leave `object` empty");
+}
+
+#[test]
+fn a_negative_tolerance_is_a_load_error_at_the_value() {
+    let (_mock, h) = host();
+    let yaml = "trees:\n  Main:\n    root:\n      Approach:\n        tolerance: -0.001\n";
+    let d = bt_yaml::load_str(yaml, "t.yaml", &h.registry).unwrap_err();
+    assert_eq!(d.len(), 1, "{}", bt_yaml::render(&d));
+    assert_eq!(
+        d[0].message,
+        "port `tolerance` (float) must be > 0, found -0.001"
+    );
+    assert_eq!((d[0].line, d[0].col), (5, 20));
 }

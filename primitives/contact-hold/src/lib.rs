@@ -62,9 +62,6 @@ impl StatefulAction for ContactHold {
         let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
         let force_limit = ctx.input_f64("force_limit").map_err(e)?;
         let tare = ctx.input_bool("tare").map_err(e)?;
-        if !(axis.is_finite() && axis.norm() > 1e-9) {
-            return Err("port `axis`: must be a non-zero vector".into());
-        }
         if !(force > threshold && threshold > 0.0) {
             return Err(format!(
                 "port `force` ({force} N) must exceed `contact_threshold` ({threshold} N) > 0"
@@ -73,11 +70,6 @@ impl StatefulAction for ContactHold {
         if force_limit <= force {
             return Err(format!(
                 "port `force_limit` ({force_limit} N) must exceed `force` ({force} N)"
-            ));
-        }
-        if !(approach_speed > 0.0 && approach_speed <= 0.01) {
-            return Err(format!(
-                "port `approach_speed`: {approach_speed} m/s is outside (0, 0.01]"
             ));
         }
         if tare {
@@ -182,39 +174,23 @@ impl Primitive for ContactHold {
             .doc("Moves along an axis under force control until contact, then holds a set force for a set time, or until halted (compliant).")
             .taxonomy(&[5, 13])
             .control_mode(ControlMode::Compliant)
-            .port(PortDecl::input("arm", PortType::String).default("left").doc("arm role: left or right"))
-            .port(PortDecl::input("axis", PortType::Vec3).default(Vec3::new(0.0, 0.0, -1.0)).doc("direction of motion and push, arm base frame (default down)"))
-            .port(PortDecl::input("force", PortType::Float).default(5.0).doc("contact force to hold along `axis`, N (within the sensor range and the cell limit)"))
-            .port(PortDecl::input("contact_threshold", PortType::Float).default(1.0).doc("contact is declared above this force, N (released below half of it)"))
-            .port(PortDecl::input("approach_speed", PortType::Float).default(0.002).doc("speed in free space, m/s, at most 0.01 (it sets the impact force)"))
-            .port(PortDecl::input("max_travel", PortType::Float).default(0.02).doc("fail if no contact within this travel, m"))
-            .port(PortDecl::input("hold_ms", PortType::Int).default(1000i64).doc("hold the contact this long, ms; -1 = until halted (beside a grasp)"))
-            .port(PortDecl::input("timeout_ms", PortType::Int).default(15_000i64).doc("fail if no contact after this long, ms"))
-            .port(PortDecl::input("force_limit", PortType::Float).default(20.0).doc("fail if the force exceeds this, N (capped by the cell's limit)"))
+            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).doc("arm role: left or right"))
+            .port(PortDecl::input("axis", PortType::Vec3).default(Vec3::new(0.0, 0.0, -1.0)).non_zero().doc("direction of motion and push, arm base frame (default down)"))
+            .port(PortDecl::input("force", PortType::Float).default(5.0).positive().max(500.0).doc("contact force to hold along `axis`, N (within the sensor range and the cell limit)"))
+            .port(PortDecl::input("contact_threshold", PortType::Float).default(1.0).positive().doc("contact is declared above this force, N (released below half of it)"))
+            .port(PortDecl::input("approach_speed", PortType::Float).default(0.002).positive().max(0.01).doc("speed in free space, m/s, at most 0.01 (it sets the impact force)"))
+            .port(PortDecl::input("max_travel", PortType::Float).default(0.02).positive().doc("fail if no contact within this travel, m"))
+            .port(PortDecl::input("hold_ms", PortType::Int).default(1000i64).min(-1.0).doc("hold the contact this long, ms; -1 = until halted (beside a grasp)"))
+            .port(PortDecl::input("timeout_ms", PortType::Int).default(15_000i64).non_negative().doc("fail if no contact after this long, ms"))
+            .port(PortDecl::input("force_limit", PortType::Float).default(20.0).positive().max(500.0).doc("fail if the force exceeds this, N (capped by the cell's limit)"))
             .port(PortDecl::input("tare", PortType::Bool).default(true).doc("bias the F/T sensor at the start; the tool must be in free space (set false when starting in contact)"))
             .port(PortDecl::output("contact_pose", PortType::Pose).doc("tool pose at contact (base frame)"))
             .port(PortDecl::output("travel", PortType::Float).doc("distance moved before contact, m"))
             .port(PortDecl::output("contact_force", PortType::Float).doc("the held contact force, N (updated while holding)"))
     }
 
-    fn create(config: &Config) -> Result<Self, String> {
-        if let Some(arm) = config.literal_str("arm")
-            && arm != "left"
-            && arm != "right"
-        {
-            return Err(format!(
-                "port `arm`: expected `left` or `right`, found `{arm}`"
-            ));
-        }
-        if config.literal_f64("force").is_some_and(|f| f <= 0.0) {
-            return Err("port `force`: must be > 0 (it is a magnitude along `axis`)".into());
-        }
-        if config.literal_i64("hold_ms").is_some_and(|h| h < -1) {
-            return Err("port `hold_ms`: expected >= 0, or -1 to hold until halted".into());
-        }
-        if config.literal_f64("max_travel").is_some_and(|d| d <= 0.0) {
-            return Err("port `max_travel`: must be > 0".into());
-        }
+    // The ports' ranges and allowed values are declared in the manifest; the host checks them.
+    fn create(_config: &Config) -> Result<Self, String> {
         Ok(ContactHold::default())
     }
 

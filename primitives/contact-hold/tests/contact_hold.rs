@@ -178,10 +178,37 @@ fn bad_literals_are_load_errors() {
         (
             "arm",
             Literal::Str("middle".into()),
-            "expected `left` or `right`",
+            "must be one of `left`, `right`, found `middle`",
         ),
-        ("hold_ms", Literal::Int(-2), "-1 to hold until halted"),
-        ("force", Literal::Float(-5.0), "must be > 0"),
+        (
+            "hold_ms",
+            Literal::Int(-2),
+            "port `hold_ms` (int) must be >= -1, found -2",
+        ),
+        (
+            "force",
+            Literal::Float(-5.0),
+            "must be in (0, 500], found -5",
+        ),
+        (
+            "force",
+            Literal::Float(1e308),
+            "port `force` (float) must be in (0, 500], found 1e308",
+        ),
+        (
+            "approach_speed",
+            Literal::Float(1e308),
+            "port `approach_speed` (float) must be in (0, 0.01], found 1e308",
+        ),
+        (
+            "axis",
+            Literal::List(vec![
+                Literal::Float(0.0),
+                Literal::Float(0.0),
+                Literal::Float(0.0),
+            ]),
+            "port `axis` (vec3) must be a non-zero vector, found [0, 0, 0]",
+        ),
     ] {
         let err = h
             .build(NodeDef::new("ContactHold").port(port, v))

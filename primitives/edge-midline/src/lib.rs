@@ -79,23 +79,18 @@ impl Primitive for EdgeMidline {
             .doc("Computes the middle axis of a bar from the tool poses at its two edges and checks them against its known width.")
             .port(PortDecl::input("edge_a", PortType::Pose).doc("tool pose at the first edge (arm base frame, SlideExplore's event_pose)"))
             .port(PortDecl::input("edge_b", PortType::Pose).doc("tool pose at the second edge, found sliding the other way"))
-            .port(PortDecl::input("axis", PortType::Vec3).default(Vec3::new(1.0, 0.0, 0.0)).doc("the bar's long direction, arm base frame (its x-y part)"))
-            .port(PortDecl::input("width", PortType::Float).default(0.05).doc("the bar's known width across the axis, m"))
-            .port(PortDecl::input("overshoot", PortType::Float).default(0.0048).doc("how far past an edge the tool is when it is detected, m (peg radius + force-loop reaction)"))
-            .port(PortDecl::input("tolerance", PortType::Float).default(0.003).doc("fail if the edges' distance differs from width + 2 overshoot by more than this, m"))
+            .port(PortDecl::input("axis", PortType::Vec3).default(Vec3::new(1.0, 0.0, 0.0)).non_zero().doc("the bar's long direction, arm base frame (its x-y part)"))
+            .port(PortDecl::input("width", PortType::Float).default(0.05).positive().doc("the bar's known width across the axis, m"))
+            .port(PortDecl::input("overshoot", PortType::Float).default(0.0048).non_negative().doc("how far past an edge the tool is when it is detected, m (peg radius + force-loop reaction)"))
+            .port(PortDecl::input("tolerance", PortType::Float).default(0.003).positive().doc("fail if the edges' distance differs from width + 2 overshoot by more than this, m"))
             .port(PortDecl::input("lift", PortType::Float).default(0.005).doc("height of `above` over the midpoint, m"))
             .port(PortDecl::output("midpoint", PortType::Pose).doc("the tool pose half-way between the edges (on the middle axis)"))
             .port(PortDecl::output("above", PortType::Pose).doc("`midpoint` raised by `lift`: where the hole search starts"))
             .port(PortDecl::output("span", PortType::Float).doc("the measured distance between the edges across the axis, m"))
     }
 
-    fn create(config: &Config) -> Result<Self, String> {
-        if config.literal_f64("width").is_some_and(|w| w <= 0.0) {
-            return Err("port `width`: must be > 0".into());
-        }
-        if config.literal_f64("tolerance").is_some_and(|t| t <= 0.0) {
-            return Err("port `tolerance`: must be > 0".into());
-        }
+    // The ports' ranges and allowed values are declared in the manifest; the host checks them.
+    fn create(_config: &Config) -> Result<Self, String> {
         Ok(EdgeMidline)
     }
 

@@ -57,12 +57,6 @@ impl StatefulAction for Extract {
         let stiffness = ctx.input_f64("stiffness").map_err(e)?;
         let force_limit = ctx.input_f64("force_limit").map_err(e)?;
         let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
-        if !(axis.is_finite() && axis.norm() > 1e-9) {
-            return Err("port `axis`: must be a non-zero vector".into());
-        }
-        if !(speed > 0.0 && speed <= 0.01) {
-            return Err(format!("port `speed`: {speed} m/s is outside (0, 0.01]"));
-        }
         // Task +z along the pull: `frame_for_axis` gives +z = −(its argument).
         let mut task = ForceTask::new(frame_for_axis(axis.scale(-1.0)))
             .admittance(2, mass, damping, stiffness, 0.0)
@@ -144,39 +138,21 @@ impl Primitive for Extract {
             .doc("Pulls along an axis in admittance mode until a displacement is reached (impedance).")
             .taxonomy(&[15])
             .control_mode(ControlMode::Impedance)
-            .port(PortDecl::input("arm", PortType::String).default("left").doc("arm role: left or right"))
-            .port(PortDecl::input("axis", PortType::Vec3).default(Vec3::new(0.0, 0.0, 1.0)).doc("pull direction, arm base frame (default up)"))
-            .port(PortDecl::input("distance", PortType::Float).default(0.01).doc("success when the tool has moved this far along the axis, m"))
-            .port(PortDecl::input("speed", PortType::Float).default(0.005).doc("speed of the reference along the axis, m/s, at most 0.01"))
-            .port(PortDecl::input("mass", PortType::Float).default(2.0).doc("admittance mass M, kg"))
-            .port(PortDecl::input("damping", PortType::Float).default(200.0).doc("admittance damping D, N·s/m"))
-            .port(PortDecl::input("stiffness", PortType::Float).default(2000.0).doc("admittance stiffness K, N/m (the tool lags the reference by f/K)"))
-            .port(PortDecl::input("force_limit", PortType::Float).default(20.0).doc("stuck if the pull exceeds this, N"))
-            .port(PortDecl::input("timeout_ms", PortType::Int).default(10_000i64).doc("fail if the distance is not reached after this long, ms"))
+            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).doc("arm role: left or right"))
+            .port(PortDecl::input("axis", PortType::Vec3).default(Vec3::new(0.0, 0.0, 1.0)).non_zero().doc("pull direction, arm base frame (default up)"))
+            .port(PortDecl::input("distance", PortType::Float).default(0.01).positive().doc("success when the tool has moved this far along the axis, m"))
+            .port(PortDecl::input("speed", PortType::Float).default(0.005).positive().max(0.01).doc("speed of the reference along the axis, m/s, at most 0.01"))
+            .port(PortDecl::input("mass", PortType::Float).default(2.0).positive().doc("admittance mass M, kg"))
+            .port(PortDecl::input("damping", PortType::Float).default(200.0).non_negative().doc("admittance damping D, N·s/m"))
+            .port(PortDecl::input("stiffness", PortType::Float).default(2000.0).non_negative().doc("admittance stiffness K, N/m (the tool lags the reference by f/K)"))
+            .port(PortDecl::input("force_limit", PortType::Float).default(20.0).positive().max(500.0).doc("stuck if the pull exceeds this, N"))
+            .port(PortDecl::input("timeout_ms", PortType::Int).default(10_000i64).non_negative().doc("fail if the distance is not reached after this long, ms"))
             .port(PortDecl::output("pulled", PortType::Float).doc("distance moved along the axis, m (also on failure)"))
             .port(PortDecl::output("peak_force", PortType::Float).doc("the largest pull force seen, N"))
     }
 
-    fn create(config: &Config) -> Result<Self, String> {
-        if let Some(arm) = config.literal_str("arm")
-            && arm != "left"
-            && arm != "right"
-        {
-            return Err(format!(
-                "port `arm`: expected `left` or `right`, found `{arm}`"
-            ));
-        }
-        if config.literal_f64("distance").is_some_and(|d| d <= 0.0) {
-            return Err("port `distance`: must be > 0".into());
-        }
-        for p in ["mass", "damping", "stiffness"] {
-            if config
-                .literal_f64(p)
-                .is_some_and(|v| v < 0.0 || (p == "mass" && v == 0.0))
-            {
-                return Err(format!("port `{p}`: must be positive"));
-            }
-        }
+    // The ports' ranges and allowed values are declared in the manifest; the host checks them.
+    fn create(_config: &Config) -> Result<Self, String> {
         Ok(Extract::default())
     }
 

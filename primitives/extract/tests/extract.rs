@@ -131,3 +131,37 @@ fn halt_mid_pull_releases_and_stops() {
     h.advance(Duration::from_millis(500));
     assert_eq!(arm.current_pose().translation.z, z);
 }
+
+/// The speed range is declared, so a literal outside it is a load error, and a blackboard value
+/// outside it fails the read when the action starts, naming the port and the range.
+#[test]
+fn a_speed_outside_its_declared_range_is_refused_at_load_and_at_run_time() {
+    let (_mock, mut h) = host(stuck_pin(0.0, 0.0));
+    let err = h
+        .build(NodeDef::new("Extract").port("speed", Literal::Float(0.5)))
+        .unwrap_err();
+    assert!(
+        format!("{err:?}").contains("port `speed` (float) must be in (0, 0.01], found 0.5"),
+        "{err:?}"
+    );
+    let yaml = r#"
+trees:
+  Main:
+    root:
+      Sequence:
+        children:
+          - SetBlackboard: {output_key: "{v}", value: 0.5}
+          - Extract: {speed: "{v}"}
+"#;
+    let mut loaded = bt_yaml::load_str(yaml, "extract.yaml", &h.registry)
+        .unwrap_or_else(|d| panic!("{}", bt_yaml::render(&d)));
+    let (out, ev) = h.run(&mut loaded.tree);
+    assert_eq!(out.status, Status::Failure);
+    let errs = TestHost::errors(&ev);
+    assert!(
+        errs.iter().any(|e| e.contains(
+            "port `speed` must be in (0, 0.01], found 0.5 (read from blackboard entry `v`)"
+        )),
+        "{errs:?}"
+    );
+}

@@ -113,33 +113,17 @@ impl Primitive for Grasp {
             .doc("Closes the gripper to a width with a speed and force; succeeds only when the gripper reports the object (position mode).")
             .taxonomy(&[9])
             .control_mode(ControlMode::Position)
-            .port(PortDecl::input("arm", PortType::String).default("left").doc("arm role whose gripper closes: left or right"))
-            .port(PortDecl::input("width", PortType::Float).default(0.0).doc("target width, m (0 = fully closed; the object stops the fingers)"))
-            .port(PortDecl::input("speed", PortType::Float).default(0.05).doc("finger speed, m/s (2F-85: 0.02-0.15)"))
-            .port(PortDecl::input("force", PortType::Float).default(40.0).doc("grip force, N (2F-85: 20-235; the lab uses 40-100)"))
-            .port(PortDecl::input("min_width", PortType::Float).default(0.0).doc("fail if the object is grasped narrower than this, m"))
-            .port(PortDecl::input("timeout_ms", PortType::Int).default(5000i64).doc("fail if the fingers have not stopped after this long, ms"))
+            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).doc("arm role whose gripper closes: left or right"))
+            .port(PortDecl::input("width", PortType::Float).default(0.0).non_negative().doc("target width, m (0 = fully closed; the object stops the fingers)"))
+            .port(PortDecl::input("speed", PortType::Float).default(0.05).positive().doc("finger speed, m/s (2F-85: 0.02-0.15)"))
+            .port(PortDecl::input("force", PortType::Float).default(40.0).positive().max(235.0).doc("grip force, N (2F-85: 20-235; the lab uses 40-100)"))
+            .port(PortDecl::input("min_width", PortType::Float).default(0.0).non_negative().doc("fail if the object is grasped narrower than this, m"))
+            .port(PortDecl::input("timeout_ms", PortType::Int).default(5000i64).non_negative().doc("fail if the fingers have not stopped after this long, ms"))
             .port(PortDecl::output("measured_width", PortType::Float).doc("the measured finger width when the fingers stopped, m"))
     }
 
-    fn create(config: &Config) -> Result<Self, String> {
-        if let Some(arm) = config.literal_str("arm")
-            && arm != "left"
-            && arm != "right"
-        {
-            return Err(format!(
-                "port `arm`: expected `left` or `right`, found `{arm}`"
-            ));
-        }
-        if config.literal_f64("width").is_some_and(|w| w < 0.0) {
-            return Err("port `width`: must be >= 0".into());
-        }
-        if config.literal_f64("speed").is_some_and(|s| s <= 0.0) {
-            return Err("port `speed`: must be > 0".into());
-        }
-        if config.literal_f64("force").is_some_and(|f| f <= 0.0) {
-            return Err("port `force`: must be > 0".into());
-        }
+    // The ports' ranges and allowed values are declared in the manifest; the host checks them.
+    fn create(_config: &Config) -> Result<Self, String> {
         Ok(Grasp::default())
     }
 

@@ -97,9 +97,11 @@ fn timeout_fails_and_stops_the_fingers() {
 #[test]
 fn out_of_range_force_is_refused_by_the_host() {
     let (_mock, mut h) = host();
+    // Inside the port's declared (0, 235] but below this gripper's 20 N minimum: the host's
+    // device limits refuse it at run time (above 235 is a load error, tested below).
     fails_with(
         &mut h,
-        NodeDef::new("Grasp").port("force", Literal::Float(300.0)),
+        NodeDef::new("Grasp").port("force", Literal::Float(10.0)),
         "gripper refused the command",
     );
 }
@@ -216,4 +218,33 @@ trees:
         bb.get(bb.root_slot("pin_width").unwrap()),
         Some(bt_core::Value::Float(w)) if (w - 0.008).abs() < 1e-9
     ));
+}
+
+/// Declared ranges: a bad literal is refused at load, located at its value.
+#[test]
+fn out_of_range_literals_are_load_errors_at_the_value() {
+    let (_mock, h) = host();
+    for (line, col, needle) in [
+        (
+            "width: -1",
+            16,
+            "port `width` (float) must be >= 0, found -1",
+        ),
+        (
+            "force: 1e308",
+            16,
+            "port `force` (float) must be in (0, 235], found 1e308",
+        ),
+        (
+            "arm: middle",
+            14,
+            "port `arm` (string) must be one of `left`, `right`, found `middle`",
+        ),
+    ] {
+        let yaml = format!("trees:\n  Main:\n    root:\n      Grasp:\n        {line}\n");
+        let d = bt_yaml::load_str(&yaml, "t.yaml", &h.registry).unwrap_err();
+        assert_eq!(d.len(), 1, "{}", bt_yaml::render(&d));
+        assert!(d[0].message.contains(needle), "{}", d[0]);
+        assert_eq!((d[0].line, d[0].col), (5, col), "{line}");
+    }
 }

@@ -63,17 +63,9 @@ impl StatefulAction for Insert {
         let approach_speed = ctx.input_f64("approach_speed").map_err(e)?;
         let lateral = ctx.input_bool("lateral_compliance").map_err(e)?;
         let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
-        if !(axis.is_finite() && axis.norm() > 1e-9) {
-            return Err("port `axis`: must be a non-zero vector".into());
-        }
         if force_limit <= force {
             return Err(format!(
                 "port `force_limit` ({force_limit} N) must exceed `force` ({force} N)"
-            ));
-        }
-        if !(approach_speed > 0.0 && approach_speed <= 0.01) {
-            return Err(format!(
-                "port `approach_speed`: {approach_speed} m/s is outside (0, 0.01]"
             ));
         }
         let mut task = ForceTask::new(frame_for_axis(axis))
@@ -173,34 +165,21 @@ impl Primitive for Insert {
             .doc("Pushes along the hole axis under force control until a depth is reached; fails if it jams first (compliant).")
             .taxonomy(&[14])
             .control_mode(ControlMode::Compliant)
-            .port(PortDecl::input("arm", PortType::String).default("left").doc("arm role: left or right"))
-            .port(PortDecl::input("axis", PortType::Vec3).default(Vec3::new(0.0, 0.0, -1.0)).doc("insertion direction (the hole axis, into the hole), arm base frame"))
-            .port(PortDecl::input("force", PortType::Float).default(5.0).doc("push force f_z along the axis, N"))
-            .port(PortDecl::input("depth", PortType::Float).default(0.01).doc("success when the tool has moved this far along the axis, m"))
-            .port(PortDecl::input("force_limit", PortType::Float).default(15.0).doc("jammed if the force exceeds this before the depth, N"))
-            .port(PortDecl::input("stall_ms", PortType::Int).default(1000i64).doc("jammed if the depth grows less than 0.1 mm in this long, ms"))
-            .port(PortDecl::input("approach_speed", PortType::Float).default(0.002).doc("speed while not in contact, m/s, at most 0.01"))
+            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).doc("arm role: left or right"))
+            .port(PortDecl::input("axis", PortType::Vec3).default(Vec3::new(0.0, 0.0, -1.0)).non_zero().doc("insertion direction (the hole axis, into the hole), arm base frame"))
+            .port(PortDecl::input("force", PortType::Float).default(5.0).positive().max(500.0).doc("push force f_z along the axis, N"))
+            .port(PortDecl::input("depth", PortType::Float).default(0.01).positive().doc("success when the tool has moved this far along the axis, m"))
+            .port(PortDecl::input("force_limit", PortType::Float).default(15.0).positive().max(500.0).doc("jammed if the force exceeds this before the depth, N"))
+            .port(PortDecl::input("stall_ms", PortType::Int).default(1000i64).positive().doc("jammed if the depth grows less than 0.1 mm in this long, ms"))
+            .port(PortDecl::input("approach_speed", PortType::Float).default(0.002).positive().max(0.01).doc("speed while not in contact, m/s, at most 0.01"))
             .port(PortDecl::input("lateral_compliance", PortType::Bool).default(true).doc("zero-force control across the axis, so the hole centres the peg"))
-            .port(PortDecl::input("timeout_ms", PortType::Int).default(15_000i64).doc("fail if the depth is not reached after this long, ms"))
+            .port(PortDecl::input("timeout_ms", PortType::Int).default(15_000i64).non_negative().doc("fail if the depth is not reached after this long, ms"))
             .port(PortDecl::output("depth_reached", PortType::Float).doc("depth reached along the axis, m (also on failure)"))
             .port(PortDecl::output("pose", PortType::Pose).doc("tool pose at the end of the insertion (base frame)"))
     }
 
-    fn create(config: &Config) -> Result<Self, String> {
-        if let Some(arm) = config.literal_str("arm")
-            && arm != "left"
-            && arm != "right"
-        {
-            return Err(format!(
-                "port `arm`: expected `left` or `right`, found `{arm}`"
-            ));
-        }
-        if config.literal_f64("force").is_some_and(|f| f <= 0.0) {
-            return Err("port `force`: must be > 0 (a magnitude along `axis`)".into());
-        }
-        if config.literal_f64("depth").is_some_and(|d| d <= 0.0) {
-            return Err("port `depth`: must be > 0".into());
-        }
+    // The ports' ranges and allowed values are declared in the manifest; the host checks them.
+    fn create(_config: &Config) -> Result<Self, String> {
         Ok(Insert::default())
     }
 

@@ -162,5 +162,5 @@ fn bad_literals_are_load_errors() {
     let err = h
         .build(NodeDef::new("Insert").port("depth", Literal::Float(-0.01)))
         .unwrap_err();
-    assert!(format!("{err:?}").contains("port `depth`: must be > 0"));
+    assert!(format!("{err:?}").contains("port `depth` (float) must be > 0"));
 }

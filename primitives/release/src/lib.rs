@@ -144,34 +144,18 @@ impl Primitive for Release {
             .doc("Opens the gripper and retracts along the approach axis (position mode).")
             .taxonomy(&[3])
             .control_mode(ControlMode::Position)
-            .port(PortDecl::input("arm", PortType::String).default("left").doc("arm role: left or right"))
-            .port(PortDecl::input("width", PortType::Float).default(0.085).doc("opening width, m (2F-85: up to 0.085)"))
-            .port(PortDecl::input("speed", PortType::Float).default(0.05).doc("finger speed, m/s (2F-85: 0.02-0.15)"))
-            .port(PortDecl::input("distance", PortType::Float).default(0.05).doc("retract distance after opening, m"))
-            .port(PortDecl::input("retract_speed", PortType::Float).default(0.05).doc("retract speed, m/s"))
+            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).doc("arm role: left or right"))
+            .port(PortDecl::input("width", PortType::Float).default(0.085).non_negative().doc("opening width, m (2F-85: up to 0.085)"))
+            .port(PortDecl::input("speed", PortType::Float).default(0.05).positive().doc("finger speed, m/s (2F-85: 0.02-0.15)"))
+            .port(PortDecl::input("distance", PortType::Float).default(0.05).non_negative().doc("retract distance after opening, m"))
+            .port(PortDecl::input("retract_speed", PortType::Float).default(0.05).positive().doc("retract speed, m/s"))
             .port(PortDecl::input("retract_direction", PortType::Vec3).default(Vec3::ZERO).doc("retract direction, arm base frame; zero = back along the tool's approach axis (its -z)"))
-            .port(PortDecl::input("timeout_ms", PortType::Int).default(10_000i64).doc("fail if not opened and retracted after this long, ms"))
+            .port(PortDecl::input("timeout_ms", PortType::Int).default(10_000i64).non_negative().doc("fail if not opened and retracted after this long, ms"))
             .port(PortDecl::output("retracted", PortType::Pose).doc("the tool pose after the retract (base frame)"))
     }
 
-    fn create(config: &Config) -> Result<Self, String> {
-        if let Some(arm) = config.literal_str("arm")
-            && arm != "left"
-            && arm != "right"
-        {
-            return Err(format!(
-                "port `arm`: expected `left` or `right`, found `{arm}`"
-            ));
-        }
-        if config.literal_f64("distance").is_some_and(|d| d < 0.0) {
-            return Err("port `distance`: must be >= 0".into());
-        }
-        if config
-            .literal_f64("retract_speed")
-            .is_some_and(|s| s <= 0.0)
-        {
-            return Err("port `retract_speed`: must be > 0".into());
-        }
+    // The ports' ranges and allowed values are declared in the manifest; the host checks them.
+    fn create(_config: &Config) -> Result<Self, String> {
         Ok(Release::default())
     }
 

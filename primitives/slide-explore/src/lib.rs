@@ -125,19 +125,6 @@ impl StatefulAction for SlideExplore {
         let approach_speed = ctx.input_f64("approach_speed").map_err(e)?;
         let force_limit = ctx.input_f64("force_limit").map_err(e)?;
         let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
-        if !(1.0..=5.0).contains(&force) {
-            return Err(format!(
-                "port `normal_force`: {force} N is outside 1-5 N (more force raises the friction and stalls the slide)"
-            ));
-        }
-        if !(speed > 0.0 && speed <= 0.05) {
-            return Err(format!("port `speed`: {speed} m/s is outside (0, 0.05]"));
-        }
-        if !(approach_speed > 0.0 && approach_speed <= 0.01) {
-            return Err(format!(
-                "port `approach_speed`: {approach_speed} m/s is outside (0, 0.01]"
-            ));
-        }
         // The sliding direction lies in the task frame's x-y plane.
         let planar = Vec3::new(direction.x, direction.y, 0.0);
         if !(planar.is_finite() && planar.norm() > 1e-9) {
@@ -299,56 +286,26 @@ impl Primitive for SlideExplore {
             .doc("Slides along a direction holding a normal force until an edge or a hole; writes where it happened (compliant).")
             .taxonomy(&[16])
             .control_mode(ControlMode::Compliant)
-            .port(PortDecl::input("arm", PortType::String).default("left").doc("arm role: left or right"))
-            .port(PortDecl::input("direction", PortType::Vec3).default(Vec3::new(1.0, 0.0, 0.0)).doc("sliding direction in `frame` (its x-y part; z is the surface normal)"))
+            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).doc("arm role: left or right"))
+            .port(PortDecl::input("direction", PortType::Vec3).default(Vec3::new(1.0, 0.0, 0.0)).non_zero().doc("sliding direction in `frame` (its x-y part; z is the surface normal)"))
             .port(PortDecl::input("frame", PortType::String).default("").doc("tracked body whose frame `direction` and the normal are in; empty = the arm's base frame"))
-            .port(PortDecl::input("normal_force", PortType::Float).default(3.0).doc("force pressing on the surface along -z of the frame, N (1-5)"))
-            .port(PortDecl::input("speed", PortType::Float).default(0.006).doc("sliding speed, m/s"))
-            .port(PortDecl::input("event", PortType::String).default("edge").doc("what to stop on: `edge` or `hole`"))
-            .port(PortDecl::input("edge_fraction", PortType::Float).default(0.5).doc("edge (and hole: force low) when the normal force drops below this fraction of the setpoint"))
-            .port(PortDecl::input("edge_drop", PortType::Float).default(0.0005).doc("edge when the tool drops along the normal by more than this, m"))
-            .port(PortDecl::input("hole_depth", PortType::Float).default(0.001).doc("hole when the tool drops at least this much with the force low, m"))
-            .port(PortDecl::input("max_distance", PortType::Float).default(0.1).doc("fail after sliding this far without the event, m"))
-            .port(PortDecl::input("approach_speed", PortType::Float).default(0.002).doc("speed towards the surface while not in contact, m/s, at most 0.01"))
-            .port(PortDecl::input("force_limit", PortType::Float).default(15.0).doc("fail if the force exceeds this, N"))
-            .port(PortDecl::input("timeout_ms", PortType::Int).default(30_000i64).doc("fail if no event after this long, ms"))
+            .port(PortDecl::input("normal_force", PortType::Float).default(3.0).min(1.0).max(5.0).doc("force pressing on the surface along -z of the frame, N (1-5)"))
+            .port(PortDecl::input("speed", PortType::Float).default(0.006).positive().max(0.05).doc("sliding speed, m/s"))
+            .port(PortDecl::input("event", PortType::String).default("edge").one_of(&["edge", "hole"]).doc("what to stop on: `edge` or `hole`"))
+            .port(PortDecl::input("edge_fraction", PortType::Float).default(0.5).positive().max_exclusive(1.0).doc("edge (and hole: force low) when the normal force drops below this fraction of the setpoint"))
+            .port(PortDecl::input("edge_drop", PortType::Float).default(0.0005).positive().doc("edge when the tool drops along the normal by more than this, m"))
+            .port(PortDecl::input("hole_depth", PortType::Float).default(0.001).positive().doc("hole when the tool drops at least this much with the force low, m"))
+            .port(PortDecl::input("max_distance", PortType::Float).default(0.1).positive().doc("fail after sliding this far without the event, m"))
+            .port(PortDecl::input("approach_speed", PortType::Float).default(0.002).positive().max(0.01).doc("speed towards the surface while not in contact, m/s, at most 0.01"))
+            .port(PortDecl::input("force_limit", PortType::Float).default(15.0).positive().max(500.0).doc("fail if the force exceeds this, N"))
+            .port(PortDecl::input("timeout_ms", PortType::Int).default(30_000i64).non_negative().doc("fail if no event after this long, ms"))
             .port(PortDecl::output("event_pose", PortType::Pose).doc("tool pose where the event happened (arm base frame)"))
             .port(PortDecl::output("event_position", PortType::Vec3).doc("tool position where the event happened (arm base frame)"))
             .port(PortDecl::output("distance", PortType::Float).doc("distance slid before the event, m"))
     }
 
-    fn create(config: &Config) -> Result<Self, String> {
-        if let Some(arm) = config.literal_str("arm")
-            && arm != "left"
-            && arm != "right"
-        {
-            return Err(format!(
-                "port `arm`: expected `left` or `right`, found `{arm}`"
-            ));
-        }
-        if let Some(ev) = config.literal_str("event")
-            && ev != "edge"
-            && ev != "hole"
-        {
-            return Err(format!(
-                "port `event`: expected `edge` or `hole`, found `{ev}`"
-            ));
-        }
-        if config
-            .literal_f64("normal_force")
-            .is_some_and(|f| !(1.0..=5.0).contains(&f))
-        {
-            return Err(
-                "port `normal_force`: expected 1-5 N (the lab's range for sliding in contact)"
-                    .into(),
-            );
-        }
-        if config
-            .literal_f64("edge_fraction")
-            .is_some_and(|f| !(f > 0.0 && f < 1.0))
-        {
-            return Err("port `edge_fraction`: expected a fraction in (0, 1)".into());
-        }
+    // The ports' ranges and allowed values are declared in the manifest; the host checks them.
+    fn create(_config: &Config) -> Result<Self, String> {
         Ok(SlideExplore::default())
     }
 

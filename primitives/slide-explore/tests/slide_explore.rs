@@ -232,10 +232,18 @@ fn bad_literals_are_load_errors() {
         (
             "event",
             Literal::Str("corner".into()),
-            "expected `edge` or `hole`",
+            "must be one of `edge`, `hole`",
         ),
-        ("normal_force", Literal::Float(8.0), "expected 1-5 N"),
-        ("edge_fraction", Literal::Float(1.5), "fraction in (0, 1)"),
+        (
+            "normal_force",
+            Literal::Float(8.0),
+            "must be in [1, 5], found 8",
+        ),
+        (
+            "edge_fraction",
+            Literal::Float(1.5),
+            "must be in (0, 1), found 1.5",
+        ),
     ] {
         let err = h.build(slide().port(port, v)).unwrap_err();
         assert!(format!("{err:?}").contains(needle), "{err:?}");
