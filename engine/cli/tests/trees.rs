@@ -133,6 +133,87 @@ fn the_schema_rejects_what_the_loader_rejects() {
         !check("trees: {M: {rot: AlwaysSuccess}}"),
         "misspelt tree field"
     );
+    // Port constraints, declared by the primitives.
+    assert!(check(
+        "trees: {M: {root: {Grasp: {arm: right, width: 0, force: 40}}}}"
+    ));
+    assert!(
+        !check("trees: {M: {root: {Grasp: {arm: middle}}}}"),
+        "arm not one_of"
+    );
+    assert!(
+        !check("trees: {M: {root: {Grasp: {width: -1}}}}"),
+        "negative width"
+    );
+    assert!(
+        !check("trees: {M: {root: {ContactHold: {force: 1e308}}}}"),
+        "force too large"
+    );
+    assert!(
+        !check("trees: {M: {root: {Insert: {approach_speed: 1e308}}}}"),
+        "approach speed too large"
+    );
+    assert!(
+        !check("trees: {M: {root: {Approach: {speed: -0.1}}}}"),
+        "negative speed"
+    );
+    assert!(
+        !check("trees: {M: {root: {Approach: {tolerance: -0.001}}}}"),
+        "negative tolerance"
+    );
+    assert!(
+        !check("trees: {M: {root: {Extract: {axis: [0, 0, 0]}}}}"),
+        "zero axis"
+    );
+    assert!(check("trees: {M: {root: {Extract: {axis: [0, 0, 1]}}}}"));
+    assert!(
+        check("trees: {M: {root: {Extract: {speed: \"{s}\"}}}}"),
+        "a key is checked at run time"
+    );
+    assert!(
+        !check("trees: {M: {ports: {x: {type: poze}}, root: AlwaysSuccess}}"),
+        "misspelt port type"
+    );
+    assert!(check(
+        "trees: {M: {ports: {x: {type: pose}}, root: AlwaysSuccess}}"
+    ));
+}
+
+/// The repros: each is refused at load, exit 2, located at the value.
+#[test]
+fn out_of_range_literals_exit_2_located_at_the_value() {
+    let dir = std::env::temp_dir().join(format!("bt-run-constraints-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (kind, port, value) in [
+        ("ContactHold", "force", "1e308"),
+        ("ContactHold", "approach_speed", "1e308"),
+        ("Grasp", "width", "-1"),
+        ("Release", "width", "-1"),
+        ("Insert", "axis", "[0, 0, 0]"),
+        ("SlideExplore", "approach_speed", "1e308"),
+        ("Approach", "tolerance", "-0.001"),
+        ("Extract", "speed", "0.5"),
+        ("Grasp", "arm", "middle"),
+    ] {
+        let f = dir.join(format!("{kind}-{port}.yaml"));
+        std::fs::write(
+            &f,
+            format!("trees:\n  Main:\n    root:\n      {kind}:\n        {port}: {value}\n"),
+        )
+        .unwrap();
+        let out = bt_run().arg(&f).arg("--validate").output().expect("bt-run");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{kind}.{port}: {err}");
+        let col = 8 + port.len() + 3;
+        assert!(
+            err.contains(&format!("{}:5:{col}", f.display())),
+            "{kind}.{port}: {err}"
+        );
+        assert!(
+            err.contains(&format!("port `{port}`")),
+            "{kind}.{port}: {err}"
+        );
+    }
 }
 
 #[test]
