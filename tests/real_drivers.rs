@@ -30,6 +30,13 @@ use workspace_tests::event_line;
 
 const LOOPBACK: IpAddr = IpAddr::V4(Ipv4Addr::LOCALHOST);
 
+/// The tests here run on the wall clock with real threads and deadlines: one at a time, so
+/// they do not starve each other on a 2-core machine.
+fn wall_clock_test() -> std::sync::MutexGuard<'static, ()> {
+    static ONE: Mutex<()> = Mutex::new(());
+    ONE.lock().unwrap_or_else(|p| p.into_inner())
+}
+
 fn registry(cell: &SharedCell) -> Registry {
     let mut set = PluginSet::default();
     for (table, name) in primitives_standard::tables() {
@@ -150,6 +157,7 @@ fn moves(emu: &GripperEmulator) -> Vec<ActionRequest> {
 
 #[test]
 fn grasp_and_release_through_the_robotiq_driver_over_tcp() {
+    let _one_at_a_time = wall_clock_test();
     let emu = gripper_emulator();
     emu.set_object_width(Some(0.030)); // a 30 mm part between the fingers
     let file = gripper_cell_file(emu.local_addr());
@@ -224,6 +232,7 @@ fn grasp_and_release_through_the_robotiq_driver_over_tcp() {
 
 #[test]
 fn a_grasp_on_nothing_fails_and_the_fingers_end_closed() {
+    let _one_at_a_time = wall_clock_test();
     let emu = gripper_emulator();
     emu.set_object_width(None); // nothing between the fingers
     let mut built = gripper_cell_file(emu.local_addr())
@@ -600,6 +609,7 @@ fn slow_move_with_silence(
 
 #[test]
 fn an_ft_stream_that_stops_mid_run_ends_in_a_protective_stop() {
+    let _one_at_a_time = wall_clock_test();
     let emu = netft_emulator();
     let file = netft_cell_file(&emu, "auto");
     let (shared, mut world, _clock, mock) = netft_host_cell_with_mock(&file, true);
@@ -614,6 +624,7 @@ fn an_ft_stream_that_stops_mid_run_ends_in_a_protective_stop() {
 
 #[test]
 fn a_gripper_that_stops_answering_mid_run_ends_in_a_protective_stop() {
+    let _one_at_a_time = wall_clock_test();
     let emu = gripper_emulator();
     let file = gripper_cell_file(emu.local_addr());
     let cell_assembly::GripperBackend::Robotiq(settings) = &file.devices.left.gripper else {
@@ -657,6 +668,7 @@ fn a_gripper_that_stops_answering_mid_run_ends_in_a_protective_stop() {
 
 #[test]
 fn a_tree_moves_an_arm_over_bcap_and_reads_the_tracker_over_natnet() {
+    let _one_at_a_time = wall_clock_test();
     use driver_bcap::emulator::{EmulatorConfig as Rc8EmulatorConfig, Rc8Emulator};
     use driver_natnet::emulator::{EmulatedBody, NatNetEmulator};
     let rc8 =
@@ -668,7 +680,8 @@ fn a_tree_moves_an_arm_over_bcap_and_reads_the_tracker_over_natnet() {
         "name: b-CAP and NatNet bench (loopback)
 devices:
   left:
-    arm: {{bcap: {{address: 127.0.0.1, port: {}}}}}
+    # Tests share a loaded machine: a slvMove reply may take longer than a controller's 16 ms.
+    arm: {{bcap: {{address: 127.0.0.1, port: {}, slave_call_timeout_ms: 250, stale_after_ms: 500}}}}
     ft: mock
     gripper: mock
   right: {{arm: mock, ft: mock, gripper: mock}}

@@ -39,6 +39,10 @@ pub struct BcapSettings {
     /// ExtSpeed: speed, acceleration and deceleration, % of the controller's maxima.
     #[serde(default = "default_ext_speed")]
     pub ext_speed: [f64; 3],
+    /// Bound on one `slvMove` reply in slave mode, ms: a later reply ends the stream with a
+    /// fault (the arm stops). The cycle is 8 ms.
+    #[serde(default = "default_slave_call_ms")]
+    pub slave_call_timeout_ms: f64,
     /// The joint state is stale (the watchdog latches a protective stop) after this long
     /// without a `slvMove` reply, ms.
     #[serde(default = "default_stale_ms")]
@@ -79,6 +83,9 @@ fn default_ext_speed() -> [f64; 3] {
 fn default_stale_ms() -> f64 {
     50.0
 }
+fn default_slave_call_ms() -> f64 {
+    16.0
+}
 
 fn ms(x: f64) -> Duration {
     Duration::from_secs_f64(x / 1000.0)
@@ -92,6 +99,7 @@ impl BcapSettings {
         check_positive_ms("call_timeout_ms", self.call_timeout_ms)?;
         check_positive_ms("connect_timeout_ms", self.connect_timeout_ms)?;
         check_positive_ms("stale_after_ms", self.stale_after_ms)?;
+        check_positive_ms("slave_call_timeout_ms", self.slave_call_timeout_ms)?;
         if !(self.wdt_ms == 0.0
             || (self.wdt_ms.is_finite() && (1.0..=60_000.0).contains(&self.wdt_ms)))
         {
@@ -145,6 +153,7 @@ impl BcapSettings {
         c.robot_name = self.robot_name.clone();
         c.ext_speed = self.ext_speed;
         c.stale_after = ms(self.stale_after_ms);
+        c.slave_call_timeout = ms(self.slave_call_timeout_ms);
         c
     }
 
