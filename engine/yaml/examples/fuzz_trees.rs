@@ -141,7 +141,7 @@ fn main() -> std::process::ExitCode {
                 return std::process::ExitCode::FAILURE;
             }
         }
-        if !trace && cases >= 100_000 && (n - first + 1) % 100_000 == 0 {
+        if !trace && cases >= 100_000 && (n - first + 1).is_multiple_of(100_000) {
             eprintln!(
                 "  {} cases, {:.1} s",
                 n - first + 1,

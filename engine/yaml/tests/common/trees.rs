@@ -542,7 +542,7 @@ fn edit_bytes(bytes: &mut Vec<u8>, rng: &mut Rng) {
             3 => bytes.insert(i, 0),
             4 => bytes.insert(i, *rng.pick(&[0xE9, 0xFC, 0xA0, 0xFF, 0xB0])),
             5 => {
-                let bad: &[u8] = *rng.pick(&[
+                let bad = *rng.pick::<&[u8]>(&[
                     &[0xC0, 0xAF][..],
                     &[0xED, 0xA0, 0x80],
                     &[0xF4, 0x90, 0x80, 0x80],
@@ -551,7 +551,7 @@ fn edit_bytes(bytes: &mut Vec<u8>, rng: &mut Rng) {
                     &[0xEF, 0xBF, 0xBE],
                     &[0x1B, b'[', b'2', b'J'],
                     &[0x7F],
-                    &[b'\r'],
+                    b"\r",
                 ]);
                 bytes.splice(i..i, bad.iter().copied());
             }
@@ -561,7 +561,7 @@ fn edit_bytes(bytes: &mut Vec<u8>, rng: &mut Rng) {
             }
             7 => {
                 // A UTF-16 BOM: the file saved in the wrong encoding.
-                let bom: &[u8] = *rng.pick(&[&[0xFF, 0xFE][..], &[0xFE, 0xFF]]);
+                let bom = *rng.pick::<&[u8]>(&[&[0xFF, 0xFE][..], &[0xFE, 0xFF]]);
                 bytes.splice(0..0, bom.iter().copied());
             }
             _ => {
