@@ -88,7 +88,11 @@ fn replay(paths: &[String]) -> std::process::ExitCode {
             Outcome::Loaded => "loaded",
             Outcome::Refused => "refused",
         };
-        println!("{p}: {} bytes, {what}, {:.3} s", bytes.len(), t.elapsed().as_secs_f64());
+        println!(
+            "{p}: {} bytes, {what}, {:.3} s",
+            bytes.len(),
+            t.elapsed().as_secs_f64()
+        );
     }
     let _ = std::fs::remove_file(&scratch);
     std::process::ExitCode::SUCCESS
@@ -99,7 +103,10 @@ fn main() -> std::process::ExitCode {
     if args.get(1).is_some_and(|a| a == "--file") {
         return replay(&args[2..]);
     }
-    let cases: u64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
+    let cases: u64 = args
+        .get(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1_000_000);
     let seed: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
     let first: u64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(0);
     let seeds = trees::seeds();

@@ -308,6 +308,10 @@ impl<'r> Loader<'r> {
             self.diags.push(d);
             return gidx;
         }
+        if let Some(d) = flow_too_deep(&text, display) {
+            self.diags.push(d);
+            return gidx;
+        }
 
         let parsed: TreeFile = match serde_yaml_ng::from_str(&text) {
             Ok(f) => f,
@@ -1064,6 +1068,51 @@ fn control_character(text: &str, display: &str) -> Option<Diagnostic> {
         .at(text, line, col)
         .help(Some("remove it; a binary or corrupted file?".into())),
     )
+}
+
+/// Flow collections (`{...}`, `[...]`) nested past [`MAX_YAML_DEPTH`], found in one linear scan
+/// before parsing: the YAML scanner takes time quadratic in that depth before its own limit
+/// trips (100,000 levels took 375 s). Quotes and comments are skipped; being approximate only
+/// makes the scan miss a case, which the parser's limit then catches.
+fn flow_too_deep(text: &str, display: &str) -> Option<Diagnostic> {
+    let (mut depth, mut quote, mut comment, mut prev) = (0usize, None::<char>, false, '\n');
+    for (at, c) in text.char_indices() {
+        match (quote, comment, c) {
+            (_, true, '\n') => comment = false,
+            (_, true, _) => {}
+            (Some('"'), _, '"') if prev != '\\' => quote = None,
+            (Some('\''), _, '\'') => quote = None,
+            (Some(_), _, _) => {}
+            (None, _, '"' | '\'') => quote = Some(c),
+            (None, _, '#') if prev.is_whitespace() => comment = true,
+            (None, _, '{' | '[') => {
+                depth += 1;
+                if depth > MAX_YAML_DEPTH {
+                    let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+                    let line = 1 + text[..at].matches('\n').count();
+                    let col = 1 + text[line_start..at].chars().count();
+                    return Some(
+                        Diagnostic::error(
+                            format!(
+                                "the file nests deeper than {MAX_YAML_DEPTH} levels of YAML \
+                                 (about {MAX_TREE_DEPTH} nested nodes)"
+                            ),
+                            display,
+                        )
+                        .at(text, line, col)
+                        .help(Some(
+                            "move deep branches into trees of their own and use them with `SubTree: {tree: ...}`"
+                                .into(),
+                        )),
+                    );
+                }
+            }
+            (None, _, '}' | ']') => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        prev = c;
+    }
+    None
 }
 
 /// Makes serde's messages read as tree-file messages.

@@ -217,3 +217,43 @@ fn a_misspelt_port_is_located_at_its_key() {
         .unwrap();
     assert_eq!((e.line, e.col), (4, 31), "{e}");
 }
+
+#[test]
+fn deep_flow_nesting_is_refused_in_linear_time() {
+    // 100,000 levels took 375 s inside the YAML scanner before its own limit tripped.
+    let n = 100_000;
+    let text = format!(
+        "trees:\n  Main:\n    root: {}AlwaysSuccess{}\n",
+        "{Inverter: {child: ".repeat(n),
+        "}}".repeat(n)
+    );
+    let started = std::time::Instant::now();
+    let d = match bt_yaml::load_str(&text, "deep.yaml", &bt_core::Registry::with_builtins()) {
+        Ok(_) => panic!("a 100,000-deep tree loaded"),
+        Err(d) => d,
+    };
+    assert!(
+        started.elapsed() < std::time::Duration::from_secs(2),
+        "{:?}",
+        started.elapsed()
+    );
+    assert!(
+        d[0].message.contains("nests deeper than"),
+        "{}",
+        d[0].message
+    );
+    assert_eq!(d[0].line, 3, "{}", bt_yaml::render(&d));
+    // Braces inside quotes and comments do not count.
+    let quoted = format!(
+        "# {}\ntrees:\n  Main:\n    root: {{Check: {{expr: \"{}\"}}}}\n",
+        "{".repeat(500),
+        "{x".repeat(200)
+    );
+    if let Err(d) = bt_yaml::load_str(&quoted, "q.yaml", &bt_core::Registry::with_builtins()) {
+        assert!(
+            d.iter().all(|d| !d.message.contains("nests deeper")),
+            "{}",
+            bt_yaml::render(&d)
+        );
+    }
+}

@@ -57,7 +57,21 @@ fn s(t: &str) -> Y {
 // Port values: a good list, then a bad one.
 const INTS: (&[&str], &[&str]) = (
     &["5", "0", "1", "3", "100"],
-    &["-1", "-7", "\"{n}\"", "1e400", "2.5", "99999999999999999999", "\"{key}\"", "x", "~", "true", "[1]", "0x10", ".nan"],
+    &[
+        "-1",
+        "-7",
+        "\"{n}\"",
+        "1e400",
+        "2.5",
+        "99999999999999999999",
+        "\"{key}\"",
+        "x",
+        "~",
+        "true",
+        "[1]",
+        "0x10",
+        ".nan",
+    ],
 );
 const COUNTS: Values = (&["-1", "1"], &["0", "-9", "7", "x", "\"{n}\""]);
 const BOOLS: (&[&str], &[&str]) = (&["true", "false"], &["yes", "1", "\"{done}\"", "~", "[]"]);
@@ -93,15 +107,38 @@ const EXPRS: (&[&str], &[&str]) = (
         "\"{a} != {b}\"",
     ],
     &[
-        "\"{a} ~ \"", "\"{}\"", "\"{a\"", "\"\"", "\"{a} >= 1e400\"", "\"{a} == .nan\"",
-        "\"!!{done}\"", "\"{a} >=\"", "3", "\"{a} >= {a} >= 1\"",
+        "\"{a} ~ \"",
+        "\"{}\"",
+        "\"{a\"",
+        "\"\"",
+        "\"{a} >= 1e400\"",
+        "\"{a} == .nan\"",
+        "\"!!{done}\"",
+        "\"{a} >=\"",
+        "3",
+        "\"{a} >= {a} >= 1\"",
     ],
 );
 const ANY_VALUES: (&[&str], &[&str]) = (
-    &["1", "-2", "2.5", "true", "hello", "\"{b}\"", "[1, 2, 3]", "fast"],
     &[
-        "[0, 0, 1, 0, 0, 0]", "{position: [0, 0, 1], rpy: [0, 0, 0]}", "~", "\"\"", "[.nan, 0, 0]",
-        "!tag x", "\"{key}\"", "[[1], 2]",
+        "1",
+        "-2",
+        "2.5",
+        "true",
+        "hello",
+        "\"{b}\"",
+        "[1, 2, 3]",
+        "fast",
+    ],
+    &[
+        "[0, 0, 1, 0, 0, 0]",
+        "{position: [0, 0, 1], rpy: [0, 0, 0]}",
+        "~",
+        "\"\"",
+        "[.nan, 0, 0]",
+        "!tag x",
+        "\"{key}\"",
+        "[[1], 2]",
     ],
 );
 const KEYS: (&[&str], &[&str]) = (
@@ -109,16 +146,33 @@ const KEYS: (&[&str], &[&str]) = (
     &["a", "\"{}\"", "\"{a b}\"", "\"{{a}}\"", "\"{key\"", "1"],
 );
 const VARIABLES: (&[&str], &[&str]) = (&["\"{mode}\""], &["\"{a}\"", "fast", "1", "~"]);
-const CASES: (&[&str], &[&str]) = (&["[fast, slow]"], &["[1, 2]", "[a]", "[]", "fast", "[fast, fast]", "~"]);
+const CASES: (&[&str], &[&str]) = (
+    &["[fast, slow]"],
+    &["[1, 2]", "[a]", "[]", "fast", "[fast, fast]", "~"],
+);
 const TREE_NAMES: &[&str] = &["Main", "Sub", "Step", "A"];
 const TYPES: (&[&str], &[&str]) = (
     &["int", "bool", "float", "string", "vec3", "pose", "wrench"],
     &["any", "strng", "list<int>", "[int]", "", "Int"],
 );
-const NAMES: (&[&str], &[&str]) = (&["step", "main", "wait"], &["\"\"", "\"a b\"", "x/y", "\"é\"", "[1]"]);
+const NAMES: (&[&str], &[&str]) = (
+    &["step", "main", "wait"],
+    &["\"\"", "\"a b\"", "x/y", "\"é\"", "[1]"],
+);
 const GUARDS: &[&str] = &["skip_if", "success_if", "failure_if", "while"];
-const BAD_FIELDS: &[&str] = &["bogus", "msecc", "child", "children", "name", "ports", "root"];
-const BAD_KINDS: &[&str] = &["Sequnce", "sleep", "", "Main", "Log", "AlwaysSucess", "~", "123"];
+const BAD_FIELDS: &[&str] = &[
+    "bogus", "msecc", "child", "children", "name", "ports", "root",
+];
+const BAD_KINDS: &[&str] = &[
+    "Sequnce",
+    "sleep",
+    "",
+    "Main",
+    "Log",
+    "AlwaysSucess",
+    "~",
+    "123",
+];
 
 type Values = (&'static [&'static str], &'static [&'static str]);
 
@@ -131,42 +185,142 @@ struct Kind {
 
 const MANY: usize = 5;
 const KINDS: &[Kind] = &[
-    Kind { name: "Sequence", children: (1, MANY), ports: &[] },
-    Kind { name: "ReactiveSequence", children: (1, MANY), ports: &[] },
-    Kind { name: "SequenceWithMemory", children: (1, MANY), ports: &[] },
-    Kind { name: "Fallback", children: (1, MANY), ports: &[] },
-    Kind { name: "ReactiveFallback", children: (1, MANY), ports: &[] },
+    Kind {
+        name: "Sequence",
+        children: (1, MANY),
+        ports: &[],
+    },
+    Kind {
+        name: "ReactiveSequence",
+        children: (1, MANY),
+        ports: &[],
+    },
+    Kind {
+        name: "SequenceWithMemory",
+        children: (1, MANY),
+        ports: &[],
+    },
+    Kind {
+        name: "Fallback",
+        children: (1, MANY),
+        ports: &[],
+    },
+    Kind {
+        name: "ReactiveFallback",
+        children: (1, MANY),
+        ports: &[],
+    },
     Kind {
         name: "Parallel",
         children: (1, MANY),
         ports: &[("success_count", COUNTS), ("failure_count", COUNTS)],
     },
-    Kind { name: "ParallelAll", children: (1, MANY), ports: &[("max_failures", COUNTS)] },
-    Kind { name: "IfThenElse", children: (2, 3), ports: &[] },
-    Kind { name: "WhileDoElse", children: (2, 3), ports: &[] },
-    Kind { name: "Switch", children: (3, 3), ports: &[("variable", VARIABLES), ("cases", CASES)] },
-    Kind { name: "TryCatch", children: (2, MANY), ports: &[("catch_on_halt", BOOLS)] },
-    Kind { name: "Inverter", children: (1, 1), ports: &[] },
-    Kind { name: "ForceSuccess", children: (1, 1), ports: &[] },
-    Kind { name: "ForceFailure", children: (1, 1), ports: &[] },
-    Kind { name: "Repeat", children: (1, 1), ports: &[("num_cycles", COUNTS)] },
-    Kind { name: "RetryUntilSuccessful", children: (1, 1), ports: &[("num_attempts", COUNTS)] },
-    Kind { name: "KeepRunningUntilFailure", children: (1, 1), ports: &[] },
-    Kind { name: "Timeout", children: (1, 1), ports: &[("msec", INTS)] },
-    Kind { name: "Delay", children: (1, 1), ports: &[("delay_msec", INTS)] },
-    Kind { name: "RunOnce", children: (1, 1), ports: &[("then_skip", BOOLS)] },
+    Kind {
+        name: "ParallelAll",
+        children: (1, MANY),
+        ports: &[("max_failures", COUNTS)],
+    },
+    Kind {
+        name: "IfThenElse",
+        children: (2, 3),
+        ports: &[],
+    },
+    Kind {
+        name: "WhileDoElse",
+        children: (2, 3),
+        ports: &[],
+    },
+    Kind {
+        name: "Switch",
+        children: (3, 3),
+        ports: &[("variable", VARIABLES), ("cases", CASES)],
+    },
+    Kind {
+        name: "TryCatch",
+        children: (2, MANY),
+        ports: &[("catch_on_halt", BOOLS)],
+    },
+    Kind {
+        name: "Inverter",
+        children: (1, 1),
+        ports: &[],
+    },
+    Kind {
+        name: "ForceSuccess",
+        children: (1, 1),
+        ports: &[],
+    },
+    Kind {
+        name: "ForceFailure",
+        children: (1, 1),
+        ports: &[],
+    },
+    Kind {
+        name: "Repeat",
+        children: (1, 1),
+        ports: &[("num_cycles", COUNTS)],
+    },
+    Kind {
+        name: "RetryUntilSuccessful",
+        children: (1, 1),
+        ports: &[("num_attempts", COUNTS)],
+    },
+    Kind {
+        name: "KeepRunningUntilFailure",
+        children: (1, 1),
+        ports: &[],
+    },
+    Kind {
+        name: "Timeout",
+        children: (1, 1),
+        ports: &[("msec", INTS)],
+    },
+    Kind {
+        name: "Delay",
+        children: (1, 1),
+        ports: &[("delay_msec", INTS)],
+    },
+    Kind {
+        name: "RunOnce",
+        children: (1, 1),
+        ports: &[("then_skip", BOOLS)],
+    },
     // `tree` is filled in by the generator (a later tree, so no cycle, unless by mistake).
-    Kind { name: "SubTree", children: (0, 0), ports: &[("autoremap", BOOLS)] },
-    Kind { name: "AlwaysSuccess", children: (0, 0), ports: &[] },
-    Kind { name: "AlwaysFailure", children: (0, 0), ports: &[] },
-    Kind { name: "Sleep", children: (0, 0), ports: &[("msec", INTS)] },
+    Kind {
+        name: "SubTree",
+        children: (0, 0),
+        ports: &[("autoremap", BOOLS)],
+    },
+    Kind {
+        name: "AlwaysSuccess",
+        children: (0, 0),
+        ports: &[],
+    },
+    Kind {
+        name: "AlwaysFailure",
+        children: (0, 0),
+        ports: &[],
+    },
+    Kind {
+        name: "Sleep",
+        children: (0, 0),
+        ports: &[("msec", INTS)],
+    },
     Kind {
         name: "SetBlackboard",
         children: (0, 0),
         ports: &[("output_key", KEYS), ("value", ANY_VALUES)],
     },
-    Kind { name: "Check", children: (0, 0), ports: &[("expr", EXPRS)] },
-    Kind { name: "Scripted", children: (0, 0), ports: &[("statuses", STATUSES)] },
+    Kind {
+        name: "Check",
+        children: (0, 0),
+        ports: &[("expr", EXPRS)],
+    },
+    Kind {
+        name: "Scripted",
+        children: (0, 0),
+        ports: &[("statuses", STATUSES)],
+    },
 ];
 
 /// A generator of one document. `mistakes`: the chance, in %, of a mistake at each choice.
@@ -216,12 +370,18 @@ impl Gen<'_> {
         if self.rng.pct(30) {
             // Unique, unless by mistake: siblings may not share a name.
             let n = self.value(NAMES);
-            let n = if self.oops() { n } else { format!("{n}_{}", self.nodes) };
+            let n = if self.oops() {
+                n
+            } else {
+                format!("{n}_{}", self.nodes)
+            };
             fields.push(("name".into(), Y::S(n)));
         }
         if kind.name == "SubTree" {
             let tree = if self.later.is_empty() || self.oops() {
-                self.rng.pick(&[TREE_NAMES, &["Nope", "~", "[Main]"]].concat()).to_string()
+                self.rng
+                    .pick(&[TREE_NAMES, &["Nope", "~", "[Main]"]].concat())
+                    .to_string()
             } else {
                 let later = std::mem::take(&mut self.later);
                 let t = self.rng.pick(&later).clone();
@@ -286,7 +446,11 @@ impl Gen<'_> {
         let mut names = vec!["key", "who", "n", "out", "done", "count", "a"];
         for _ in 0..self.rng.range(1, 4) {
             let i = self.rng.below(names.len());
-            let name = if self.oops() { names[i] } else { names.remove(i) };
+            let name = if self.oops() {
+                names[i]
+            } else {
+                names.remove(i)
+            };
             let ty = self.value(TYPES);
             let default = match ty.as_str() {
                 "int" => "3",
@@ -298,11 +462,19 @@ impl Gen<'_> {
             };
             let mut decl = vec![("type".to_string(), Y::S(ty.clone()))];
             if !self.oops() || self.rng.pct(50) {
-                let d = if self.oops() { self.value(ANY_VALUES) } else { default.to_string() };
+                let d = if self.oops() {
+                    self.value(ANY_VALUES)
+                } else {
+                    default.to_string()
+                };
                 decl.push(("default".into(), Y::S(d)));
             }
             if self.rng.pct(20) {
-                let d = if self.oops() { *self.rng.pick(&["out", "inout", "sideways", "~"]) } else { "in" };
+                let d = if self.oops() {
+                    *self.rng.pick(&["out", "inout", "sideways", "~"])
+                } else {
+                    "in"
+                };
                 decl.push(("direction".into(), s(d)));
             }
             if self.rng.pct(15) {
@@ -347,7 +519,10 @@ impl Gen<'_> {
         }
         top.push(("trees".to_string(), Y::M(trees)));
         if self.oops() && self.rng.pct(20) {
-            top.push((self.rng.pick(&["bogus", "version", "trees"]).to_string(), s("1")));
+            top.push((
+                self.rng.pick(&["bogus", "version", "trees"]).to_string(),
+                s("1"),
+            ));
         }
         Y::M(top)
     }
@@ -434,7 +609,13 @@ fn item(e: &Y, indent: usize, rng: &mut Rng, out: &mut String, in_list: bool) {
 
 /// A plausible tree file with a mistake now and then (`mistakes`: % chance at each choice).
 pub fn document(rng: &mut Rng, mistakes: u64) -> String {
-    let y = Gen { rng, mistakes, nodes: 0, later: Vec::new() }.document();
+    let y = Gen {
+        rng,
+        mistakes,
+        nodes: 0,
+        later: Vec::new(),
+    }
+    .document();
     let mut out = String::new();
     if rng.pct(15) {
         flow(&y, &mut out);
@@ -460,11 +641,43 @@ pub fn seeds() -> Vec<String> {
 }
 
 const HOSTILE: &[&str] = &[
-    "~", "[]", "{}", "\"\"", "-1", "1e400", ".nan", "-.inf", "99999999999999999999", "!tag 3",
-    "&a 1", "*a", "*nope", "[1, [2, [3]]]", "{a: {b: {c: 1}}}", "\"\\u0000\"", "|\n  text",
-    ">-", "? x", "- 1", "key: value: x", "\"{a}\"", "Sequence", "SubTree", "{SubTree: {tree: Main}}",
-    "[running*3, success]", "\"{a} >= 2\"", "\"é\"", "'unterminated", "\"unterminated", "%TAG",
-    "---", "...", "#", "@", "`", "\t1",
+    "~",
+    "[]",
+    "{}",
+    "\"\"",
+    "-1",
+    "1e400",
+    ".nan",
+    "-.inf",
+    "99999999999999999999",
+    "!tag 3",
+    "&a 1",
+    "*a",
+    "*nope",
+    "[1, [2, [3]]]",
+    "{a: {b: {c: 1}}}",
+    "\"\\u0000\"",
+    "|\n  text",
+    ">-",
+    "? x",
+    "- 1",
+    "key: value: x",
+    "\"{a}\"",
+    "Sequence",
+    "SubTree",
+    "{SubTree: {tree: Main}}",
+    "[running*3, success]",
+    "\"{a} >= 2\"",
+    "\"é\"",
+    "'unterminated",
+    "\"unterminated",
+    "%TAG",
+    "---",
+    "...",
+    "#",
+    "@",
+    "`",
+    "\t1",
 ];
 
 /// Line-level edits: a value replaced, a line dropped, repeated (a duplicated key) or moved.
@@ -516,7 +729,34 @@ fn edit_chars(text: &str, rng: &mut Rng) -> String {
             break;
         }
         let i = rng.below(chars.len());
-        let c = *rng.pick(&[':', '{', '}', '[', ']', '-', ' ', '\n', '"', '\'', '\t', ',', '#', '&', '*', '!', '|', '>', '?', '%', '\u{feff}', '\u{85}', '\u{2028}', 'é', '\u{1F600}', '\r']);
+        let c = *rng.pick(&[
+            ':',
+            '{',
+            '}',
+            '[',
+            ']',
+            '-',
+            ' ',
+            '\n',
+            '"',
+            '\'',
+            '\t',
+            ',',
+            '#',
+            '&',
+            '*',
+            '!',
+            '|',
+            '>',
+            '?',
+            '%',
+            '\u{feff}',
+            '\u{85}',
+            '\u{2028}',
+            'é',
+            '\u{1F600}',
+            '\r',
+        ]);
         match rng.below(3) {
             0 => {
                 chars.remove(i);
@@ -597,7 +837,14 @@ fn deep(rng: &mut Rng) -> String {
             let depth = depth.min(300);
             s.push('\n');
             for d in 0..depth {
-                let _ = writeln!(s, "{:w$}Inverter:\n{:w2$}child:", "", "", w = 6 + 4 * d, w2 = 8 + 4 * d);
+                let _ = writeln!(
+                    s,
+                    "{:w$}Inverter:\n{:w2$}child:",
+                    "",
+                    "",
+                    w = 6 + 4 * d,
+                    w2 = 8 + 4 * d
+                );
             }
             let _ = writeln!(s, "{:w$}AlwaysSuccess", "", w = 6 + 4 * depth);
         }
@@ -616,7 +863,13 @@ fn huge(rng: &mut Rng) -> String {
     match rng.below(4) {
         0 => {
             s.push_str("    root:\n      Sequence:\n        children:\n");
-            let leaf = *rng.pick(&["AlwaysSuccess", "AlwaysSucess", "{Sleep: {msec: 1}}", "{Check: {expr: \"{a} ~\"}}", "Inverter"]);
+            let leaf = *rng.pick(&[
+                "AlwaysSuccess",
+                "AlwaysSucess",
+                "{Sleep: {msec: 1}}",
+                "{Check: {expr: \"{a} ~\"}}",
+                "Inverter",
+            ]);
             for _ in 0..n {
                 let _ = writeln!(s, "          - {leaf}");
             }
@@ -624,7 +877,11 @@ fn huge(rng: &mut Rng) -> String {
         1 => {
             s.push_str("    root: {Scripted: {statuses: [");
             for i in 0..n * 10 {
-                s.push_str(if i % 7 == 0 { "running*2, " } else { "success, " });
+                s.push_str(if i % 7 == 0 {
+                    "running*2, "
+                } else {
+                    "success, "
+                });
             }
             s.push_str("failure]}}\n");
         }
@@ -637,7 +894,11 @@ fn huge(rng: &mut Rng) -> String {
         }
         _ => {
             for i in 0..n / 2 {
-                let _ = writeln!(s, "  T{i}:\n    root: {{SubTree: {{tree: T{}}}}}", (i + 1) % (n / 2));
+                let _ = writeln!(
+                    s,
+                    "  T{i}:\n    root: {{SubTree: {{tree: T{}}}}}",
+                    (i + 1) % (n / 2)
+                );
             }
         }
     }
@@ -650,15 +911,21 @@ fn aliases(rng: &mut Rng) -> String {
         0 => "trees:\n  Main:\n    root: &r {Sequence: {children: [AlwaysSuccess, *r]}}\n".into(),
         1 => {
             let levels = rng.range(2, 9);
-            let mut s = String::from("x0: &x0 [AlwaysSuccess, AlwaysSuccess, AlwaysSuccess, AlwaysSuccess]\n");
+            let mut s = String::from(
+                "x0: &x0 [AlwaysSuccess, AlwaysSuccess, AlwaysSuccess, AlwaysSuccess]\n",
+            );
             for l in 1..=levels {
                 let p = l - 1;
                 let _ = writeln!(s, "x{l}: &x{l} [*x{p}, *x{p}, *x{p}, *x{p}]");
             }
-            let _ = write!(s, "trees:\n  Main:\n    root: {{Sequence: {{children: *x{levels}}}}}\n");
+            let _ = write!(
+                s,
+                "trees:\n  Main:\n    root: {{Sequence: {{children: *x{levels}}}}}\n"
+            );
             s
         }
-        _ => "trees:\n  Main:\n    root: &n Sleep\n  Sub:\n    root: {*n : {msec: 1}}\n  <<: *n\n".into(),
+        _ => "trees:\n  Main:\n    root: &n Sleep\n  Sub:\n    root: {*n : {msec: 1}}\n  <<: *n\n"
+            .into(),
     }
 }
 
