@@ -141,8 +141,9 @@ impl PluginLeaf {
         f(&self.vt, self.ptr, ctx)
     }
 
-    /// Stops every arm this leaf used and releases their force control.
-    fn make_safe(&mut self, leaf: &mut LeafContext<'_>, why: &str) {
+    /// Stops every arm and gripper this leaf used and releases the arms' force control;
+    /// returns the arms.
+    fn stop_devices_used(&mut self) -> Vec<String> {
         let arms = std::mem::take(&mut self.used.arms);
         let grippers = std::mem::take(&mut self.used.grippers);
         if let Some(cell) = &self.cell {
@@ -154,6 +155,12 @@ impl PluginLeaf {
                 let _ = c.gripper_stop(g);
             }
         }
+        arms
+    }
+
+    /// Stops every arm this leaf used and releases their force control, saying why.
+    fn make_safe(&mut self, leaf: &mut LeafContext<'_>, why: &str) {
+        let arms = self.stop_devices_used();
         let list = if arms.is_empty() {
             "no arm was in use".to_string()
         } else {
@@ -253,17 +260,7 @@ impl Leaf for PluginLeaf {
         self.call(leaf, |vt, p, ctx| unsafe { (vt.halt)(p, vt.host, ctx) });
         // Safety net: whatever the primitive did in its halt, force control it started ends, and
         // the arms and grippers it commanded stop.
-        let arms = std::mem::take(&mut self.used.arms);
-        let grippers = std::mem::take(&mut self.used.grippers);
-        if let Some(cell) = &self.cell {
-            let mut c = lock_cell(cell);
-            for r in &arms {
-                c.make_safe(r);
-            }
-            for g in &grippers {
-                let _ = c.gripper_stop(g);
-            }
-        }
+        self.stop_devices_used();
         self.running = false;
     }
 

@@ -89,6 +89,25 @@ pub struct RunOutcome {
     pub tree_loop: Option<LoopStats>,
 }
 
+/// After a Running tick: whether the run must stop, and why (a hook, the tick or time limit).
+fn stop_reason(
+    hooks: &mut dyn RunHooks,
+    cfg: &RunConfig,
+    ticks: u64,
+    now: Duration,
+    start: Duration,
+) -> Option<EndReason> {
+    if !hooks.after_tick(ticks, now) {
+        Some(EndReason::Stopped)
+    } else if cfg.max_ticks.is_some_and(|m| ticks >= m) {
+        Some(EndReason::TickLimit)
+    } else if cfg.max_time.is_some_and(|m| now.saturating_sub(start) >= m) {
+        Some(EndReason::TimeLimit)
+    } else {
+        None
+    }
+}
+
 impl RunOutcome {
     /// `--max-ticks 0`: nothing was ticked.
     fn stopped_before_start(now: Duration) -> Self {
@@ -159,16 +178,7 @@ pub fn run_with_hooks(
                 tree_loop: None,
             };
         }
-        let limit = if !hooks.after_tick(ticks, now) {
-            Some(EndReason::Stopped)
-        } else if cfg.max_ticks.is_some_and(|m| ticks >= m) {
-            Some(EndReason::TickLimit)
-        } else if cfg.max_time.is_some_and(|m| now.saturating_sub(start) >= m) {
-            Some(EndReason::TimeLimit)
-        } else {
-            None
-        };
-        if let Some(reason) = limit {
+        if let Some(reason) = stop_reason(hooks, cfg, ticks, now, start) {
             tree.halt(now, sink);
             return RunOutcome {
                 status,

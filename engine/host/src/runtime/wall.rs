@@ -111,16 +111,7 @@ fn tree_loop(
         if status != Status::Running {
             return (status, ticks, now, EndReason::Finished, stats);
         }
-        let limit = if !hooks.after_tick(ticks, now) {
-            Some(EndReason::Stopped)
-        } else if cfg.max_ticks.is_some_and(|m| ticks >= m) {
-            Some(EndReason::TickLimit)
-        } else if cfg.max_time.is_some_and(|m| now.saturating_sub(start) >= m) {
-            Some(EndReason::TimeLimit)
-        } else {
-            None
-        };
-        if let Some(reason) = limit {
+        if let Some(reason) = super::stop_reason(hooks, cfg, ticks, now, start) {
             tree.halt(clock.now(), sink);
             // Whatever the tree's halt did, nothing moves after a stop.
             let mut c = lock_cell(cell);
