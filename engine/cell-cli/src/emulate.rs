@@ -14,8 +14,9 @@ use driver_api::Wrench;
 use driver_netft::Calibration;
 use driver_netft::emulator::{EmulatorBind, EmulatorConfig, EmulatorIdentity, NetFtEmulator};
 use driver_robotiq::emulator::{EmulatorConfig as GripperEmulatorConfig, GripperEmulator};
+use emulated_cell::plan::loopback_socket;
 use nalgebra::Vector3;
-use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -155,32 +156,6 @@ fn plan_robotiq(d: &Device<'_>, s: &RobotiqSettings, pty: bool) -> Result<Plan, 
             serial.display()
         )),
         (None, None) => Err("neither `serial` nor `tcp` is given".into()),
-    }
-}
-
-/// `127.0.0.1:PORT`, `[::1]:PORT` or `localhost:PORT`. No name is looked up (a lookup may go to
-/// the network), so `localhost` is taken to be 127.0.0.1 and any other name is refused.
-fn loopback_socket(a: &str) -> Result<SocketAddr, String> {
-    let refuse = || {
-        format!(
-            "`{a}` is not a loopback address: {LOOPBACK_ONLY}; names other than localhost are not looked up"
-        )
-    };
-    if let Ok(sa) = a.parse::<SocketAddr>() {
-        return if sa.ip().is_loopback() {
-            Ok(sa)
-        } else {
-            Err(refuse())
-        };
-    }
-    match a.rsplit_once(':') {
-        Some((host, port)) if host.eq_ignore_ascii_case("localhost") => port
-            .parse::<u16>()
-            .ok()
-            .filter(|p| *p != 0)
-            .map(|p| SocketAddr::new(IpAddr::V4(Ipv4Addr::LOCALHOST), p))
-            .ok_or_else(|| format!("`{a}`: expected a port in 1..=65535")),
-        _ => Err(refuse()),
     }
 }
 

@@ -10,8 +10,8 @@
 //!   are not served;
 //! - otherwise: the scripted emulators of [`crate::emulate`].
 //!
-//! The `--sim` reader is `emulated_cell::plan::read_cell_file`, not `cell_assembly::CellFile`,
-//! because the latter does not parse the `bcap` and `natnet` backends yet.
+//! The `--sim` plan comes from `emulated_cell::plan::read_cell_file`, which lists every device
+//! the emulators cannot serve at once (`cell_assembly::CellFile` stops at the first error).
 
 use crate::emulate::{STOP, install_stop_handler};
 use anyhow::{Context, anyhow};

@@ -4,25 +4,26 @@
 //!
 //! The reader is deliberately narrow: it reads the `devices` section's backend names, their
 //! addresses, ports and the few settings an emulator must honour (a given calibration, the slave
-//! id), and the `sim` section; everything else in the file is left to `cell-assembly`. It exists
-//! because `cell_assembly::CellFile` does not parse the `bcap` and `natnet` backends yet; once it
-//! does, a plan can be built from a `CellFile` instead. Every address must be loopback: anything
-//! else is refused before a socket is opened.
+//! id), and the `sim` section; everything else in the file is left to `cell-assembly`, whose
+//! `CellFile` the caller also parses. It stays separate because it reports every device an
+//! emulator cannot serve at once, under the emulators' own rules (loopback only, 127.0.0.1
+//! exactly for b-CAP and NatNet), where `CellFile` stops at the first error. Every address must
+//! be loopback: anything else is refused before a socket is opened.
 
 use driver_sim::SimConfig;
 use serde_yaml_ng::Value;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::path::PathBuf;
 
-/// Defaults of the real devices' protocols, as the drivers use them.
-pub const BCAP_DEFAULT_PORT: u16 = 5007;
-pub const NETFT_DEFAULT_RDT_PORT: u16 = 49152;
-pub const NETFT_DEFAULT_CALINFO_PORT: u16 = 49151;
+/// Defaults of the real devices' protocols: the drivers' own.
+pub const BCAP_DEFAULT_PORT: u16 = driver_bcap::protocol::DEFAULT_PORT;
+pub const NETFT_DEFAULT_RDT_PORT: u16 = driver_netft::protocol::RDT_PORT;
+pub const NETFT_DEFAULT_CALINFO_PORT: u16 = driver_netft::protocol::CALIBRATION_PORT;
 pub const NETFT_DEFAULT_HTTP_PORT: u16 = 80;
-pub const ROBOTIQ_DEFAULT_SLAVE_ID: u8 = 9;
-pub const ROBOTIQ_DEFAULT_BAUD: u32 = 115_200;
-pub const NATNET_DEFAULT_COMMAND_PORT: u16 = 1510;
-pub const NATNET_DEFAULT_DATA_PORT: u16 = 1511;
+pub const ROBOTIQ_DEFAULT_SLAVE_ID: u8 = driver_robotiq::protocol::SLAVE_ID;
+pub const ROBOTIQ_DEFAULT_BAUD: u32 = driver_robotiq::serial::ROBOTIQ_BAUD;
+pub const NATNET_DEFAULT_COMMAND_PORT: u16 = driver_natnet::wire::COMMAND_PORT;
+pub const NATNET_DEFAULT_DATA_PORT: u16 = driver_natnet::wire::DATA_PORT;
 
 /// An RC8 over b-CAP/TCP on 127.0.0.1.
 #[derive(Debug, Clone, PartialEq, Eq)]
