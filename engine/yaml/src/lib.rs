@@ -9,6 +9,7 @@ pub mod format;
 pub mod load;
 mod locate;
 pub mod schema;
+mod text;
 
 pub use diag::{Diagnostic, Severity, render};
 pub use load::{
