@@ -1,0 +1,186 @@
+//! Decorators: the plain ones (Inverter, ForceSuccess, ForceFailure, SubTree), Repeat,
+//! RetryUntilSuccessful, Timeout, Delay, RunOnce (BT.CPP's `decorators/`).
+
+use super::{Exec, NodeId, NodeState};
+use crate::event::Level;
+use crate::status::Status;
+use std::time::Duration;
+
+impl Exec<'_> {
+    /// A plain decorator: tick the child, map its status, reset it once it finished.
+    pub(super) fn decorate(&mut self, id: NodeId, map: fn(Status) -> Status) -> Status {
+        let c = self.child(id, 0);
+        let st = self.tick(c);
+        if st.is_completed() {
+            self.reset(c);
+        }
+        map(st)
+    }
+
+    pub(super) fn repeat(&mut self, id: NodeId) -> Status {
+        let NodeState::Repeat { mut count } = self.nodes[id.index()].state else {
+            unreachable!("repeat state")
+        };
+        let cycles = match self.int_port(id, 0) {
+            Ok(c) => c,
+            Err(e) => return self.fail_halting(id, &e),
+        };
+        let c = self.child(id, 0);
+        let mut do_loop = count < cycles || cycles == -1;
+        while do_loop {
+            let prev = self.nodes[c.index()].status;
+            match self.tick(c) {
+                Status::Success => {
+                    count += 1;
+                    do_loop = count < cycles || cycles == -1;
+                    self.reset(c);
+                    // Yield after a synchronous success, so each cycle is one tick.
+                    if prev == Status::Idle && do_loop {
+                        self.nodes[id.index()].state = NodeState::Repeat { count };
+                        return Status::Running;
+                    }
+                }
+                Status::Failure => {
+                    self.reset(c);
+                    self.nodes[id.index()].state = NodeState::Repeat { count: 0 };
+                    return Status::Failure;
+                }
+                Status::Running => {
+                    self.nodes[id.index()].state = NodeState::Repeat { count };
+                    return Status::Running;
+                }
+                Status::Skipped => {
+                    self.nodes[id.index()].state = NodeState::Repeat { count };
+                    return Status::Skipped;
+                }
+                Status::Idle => unreachable!("tick never returns idle"),
+            }
+        }
+        self.nodes[id.index()].state = NodeState::Repeat { count: 0 };
+        Status::Success
+    }
+
+    pub(super) fn retry(&mut self, id: NodeId) -> Status {
+        let NodeState::Retry { mut count } = self.nodes[id.index()].state else {
+            unreachable!("retry state")
+        };
+        let mut attempts = match self.int_port(id, 0) {
+            Ok(c) => c,
+            Err(e) => return self.fail_halting(id, &e),
+        };
+        let c = self.child(id, 0);
+        let mut do_loop = count < attempts || attempts == -1;
+        while do_loop {
+            let prev = self.nodes[c.index()].status;
+            match self.tick(c) {
+                Status::Success => {
+                    self.reset(c);
+                    self.nodes[id.index()].state = NodeState::Retry { count: 0 };
+                    return Status::Success;
+                }
+                Status::Failure => {
+                    count += 1;
+                    // Re-read, in case a child changed it (as BT.CPP does).
+                    attempts = self.int_port(id, 0).unwrap_or(attempts);
+                    do_loop = count < attempts || attempts == -1;
+                    self.reset(c);
+                    // A child that failed synchronously yields; one that failed after running
+                    // is re-ticked in this same tick (BT.CPP 4.10, verified).
+                    if prev == Status::Idle && do_loop {
+                        self.nodes[id.index()].state = NodeState::Retry { count };
+                        return Status::Running;
+                    }
+                }
+                Status::Running => {
+                    self.nodes[id.index()].state = NodeState::Retry { count };
+                    return Status::Running;
+                }
+                Status::Skipped => {
+                    self.reset(c);
+                    self.nodes[id.index()].state = NodeState::Retry { count };
+                    return Status::Skipped;
+                }
+                Status::Idle => unreachable!("tick never returns idle"),
+            }
+        }
+        self.nodes[id.index()].state = NodeState::Retry { count: 0 };
+        Status::Failure
+    }
+
+    pub(super) fn timeout(&mut self, id: NodeId) -> Status {
+        let NodeState::Timeout { started } = self.nodes[id.index()].state else {
+            unreachable!("timeout state")
+        };
+        let msec = match self.int_port(id, 0) {
+            Ok(m) => m.max(0) as u64,
+            Err(e) => return self.fail_halting(id, &e),
+        };
+        let c = self.child(id, 0);
+        if let Some(t0) = started
+            && self.now.saturating_sub(t0) >= Duration::from_millis(msec)
+        {
+            self.halt_child(c);
+            self.nodes[id.index()].state = NodeState::Timeout { started: None };
+            self.log(id, Level::Warn, "timed out; the child was halted");
+            return Status::Failure;
+        }
+        let st = self.tick(c);
+        if st == Status::Running {
+            self.nodes[id.index()].state = NodeState::Timeout {
+                started: Some(started.unwrap_or(self.now)),
+            };
+        } else {
+            if st.is_completed() {
+                self.reset(c);
+            }
+            self.nodes[id.index()].state = NodeState::Timeout { started: None };
+        }
+        st
+    }
+
+    pub(super) fn delay(&mut self, id: NodeId) -> Status {
+        let NodeState::Delay { started } = self.nodes[id.index()].state else {
+            unreachable!("delay state")
+        };
+        let msec = match self.int_port(id, 0) {
+            Ok(m) => m.max(0) as u64,
+            Err(e) => return self.fail_halting(id, &e),
+        };
+        let t0 = started.unwrap_or(self.now);
+        if self.now.saturating_sub(t0) < Duration::from_millis(msec) {
+            self.nodes[id.index()].state = NodeState::Delay { started: Some(t0) };
+            return Status::Running;
+        }
+        let c = self.child(id, 0);
+        let st = self.tick(c);
+        if st == Status::Running {
+            self.nodes[id.index()].state = NodeState::Delay { started: Some(t0) };
+        } else {
+            if st.is_completed() {
+                self.reset(c);
+            }
+            self.nodes[id.index()].state = NodeState::Delay { started: None };
+        }
+        st
+    }
+
+    pub(super) fn run_once(&mut self, id: NodeId) -> Status {
+        let NodeState::RunOnce { done } = self.nodes[id.index()].state else {
+            unreachable!("run_once state")
+        };
+        if let Some(st) = done {
+            return match self.bool_port(id, 0) {
+                Ok(true) => Status::Skipped,
+                Ok(false) => st,
+                Err(e) => self.fail(id, &e),
+            };
+        }
+        let c = self.child(id, 0);
+        let st = self.tick(c);
+        if st.is_completed() {
+            self.reset(c);
+            self.nodes[id.index()].state = NodeState::RunOnce { done: Some(st) };
+        }
+        st
+    }
+}
