@@ -1,0 +1,341 @@
+//! Binding a node's ports and guards to literals or blackboard slots, and the type checks
+//! deferred until every use of a key is known.
+
+use super::*;
+
+impl Builder<'_> {
+    pub(super) fn bind_ports(
+        &mut self,
+        id: NodeId,
+        def: &NodeDef,
+        kind: &NodeKind,
+        scope: usize,
+        is_subtree: bool,
+    ) {
+        let path = self.tree.info[id.index()].path.clone();
+        let mut bound: Vec<Option<PortBinding>> = vec![None; kind.ports.len()];
+        let mut shown = Vec::new();
+        // Ports a misspelling was matched to: their "missing" error would only repeat it.
+        let mut suggested: Vec<String> = Vec::new();
+        for (name, lit) in &def.ports {
+            let Some(i) = kind.ports.iter().position(|p| &p.name == name) else {
+                if is_subtree {
+                    continue; // a remapping, handled by instantiate_subtree
+                }
+                let names = kind.ports.iter().map(|p| p.name.as_str());
+                let help = match did_you_mean(
+                    name,
+                    names.clone().chain(RESERVED_FIELDS.iter().copied()),
+                ) {
+                    Some(s) => {
+                        let h = format!("did you mean `{s}`?");
+                        suggested.push(s);
+                        h
+                    }
+                    None if kind.ports.is_empty() => format!("`{}` has no ports", kind.name),
+                    None => format!(
+                        "`{}` has ports: {}",
+                        kind.name,
+                        names.collect::<Vec<_>>().join(", ")
+                    ),
+                };
+                self.err_key(
+                    def,
+                    &path,
+                    name,
+                    format!("`{}` has no port `{name}`", kind.name),
+                    help,
+                );
+                continue;
+            };
+            let spec = &kind.ports[i];
+            shown.push((name.clone(), literal_text(lit)));
+            match self.bind_one(def, spec, lit, scope, &path) {
+                Some(b) => bound[i] = Some(b),
+                None => bound[i] = Some(PortBinding::Unset),
+            }
+        }
+        for (i, spec) in kind.ports.iter().enumerate() {
+            if bound[i].is_some() {
+                continue;
+            }
+            bound[i] = Some(match &spec.default {
+                PortDefault::Literal(l) => match Value::from_literal(l, spec.ty) {
+                    Ok(v) => PortBinding::Literal(v),
+                    Err(_) => PortBinding::Unset, // checked at registration
+                },
+                PortDefault::Key(k) => {
+                    let slot = self.lookup(scope, k);
+                    let who = format!("the default of port `{}` of `{path}`", spec.name);
+                    if let Err(m) = self.unify(slot, spec.ty, who) {
+                        self.err(def, &path, Some(&spec.name), m, None);
+                    }
+                    PortBinding::Entry(slot)
+                }
+                PortDefault::Optional => PortBinding::Unset,
+                PortDefault::Required if suggested.contains(&spec.name) => PortBinding::Unset,
+                PortDefault::Required => {
+                    let doc = if spec.doc.is_empty() {
+                        String::new()
+                    } else {
+                        format!(": {}", spec.doc)
+                    };
+                    self.err(
+                        def,
+                        &path,
+                        None,
+                        format!(
+                            "`{}` needs port `{}` ({}){doc}",
+                            kind.name, spec.name, spec.ty
+                        ),
+                        Some(format!("add `{}: <value or {{key}}>`", spec.name)),
+                    );
+                    PortBinding::Unset
+                }
+            });
+        }
+        self.tree.info[id.index()].ports = shown;
+        self.tree
+            .bindings
+            .extend(bound.into_iter().map(|b| b.unwrap_or(PortBinding::Unset)));
+    }
+
+    pub(super) fn bind_one(
+        &mut self,
+        def: &NodeDef,
+        spec: &PortSpec,
+        lit: &Literal,
+        scope: usize,
+        path: &str,
+    ) -> Option<PortBinding> {
+        // A literal-only port (a Check's condition text): `{done}` there is text, not a binding.
+        if let Literal::Str(s) = lit
+            && !spec.literal_only
+            && let Some(key) = parse_key_ref(s)
+        {
+            if !is_valid_key(key) {
+                self.err(
+                    def,
+                    path,
+                    Some(&spec.name),
+                    format!("`{key}` is not a valid blackboard key"),
+                    Some("keys are letters, digits, `_` and `.`, starting with a letter; `{=}` means the port's own name".into()),
+                );
+                return None;
+            }
+            let key = if key == "=" { spec.name.as_str() } else { key };
+            let slot = self.lookup(scope, key);
+            let who = format!("port `{}` of `{path}`", spec.name);
+            if let Err(m) = self.unify(slot, spec.ty, who) {
+                self.err(
+                    def,
+                    path,
+                    Some(&spec.name),
+                    m,
+                    Some("one key holds one type; use another key".into()),
+                );
+            }
+            return Some(PortBinding::Entry(slot));
+        }
+        if spec.direction == PortDirection::Output {
+            self.err(
+                def,
+                path,
+                Some(&spec.name),
+                format!(
+                    "output port `{}` needs a blackboard key, not a literal",
+                    spec.name
+                ),
+                Some(format!("write `{}: \"{{{}}}\"`", spec.name, spec.name)),
+            );
+            return None;
+        }
+        match Value::from_literal(lit, spec.ty) {
+            Ok(v) => match spec.constraints.check(&v) {
+                Ok(()) => Some(PortBinding::Literal(v)),
+                Err(m) => {
+                    let doc = if spec.doc.is_empty() {
+                        String::new()
+                    } else {
+                        format!(": {}", spec.doc)
+                    };
+                    self.err(
+                        def,
+                        path,
+                        Some(&spec.name),
+                        format!("port `{}` ({}) {m}", spec.name, spec.ty),
+                        Some(format!(
+                            "`{}` takes {}{doc}",
+                            spec.name,
+                            spec.constraints.describe()
+                        )),
+                    );
+                    None
+                }
+            },
+            Err(e) => {
+                let doc = if spec.doc.is_empty() {
+                    String::new()
+                } else {
+                    format!("; `{}` is {}", spec.name, spec.doc)
+                };
+                self.err(
+                    def,
+                    path,
+                    Some(&spec.name),
+                    format!("port `{}` ({}): {e}", spec.name, spec.ty),
+                    Some(format!("give {} or a {{key}}{doc}", spec.ty)),
+                );
+                None
+            }
+        }
+    }
+
+    pub(super) fn bind_guards(&mut self, id: NodeId, def: &NodeDef, scope: usize) {
+        if def.guards.is_empty() {
+            return;
+        }
+        let path = self.tree.info[id.index()].path.clone();
+        let mut g = Guards {
+            failure_if: None,
+            success_if: None,
+            skip_if: None,
+            while_: None,
+        };
+        for (kind, text) in &def.guards {
+            let Some(cond) = self.condition(def, &path, kind.field(), text, scope) else {
+                continue;
+            };
+            self.deferred.push(Deferred::Condition {
+                node: id,
+                field: kind.field().to_string(),
+                cond: cond.clone(),
+            });
+            let slot = match kind {
+                GuardKind::FailureIf => &mut g.failure_if,
+                GuardKind::SuccessIf => &mut g.success_if,
+                GuardKind::SkipIf => &mut g.skip_if,
+                GuardKind::While => &mut g.while_,
+            };
+            *slot = Some(cond);
+        }
+        self.tree.nodes[id.index()].guards = Some(self.tree.guards.len() as u32);
+        self.tree.guards.push(g);
+    }
+
+    pub(super) fn condition(
+        &mut self,
+        def: &NodeDef,
+        path: &str,
+        field: &str,
+        text: &str,
+        scope: usize,
+    ) -> Option<Condition> {
+        let raw = match expr::parse(text) {
+            Ok(r) => r,
+            Err(e) => {
+                self.err(def, path, Some(field), e.to_string(), None);
+                return None;
+            }
+        };
+        let mut resolve = |o: RawOperand| match o {
+            RawOperand::Key(k) => Operand::Entry(self.lookup(scope, &k)),
+            RawOperand::Const(v) => Operand::Const(v),
+        };
+        let lhs = resolve(raw.lhs);
+        let rhs = raw.rhs.map(|(op, o)| (op, resolve(o)));
+        Some(Condition {
+            negate: raw.negate,
+            lhs,
+            rhs,
+            text: text.into(),
+        })
+    }
+
+    pub(super) fn literal_port<'d>(&self, def: &'d NodeDef, port: &str) -> Option<&'d Literal> {
+        def.ports.iter().find(|(k, _)| k == port).map(|(_, v)| v)
+    }
+
+    pub(super) fn check_deferred(&mut self) {
+        for d in std::mem::take(&mut self.deferred) {
+            match d {
+                Deferred::Literal {
+                    node,
+                    binding,
+                    slot,
+                    raw,
+                    field,
+                } => {
+                    let ty = self.tree.blackboard.entry_type(slot);
+                    if ty == ValueType::Any {
+                        continue;
+                    }
+                    match Value::from_literal(&raw, ty) {
+                        Ok(v) => self.tree.bindings[binding] = PortBinding::Literal(v),
+                        Err(e) => {
+                            let key = self.tree.blackboard.entry_name(slot).to_string();
+                            self.node_err(
+                                node,
+                                Some(&field),
+                                format!("`{{{key}}}` holds {ty}: {e}"),
+                                None,
+                            );
+                        }
+                    }
+                }
+                Deferred::Cases { node, slot, raw } => {
+                    let ty = self.tree.blackboard.entry_type(slot);
+                    if ty == ValueType::Any {
+                        continue;
+                    }
+                    let mut cases = Vec::new();
+                    for (i, l) in raw.iter().enumerate() {
+                        match Value::from_literal(l, ty) {
+                            Ok(v) => cases.push(v),
+                            Err(e) => {
+                                self.node_err(
+                                    node,
+                                    Some("cases"),
+                                    format!("case {i}: the variable holds {ty}: {e}"),
+                                    None,
+                                );
+                            }
+                        }
+                    }
+                    if let NodeState::Switch { cases: c, .. } =
+                        &mut self.tree.nodes[node.index()].state
+                    {
+                        *c = Arc::from(cases);
+                    }
+                }
+                Deferred::Condition { node, field, cond } => {
+                    if let Some(m) = self.condition_type_error(&cond) {
+                        self.node_err(node, Some(&field), m, None);
+                    }
+                }
+            }
+        }
+    }
+
+    /// A comparison whose sides can never be compared, given the entries' final types.
+    pub(super) fn condition_type_error(&self, c: &Condition) -> Option<String> {
+        let ty = |o: &Operand| match o {
+            Operand::Entry(s) => self.tree.blackboard.entry_type(*s),
+            Operand::Const(v) => v.value_type(),
+        };
+        let numeric = |t: ValueType| t == ValueType::INT || t == ValueType::FLOAT;
+        let l = ty(&c.lhs);
+        match &c.rhs {
+            None => (l != ValueType::Any && l != ValueType::BOOL)
+                .then(|| format!("`{}` is used as a bool, but the entry holds {l}", c.text)),
+            Some((_, r)) => {
+                let r = ty(r);
+                let ok = l == ValueType::Any
+                    || r == ValueType::Any
+                    || l == r
+                    || (numeric(l) && numeric(r));
+                (!ok).then(|| format!("`{}` compares {l} with {r}", c.text))
+            }
+        }
+    }
+}
