@@ -265,6 +265,24 @@ impl SimCell {
         Some(Vector3::new(p.x, p.y, p.z))
     }
 
+    /// The ground truth of the paper's task: the hole the pin is inserted in, if any. Inserted
+    /// means its tip is inside the hole's diameter and at least 10 mm (or half the hole's depth,
+    /// if less) below its mouth, and no gripper holds it.
+    pub fn pin_inserted(&self) -> Option<usize> {
+        if self.holder(ObjectId::Pin).is_some() {
+            return None;
+        }
+        let cfg = self.config();
+        let (radius, depth) = (cfg.stick.hole_diameter / 2.0, cfg.stick.hole_depth);
+        let tip = self.pin_tip();
+        (0..cfg.stick.holes.len()).find(|&i| {
+            self.hole_position(i).is_some_and(|h| {
+                let lateral = ((tip.x - h.x).powi(2) + (tip.y - h.y).powi(2)).sqrt();
+                lateral < radius && tip.z < h.z - (depth / 2.0).min(0.010)
+            })
+        })
+    }
+
     /// Puts `id` into `side`'s closed gripper at `in_tool` (pose of the object frame in the tool
     /// frame), as if it had been grasped there with `force`: a test and set-up shortcut. The
     /// fingers close on the object's width across the tool x axis.

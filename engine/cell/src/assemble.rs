@@ -23,6 +23,9 @@ pub struct BuiltCell {
     pub wall_clock: bool,
     /// The cell file's runtime settings, for the run's configuration.
     pub runtime: RuntimeConfig,
+    /// The simulator, when every device is simulated: its ground truth judges a run, not the
+    /// tree's own verdict.
+    pub sim: Option<SimCell>,
 }
 
 impl CellFile {
@@ -39,6 +42,7 @@ impl CellFile {
             let sim = SimCell::new(config, seed).map_err(|e| err(format!("sim: {e}")))?;
             BuiltCell {
                 shared: Arc::new(Mutex::new(sim::cell_from_sim(&sim))),
+                sim: Some(sim.clone()),
                 world: Box::new(sim),
                 label: format!("{} (seed {seed})", self.name),
                 wall_clock: false,
@@ -142,6 +146,7 @@ impl CellFile {
             label,
             wall_clock: self.has_hardware(),
             runtime: self.runtime,
+            sim: None,
         })
     }
 }

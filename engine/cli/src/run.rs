@@ -122,6 +122,8 @@ pub struct Cell {
     pub wall_clock: bool,
     /// Rates, deadlines and watchdog limits from the cell file.
     pub runtime: cell_assembly::RuntimeConfig,
+    /// The simulator, for the ground truth of a simulated run.
+    pub sim: Option<driver_sim::SimCell>,
 }
 
 impl Cell {
@@ -140,6 +142,7 @@ impl Cell {
             label: built.label,
             wall_clock: built.wall_clock,
             runtime: built.runtime,
+            sim: built.sim,
         })
     }
 
@@ -387,6 +390,13 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
     };
     out!();
     out!("outcome    {label}");
+    if let Some(sim) = &cell.sim {
+        // The tree's verdict is its own; the simulator knows where the pin is.
+        match sim.pin_inserted() {
+            Some(h) => out!("truth      the pin is inserted in hole {h} and released (simulator)"),
+            None => out!("truth      the pin is not inserted in a hole (simulator)"),
+        }
+    }
     out!("cell       {}", cell.label);
     for (role, why) in bt_host::lock_cell(&cell.shared).protective_stops() {
         out!("protective stop on `{role}`: {why}");

@@ -18,6 +18,9 @@ pub struct TrialResult {
     pub time: Duration,
     /// Why it failed: the first error a node reported, or the leaf that failed.
     pub reason: Option<String>,
+    /// The simulator's ground truth at the end: the pin inserted in a hole and released.
+    /// `None` when the cell has no simulator to ask.
+    pub truth: Option<bool>,
 }
 
 /// Successful trials' task times kept exactly up to this many, then in [`TimeDist`]'s bins.
@@ -131,6 +134,11 @@ struct Group {
 pub struct Tally {
     pub completed: u64,
     pub successes: u64,
+    /// Trials the simulator judged a success (the pin inserted and released), of those it could
+    /// judge; and the trials where that disagrees with the tree's verdict.
+    pub truth_successes: u64,
+    pub truth_judged: u64,
+    pub disagreements: u64,
     pub sim_total: f64,
     pub times: TimeDist,
     groups: BTreeMap<String, Group>,
@@ -142,6 +150,11 @@ impl Tally {
     pub fn add(&mut self, r: TrialResult) {
         self.completed += 1;
         self.sim_total += r.time.as_secs_f64();
+        if let Some(inserted) = r.truth {
+            self.truth_judged += 1;
+            self.truth_successes += u64::from(inserted);
+            self.disagreements += u64::from(inserted != (r.status == Status::Success));
+        }
         if r.status == Status::Success {
             self.successes += 1;
             self.times.add(r.time.as_secs_f64());
@@ -260,11 +273,13 @@ fn one_trial(cli: &Cli, library: &TreeLibrary, seed: u64) -> anyhow::Result<Opti
             .or(sink.failed_leaf)
             .or_else(|| Some("the root failed".into())),
     };
+    let truth = cell.sim.as_ref().map(|s| s.pin_inserted().is_some());
     Ok(Some(TrialResult {
         seed,
         status: out.status,
         time: out.time,
         reason,
+        truth,
     }))
 }
 
@@ -411,6 +426,18 @@ pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: u64) -> anyhow::Result<Ex
         100.0 * lo,
         100.0 * hi
     );
+    if t.truth_judged > 0 {
+        let (lo, hi) = wilson_95(t.truth_successes, t.truth_judged);
+        out!(
+            "truth      {}/{} = {:.1}% with the pin inserted and released (the simulator's ground truth; 95% CI {:.1}-{:.1}%); the tree's verdict disagreed in {}",
+            t.truth_successes,
+            t.truth_judged,
+            100.0 * t.truth_successes as f64 / t.truth_judged as f64,
+            100.0 * lo,
+            100.0 * hi,
+            t.disagreements
+        );
+    }
     if t.times.len() > 0 {
         out!(
             "task time  median {:.2} s, p10 {:.2} s, p90 {:.2} s, min {:.2} s, max {:.2} s (successful trials)",
@@ -503,6 +530,7 @@ mod tests {
             status: Status::Failure,
             time: Duration::from_secs(1),
             reason: Some(reason.into()),
+            truth: None,
         };
         t.add(fail(9, "jammed at 2 mm"));
         t.add(fail(4, "jammed at 1 mm"));

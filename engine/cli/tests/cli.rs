@@ -395,3 +395,21 @@ fn help_documents_the_exit_codes_and_that_skipped_is_0() {
         "{help}"
     );
 }
+
+#[test]
+fn trials_report_the_simulators_ground_truth_beside_the_trees_verdict() {
+    let out = bt_run(&["trees/pin_insertion.yaml", "--trials", "2", "--seed", "1"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}");
+    assert!(
+        stdout.contains("truth      2/2 = 100.0% with the pin inserted and released")
+            && stdout.contains("the tree's verdict disagreed in 0"),
+        "{stdout}"
+    );
+    let out = bt_run(&["trees/pin_insertion.yaml", "--seed", "1"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("truth      the pin is inserted in hole 1 and released (simulator)"),
+        "{stdout}"
+    );
+}
