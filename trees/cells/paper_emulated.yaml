@@ -23,6 +23,11 @@ devices:
       tcp_in_sensor: {xyz: [0.0, 0.0, 0.159]}
       mass: 0.9
       com: [0.0, 0.0, 0.07]
+    # The simulator's box (SimConfig::paper: x -0.3..1.0, y -1..1, z -0.02..1.2 in the world),
+    # in this arm's base frame (base at y = +0.521). The floor is 2 cm under the table top,
+    # as in the simulated cell: a compliant hold on the table commands the tool point just
+    # below the surface (the VS060 default box stops at z = 0, the table itself).
+    workspace: {min: [-0.3, -1.521, -0.02], max: [1.0, 0.479, 1.2]}
   right:
     arm: {bcap: {address: 127.0.0.1, port: 28017}}
     ft: {netft: {address: 127.0.0.1, rdt_port: 28252, calinfo_port: 28251, http_port: 28280}}
@@ -31,6 +36,7 @@ devices:
       tcp_in_sensor: {xyz: [0.0, 0.0, 0.159]}
       mass: 0.9
       com: [0.0, 0.0, 0.07]
+    workspace: {min: [-0.3, -0.479, -0.02], max: [1.0, 1.521, 1.2]}
   tracker: {natnet: {server: 127.0.0.1, command_port: 28510, data_port: 28511}}
 limits:
   max_force: 30.0

@@ -71,6 +71,12 @@ pub struct Rc8Config {
     pub slave_call_timeout: Duration,
     /// Joint state older than this (on the injected clock) is `StaleData`.
     pub stale_after: Duration,
+    /// A move is done when its interpolation has ended *and* every measured joint is within
+    /// this of the goal, rad (the controller's in-position band: the servo lags the stream).
+    pub in_position: f64,
+    /// A move whose measured joints are not in position this long after its interpolation
+    /// ended fails (a blocked or drifting axis).
+    pub settle_timeout: Duration,
 }
 
 impl Rc8Config {
@@ -94,6 +100,8 @@ impl Rc8Config {
             cycle: Duration::from_millis(8),
             slave_call_timeout: Duration::from_millis(16),
             stale_after: Duration::from_millis(50),
+            in_position: 0.001_f64.to_radians(),
+            settle_timeout: Duration::from_secs(2),
         }
     }
 
@@ -174,12 +182,21 @@ enum Motion {
         elapsed: f64,
     },
     Servo(JointVector),
+    /// The interpolation has reached `goal`; the command is done once the measured joints are
+    /// in position.
+    Settling {
+        id: u64,
+        goal: JointVector,
+        elapsed: f64,
+    },
 }
 
 impl Motion {
     fn id(&self) -> Option<u64> {
         match self {
-            Motion::Joints { id, .. } | Motion::Cartesian { id, .. } => Some(*id),
+            Motion::Joints { id, .. }
+            | Motion::Cartesian { id, .. }
+            | Motion::Settling { id, .. } => Some(*id),
             _ => None,
         }
     }
@@ -220,6 +237,7 @@ struct Shared {
     inner: Mutex<Inner>,
     stop: AtomicBool,
     model: ArmModel,
+    config: Rc8Config,
     clock: SharedClock,
 }
 
@@ -380,6 +398,7 @@ impl Rc8Arm {
             }),
             stop: AtomicBool::new(false),
             model,
+            config: config.clone(),
             clock,
         });
         client.set_call_timeout(config.slave_call_timeout);
@@ -496,18 +515,52 @@ impl Drop for Rc8Arm {
     }
 }
 
+/// How a settling move stands: in position, still settling, or out of time.
+fn settle(
+    measured: Option<&JointState>,
+    goal: &JointVector,
+    elapsed: f64,
+    config: &Rc8Config,
+) -> Option<Result<(), DeviceError>> {
+    let off = measured.map_or(f64::INFINITY, |m| (m.positions - goal).amax());
+    if off <= config.in_position {
+        Some(Ok(()))
+    } else if elapsed > config.settle_timeout.as_secs_f64() {
+        Some(Err(DeviceError::Fault(format!(
+            "not in position {:.0} ms after the move ended: a joint is {:.4} deg from its goal (band {:.4} deg)",
+            elapsed * 1e3,
+            off.to_degrees(),
+            config.in_position.to_degrees()
+        ))))
+    } else {
+        None
+    }
+}
+
 /// One cycle of the interpolator: the next joint target from the motion.
-fn tick(inner: &mut Inner, model: &ArmModel, dt: f64) {
+fn tick(inner: &mut Inner, model: &ArmModel, config: &Rc8Config, dt: f64) {
     let full = *model.limits();
     let (q, v) = (inner.q_cmd, inner.v_cmd);
+    // The interpolation reached its goal: the move settles before it is done.
+    let mut reached: Option<(u64, JointVector)> = None;
     let mut done: Option<(u64, JointVector)> = None;
     let mut failed: Option<(u64, DeviceError)> = None;
+    let measured = inner.measured;
     let (qn, vn) = match &mut inner.motion {
         Motion::Hold(goal) | Motion::Servo(goal) => step_toward(&q, &v, goal, dt, &full),
+        Motion::Settling { id, goal, elapsed } => {
+            *elapsed += dt;
+            match settle(measured.as_ref(), goal, *elapsed, config) {
+                Some(Ok(())) => done = Some((*id, *goal)),
+                Some(Err(e)) => failed = Some((*id, e)),
+                None => {}
+            }
+            step_toward(&q, &v, goal, dt, &full)
+        }
         Motion::Joints { id, goal, limits } => {
             let (qn, vn) = step_toward(&q, &v, goal, dt, limits);
             if (qn - *goal).amax() < 1e-9 && vn.amax() < 1e-9 {
-                done = Some((*id, *goal));
+                reached = Some((*id, *goal));
             }
             (qn, vn)
         }
@@ -533,7 +586,7 @@ fn tick(inner: &mut Inner, model: &ArmModel, dt: f64) {
                 Ok(t) => {
                     let (qn, vn) = step_toward(&q, &v, &t, dt, &full);
                     if s >= 1.0 && (qn - *q_goal).amax() < 1e-9 && vn.amax() < 1e-9 {
-                        done = Some((*id, *q_goal));
+                        reached = Some((*id, *q_goal));
                     }
                     (qn, vn)
                 }
@@ -546,6 +599,13 @@ fn tick(inner: &mut Inner, model: &ArmModel, dt: f64) {
     };
     inner.q_cmd = qn;
     inner.v_cmd = vn;
+    if let Some((id, goal)) = reached {
+        inner.motion = Motion::Settling {
+            id,
+            goal,
+            elapsed: 0.0,
+        };
+    }
     if let Some((id, goal)) = done {
         inner.statuses.insert(id, CommandStatus::Done);
         inner.motion = Motion::Hold(goal);
@@ -570,7 +630,7 @@ fn slave_loop(
     while !shared.stop.load(Ordering::SeqCst) {
         let q = {
             let mut inner = shared.lock();
-            tick(&mut inner, &shared.model, dt);
+            tick(&mut inner, &shared.model, &shared.config, dt);
             inner.q_cmd
         };
         let mut pose: Vec<f64> = q.iter().map(|&x| deg(x)).collect();
@@ -764,6 +824,34 @@ mod tests {
             }
             assert!((last - 1.0).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn a_move_is_done_only_once_the_measured_joints_are_in_position() {
+        let config = Rc8Config::loopback(5007);
+        let goal = JointVector::repeat(0.5);
+        let at = |q: JointVector| JointState {
+            positions: q,
+            velocities: JointVector::zeros(),
+            stamp: Duration::ZERO,
+        };
+        // The servo still lags by 1 mrad: settling, not done.
+        let lagging = at(goal.add_scalar(1e-3));
+        assert!(settle(Some(&lagging), &goal, 0.1, &config).is_none());
+        // Inside the band: done.
+        let arrived = at(goal.add_scalar(config.in_position * 0.5));
+        assert!(matches!(
+            settle(Some(&arrived), &goal, 0.1, &config),
+            Some(Ok(()))
+        ));
+        // Still out of the band after the timeout: a fault naming the error.
+        let late = config.settle_timeout.as_secs_f64() + 0.01;
+        match settle(Some(&lagging), &goal, late, &config) {
+            Some(Err(DeviceError::Fault(m))) => assert!(m.contains("not in position"), "{m}"),
+            other => panic!("expected a fault, got {other:?}"),
+        }
+        // No reading yet: not in position.
+        assert!(settle(None, &goal, 0.1, &config).is_none());
     }
 
     #[test]

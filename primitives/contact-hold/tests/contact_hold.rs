@@ -276,3 +276,25 @@ fn starting_in_contact_without_tare() {
         "5 N held: {z}"
     );
 }
+
+#[test]
+fn a_host_stop_names_its_reason_on_the_leaf() {
+    let (_mock, mut h) = host();
+    // The workspace floor 2 mm above the table: the guarded move reaches it before contact.
+    let home = MockCell::home_pose().translation.vector;
+    bt_host::lock_cell(&h.cell)
+        .set_workspace(
+            "left",
+            bt_host::Workspace {
+                min: Vector3::new(home.x - 0.5, home.y - 0.5, z0() - 0.002),
+                max: Vector3::new(home.x + 0.5, home.y + 0.5, z0() + 0.5),
+            },
+        )
+        .expect("arm");
+    fails_with(
+        &mut h,
+        node(500),
+        "the host stopped the force task on `left`: commanded pose",
+    );
+    assert!(force_released(&h));
+}

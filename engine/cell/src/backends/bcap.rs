@@ -47,6 +47,13 @@ pub struct BcapSettings {
     /// without a `slvMove` reply, ms.
     #[serde(default = "default_stale_ms")]
     pub stale_after_ms: f64,
+    /// A move is done when every measured joint is within this of its goal, degrees (the
+    /// in-position band: the servo lags the streamed targets).
+    #[serde(default = "default_in_position_deg")]
+    pub in_position_deg: f64,
+    /// A move not in position this long after its interpolation ended fails, ms.
+    #[serde(default = "default_settle_ms")]
+    pub settle_timeout_ms: f64,
     /// The flange-to-tool-point transform the driver's kinematics use (the sensor, couplers and
     /// gripper). Default: the lab's stack, 0.183 m along the flange's z.
     #[serde(default)]
@@ -87,6 +94,13 @@ fn default_slave_call_ms() -> f64 {
     16.0
 }
 
+fn default_in_position_deg() -> f64 {
+    0.001
+}
+fn default_settle_ms() -> f64 {
+    2000.0
+}
+
 fn ms(x: f64) -> Duration {
     Duration::from_secs_f64(x / 1000.0)
 }
@@ -100,6 +114,16 @@ impl BcapSettings {
         check_positive_ms("connect_timeout_ms", self.connect_timeout_ms)?;
         check_positive_ms("stale_after_ms", self.stale_after_ms)?;
         check_positive_ms("slave_call_timeout_ms", self.slave_call_timeout_ms)?;
+        check_positive_ms("settle_timeout_ms", self.settle_timeout_ms)?;
+        if !(self.in_position_deg.is_finite()
+            && self.in_position_deg > 0.0
+            && self.in_position_deg <= 1.0)
+        {
+            return Err(SettingsError::new(
+                "in_position_deg",
+                format!("must be in (0, 1] degrees, got {}", self.in_position_deg),
+            ));
+        }
         if !(self.wdt_ms == 0.0
             || (self.wdt_ms.is_finite() && (1.0..=60_000.0).contains(&self.wdt_ms)))
         {
@@ -154,6 +178,8 @@ impl BcapSettings {
         c.ext_speed = self.ext_speed;
         c.stale_after = ms(self.stale_after_ms);
         c.slave_call_timeout = ms(self.slave_call_timeout_ms);
+        c.in_position = self.in_position_deg.to_radians();
+        c.settle_timeout = ms(self.settle_timeout_ms);
         c
     }
 

@@ -180,10 +180,17 @@ impl PluginLeaf {
         let Some(cell) = &self.cell else {
             return;
         };
-        let stops = lock_cell(cell).protective_stops();
-        for (role, why) in stops {
+        let c = lock_cell(cell);
+        for (role, why) in c.protective_stops() {
             if self.used.arms.contains(&role) || self.used.grippers.contains(&role) {
                 leaf.error(&format!("protective stop on `{role}`: {why}"));
+            }
+        }
+        for role in &self.used.force {
+            if let Some(why) = c.host_force_stop(role) {
+                leaf.error(&format!(
+                    "the host stopped the force task on `{role}`: {why}"
+                ));
             }
         }
     }

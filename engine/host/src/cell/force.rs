@@ -159,6 +159,7 @@ impl Cell {
             .stop()
             .map_err(|e| SafetyError::device(format!("{device} stop"), e))?;
         slot.last_stop = None;
+        slot.host_stop_reason = None;
         slot.active = Some(ActiveForce {
             reference,
             velocity: vel,
@@ -368,6 +369,7 @@ impl Cell {
                 a.stop = Some(StopInfo::host_safety());
             }
             tracing::warn!(target: "bt_host::cell", arm = %slot.role, "force task stopped: {msg}");
+            slot.host_stop_reason = Some(msg);
         }
     }
 

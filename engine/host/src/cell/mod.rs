@@ -38,6 +38,9 @@ pub struct ArmSlot {
     controller: ForceController,
     active: Option<ActiveForce>,
     last_stop: Option<StopInfo>,
+    /// Why the host stopped the role's last force task (a device fault, a limit), until the
+    /// next one starts: the primitive sees only `HostSafety`, the run reports this.
+    host_stop_reason: Option<String>,
     /// Indices of the role's F/T sensor and gripper in the cell's lists.
     sensor: Option<usize>,
     gripper: Option<usize>,
@@ -140,6 +143,7 @@ impl Cell {
             controller,
             active: None,
             last_stop: None,
+            host_stop_reason: None,
             sensor: self.sensors.iter().position(|(r, _)| r == role),
             gripper: self.grippers.iter().position(|(r, _)| r == role),
             overload: None,
@@ -421,6 +425,14 @@ impl Cell {
     /// Why the arm of `role` is in a protective stop, if it is.
     pub fn overload(&self, role: &str) -> Option<String> {
         self.arm_ref(role).ok().and_then(|s| s.overload.clone())
+    }
+
+    /// Why the host stopped the last force task of `role`, if it did (cleared when the next
+    /// force task starts).
+    pub fn host_force_stop(&self, role: &str) -> Option<String> {
+        self.arm_ref(role)
+            .ok()
+            .and_then(|s| s.host_stop_reason.clone())
     }
 
     /// Every latched protective stop: (role, why).
