@@ -105,6 +105,7 @@ struct State {
     break_framing_next: bool,
     reset_next: bool,
     expire_wdt: bool,
+    fail_slv_move: Option<u32>,
     drop_udp: u32,
 }
 
@@ -196,6 +197,7 @@ impl Rc8Emulator {
                 break_framing_next: false,
                 reset_next: false,
                 expire_wdt: false,
+                fail_slv_move: None,
                 drop_udp: 0,
             }),
             stop: AtomicBool::new(false),
@@ -352,6 +354,12 @@ impl Rc8Emulator {
     /// given back.
     pub fn expire_wdt(&self) {
         self.shared.lock().expire_wdt = true;
+    }
+
+    /// The next slvMove is answered with the error `code` (a controller error in the middle of
+    /// a move: a servo or limit error), and slave mode ends as it does on an RC8 error.
+    pub fn fail_next_slv_move(&self, code: u32) {
+        self.shared.lock().fail_slv_move = Some(code);
     }
 
     /// UDP: the next `n` requests are dropped unanswered (the client must retry).
@@ -879,6 +887,11 @@ fn robot_execute(
                 });
             }
             let late = s.last_slv_move.elapsed() > config.slave_deadline;
+            if let Some(code) = s.fail_slv_move.take() {
+                s.mode = 0;
+                s.calls.push(format!("slvMove failed with 0x{code:08X}"));
+                return err(code);
+            }
             if std::mem::take(&mut s.miss_deadline) || late {
                 s.mode = 0;
                 s.calls.push("slave deadline missed".into());

@@ -92,6 +92,7 @@ struct EmuState {
     obstacle_count: Option<f64>,
     silent: bool,
     corrupt_replies: u32,
+    corrupt_write_replies: u32,
     requests: Vec<Request>,
     bad_crc_requests: u64,
     replies: u64,
@@ -268,6 +269,7 @@ impl GripperEmulator {
                 obstacle_count: None,
                 silent: false,
                 corrupt_replies: 0,
+                corrupt_write_replies: 0,
                 requests: Vec::new(),
                 bad_crc_requests: 0,
                 replies: 0,
@@ -339,6 +341,12 @@ impl GripperEmulator {
     /// The next `n` replies go out with a wrong CRC.
     pub fn corrupt_next_replies(&self, n: u32) {
         self.state().corrupt_replies = n;
+    }
+
+    /// The replies to the next `n` writes (FC16) go out with a wrong CRC; status reads are
+    /// answered well (to test a master's write retries, not its polling).
+    pub fn corrupt_next_write_replies(&self, n: u32) {
+        self.state().corrupt_write_replies = n;
     }
 
     /// Every request received (decoded, CRC good, for this slave), in order.
@@ -489,7 +497,14 @@ fn send_reply<T: Transport>(shared: &EmuShared, t: &mut T, mut reply: Vec<u8>) {
     }
     {
         let mut s = lock(&shared.state);
-        if s.corrupt_replies > 0 {
+        // FC16's reply is the write's echo: [id][0x10]...
+        let write_reply = reply.get(1) == Some(&0x10);
+        if write_reply && s.corrupt_write_replies > 0 {
+            s.corrupt_write_replies -= 1;
+            if let Some(last) = reply.last_mut() {
+                *last ^= 0xFF;
+            }
+        } else if s.corrupt_replies > 0 {
             s.corrupt_replies -= 1;
             if let Some(last) = reply.last_mut() {
                 *last ^= 0xFF;

@@ -37,6 +37,11 @@ pub struct RobotiqConfig {
     pub poll_interval: Duration,
     /// Bound on one request/reply exchange (wall time).
     pub reply_timeout: Duration,
+    /// An action-request write whose reply is lost or corrupt (no reply, a bad CRC, a short
+    /// frame: line noise) is sent again this many times before the command fails. The write is
+    /// idempotent. Status polls are not retried: the next poll is 10 ms later, and the
+    /// staleness bound covers a run of lost ones.
+    pub write_retries: u32,
     /// The cached status is stale (and a running command fails with `Timeout`) when no good
     /// status arrived for this long, on the injected clock.
     pub stale_after: Duration,
@@ -59,6 +64,7 @@ impl Default for RobotiqConfig {
             status_read: StatusRead::InputRegisters,
             poll_interval: Duration::from_millis(10),
             reply_timeout: Duration::from_millis(100),
+            write_retries: 2,
             stale_after: Duration::from_millis(250),
             activation_timeout: Duration::from_secs(10),
             connect_timeout: Duration::from_secs(1),
@@ -83,6 +89,9 @@ pub enum LinkError {
         kind: io::ErrorKind,
         message: String,
     },
+    /// Every attempt of a retried exchange failed; the last one's error.
+    #[error("{attempts} attempts failed, the last with: {last}")]
+    Retried { attempts: u32, last: Box<LinkError> },
 }
 
 impl From<LinkError> for DeviceError {
@@ -100,6 +109,9 @@ impl From<LinkError> for DeviceError {
             } => DeviceError::NotConnected,
             LinkError::Io { kind, message } => {
                 DeviceError::Protocol(format!("Robotiq transport: {kind:?}: {message}"))
+            }
+            e @ LinkError::Retried { .. } => {
+                DeviceError::Protocol(format!("Robotiq Modbus RTU: {e}"))
             }
         }
     }
@@ -301,14 +313,41 @@ impl<T: Transport> Shared<T> {
     /// orders it with the polls: statuses counted after it were read after it.
     fn write(&self, req: ActionRequest, then: impl FnOnce(&mut Cache)) -> Result<u64, DeviceError> {
         let mut link = lock(&self.link);
-        let result = link.transact(&Request::WriteMultiple {
+        let request = Request::WriteMultiple {
             address: self.config.output_base,
             values: req.to_registers().to_vec(),
-        });
-        let now = self.clock.now();
+        };
+        let mut attempt = 0;
+        let result = loop {
+            let result = link.transact(&request);
+            let mut c = lock(&self.cache);
+            c.stats.writes += 1;
+            c.record(self.clock.now(), &result);
+            drop(c);
+            // Only a lost or garbled reply is worth another try; an exception is the gripper's
+            // answer, and a dead transport stays dead.
+            let garbled = matches!(
+                result,
+                Err(LinkError::Timeout { .. })
+                    | Err(LinkError::Frame(
+                        FrameError::BadCrc { .. }
+                            | FrameError::Short { .. }
+                            | FrameError::Malformed(_)
+                    ))
+            );
+            if !garbled || attempt >= self.config.write_retries {
+                break result;
+            }
+            attempt += 1;
+        };
         let mut c = lock(&self.cache);
-        c.stats.writes += 1;
-        c.record(now, &result);
+        let result = match result {
+            Err(e) if attempt > 0 => Err(LinkError::Retried {
+                attempts: attempt + 1,
+                last: Box::new(e),
+            }),
+            other => other,
+        };
         match result {
             Ok(Response::Written { address, count })
                 if address == self.config.output_base && count == protocol::BLOCK_LEN =>

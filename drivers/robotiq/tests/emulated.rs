@@ -385,3 +385,23 @@ fn a_closed_link_is_not_connected() {
     assert!(matches!(g.last_error(), Some((_, LinkError::Io { .. }))));
     let _ = g.close();
 }
+
+#[test]
+fn a_write_with_a_garbled_reply_is_retried_then_fails_naming_the_attempts() {
+    let (emu, mut g) = activated();
+    // Two bad replies: the default two retries absorb them, and the command is written once
+    // more each time (idempotent).
+    let before = emu.writes().len();
+    emu.corrupt_next_write_replies(2);
+    g.move_to(0.04, FAST, FORCE)
+        .expect("the third attempt is answered well");
+    assert_eq!(emu.writes().len() - before, 3, "sent three times");
+    assert_eq!(g.stats().crc_errors, 2);
+    // Three bad replies: every attempt fails; the error says so and names the last cause.
+    emu.corrupt_next_write_replies(3);
+    let err = g.move_to(0.05, FAST, FORCE).unwrap_err();
+    assert!(
+        matches!(&err, DeviceError::Protocol(m) if m.contains("3 attempts failed") && m.contains("bad CRC")),
+        "{err:?}"
+    );
+}

@@ -58,6 +58,8 @@ pub enum EndpointKind {
     },
     NatNet {
         command: SocketAddr,
+        /// The data socket (FRAMEOFDATA comes from it).
+        data: SocketAddr,
     },
 }
 
@@ -93,7 +95,7 @@ impl std::fmt::Display for Endpoint {
                 }
                 Ok(())
             }
-            EndpointKind::NatNet { command } => write!(
+            EndpointKind::NatNet { command, .. } => write!(
                 f,
                 "{p}: Motive (NatNet 4.1, unicast) on udp://{command}, streaming the simulated tracker's pin and stick (Motive y-up frame)"
             ),
@@ -137,6 +139,44 @@ pub struct BridgeStats {
     pub gripper_refused: [u64; 2],
 }
 
+/// A device fault to inject into the running emulated cell (the fault drills). Each acts on
+/// the protocol emulator, so the real driver meets it on the wire.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Fault {
+    /// The Net F/T box stops answering and streaming (a cut cable, a powered-off box).
+    FtStreamCut {
+        side: Side,
+    },
+    /// The tracker clears the tracking-valid bit of `body` (occluded markers): the body is
+    /// lost until [`Fault::TrackerFound`].
+    TrackerLost {
+        body: String,
+    },
+    TrackerFound {
+        body: String,
+    },
+    /// The next slvMove gets the error `code` and slave mode ends (a controller error in the
+    /// middle of a move).
+    ArmErrorReply {
+        side: Side,
+        code: u32,
+    },
+    /// The RC8's watchdog expires now, as when the client stops sending: the controller drops
+    /// the link, leaves slave mode and gives the arm back.
+    ArmWatchdogExpiry {
+        side: Side,
+    },
+    /// The next b-CAP request is answered by a TCP reset.
+    ArmTcpReset {
+        side: Side,
+    },
+    /// The gripper's next `replies` Modbus replies have a wrong CRC.
+    GripperCrcBurst {
+        side: Side,
+        replies: u32,
+    },
+}
+
 /// The running emulated cell; dropping it (or [`EmulatedCell::stop`]) stops the bridge thread
 /// and every emulator, and frees the ports.
 pub struct EmulatedCell {
@@ -144,6 +184,7 @@ pub struct EmulatedCell {
     endpoints: Vec<Endpoint>,
     stop: Arc<AtomicBool>,
     stats: Arc<Mutex<BridgeStats>>,
+    links: Arc<Mutex<Links>>,
     thread: Option<JoinHandle<()>>,
 }
 
@@ -208,7 +249,7 @@ struct Links {
     tracker: Option<TrackerLink>,
 }
 
-fn lock(m: &Mutex<BridgeStats>) -> MutexGuard<'_, BridgeStats> {
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|p| p.into_inner())
 }
 
@@ -245,13 +286,15 @@ impl EmulatedCell {
         };
         // The emulators show the simulation's state before any client can ask.
         links.publish(&sim);
+        let links = Arc::new(Mutex::new(links));
         let stop = Arc::new(AtomicBool::new(false));
         let stats = Arc::new(Mutex::new(BridgeStats::default()));
         let thread = {
-            let (sim, stop, stats) = (sim.clone(), stop.clone(), stats.clone());
+            let (sim, stop, stats, links) =
+                (sim.clone(), stop.clone(), stats.clone(), links.clone());
             std::thread::Builder::new()
                 .name("emulated-cell".into())
-                .spawn(move || run(&sim, &mut links, &stop, &stats))
+                .spawn(move || run(&sim, &links, &stop, &stats))
                 .map_err(|e| StartError {
                     path: "emulated cell".into(),
                     what: "its thread".into(),
@@ -263,8 +306,153 @@ impl EmulatedCell {
             endpoints,
             stop,
             stats,
+            links,
             thread: Some(thread),
         })
+    }
+
+    /// A cell file for the real drivers at the served addresses, with each arm's tool stack and
+    /// workspace box taken from the simulator (what `trees/cells/paper_emulated.yaml` states for
+    /// the fixed ports). Tests serve on ephemeral ports and load this.
+    pub fn cell_file(&self) -> String {
+        use std::fmt::Write as _;
+        let cfg = self.sim.config();
+        let tcp = self.sim.tcp_in_sensor().translation.vector;
+        let com = cfg.ft.end_effector_com;
+        let mut out = String::from(
+            "# Written by emulated_cell::EmulatedCell::cell_file: the real drivers at the emulated cell's addresses.\nname: paper bimanual cell (emulated on loopback)\ndevices:\n",
+        );
+        let find = |path: &str| {
+            self.endpoints
+                .iter()
+                .find(|e| e.path == path)
+                .map(|e| &e.kind)
+        };
+        for side in Side::BOTH {
+            let r = role(side);
+            let _ = writeln!(out, "  {r}:");
+            match find(&format!("devices.{r}.arm")) {
+                Some(EndpointKind::Bcap { addr }) => {
+                    let _ = writeln!(
+                        out,
+                        "    arm: {{bcap: {{address: {}, port: {}}}}}",
+                        addr.ip(),
+                        addr.port()
+                    );
+                }
+                _ => out.push_str("    arm: mock\n"),
+            }
+            match find(&format!("devices.{r}.ft")) {
+                Some(EndpointKind::NetFt { rdt, calinfo, http }) => {
+                    let _ = writeln!(
+                        out,
+                        "    ft: {{netft: {{address: {}, rdt_port: {}, calinfo_port: {}, http_port: {}}}}}",
+                        rdt.ip(),
+                        rdt.port(),
+                        calinfo.port(),
+                        http.port()
+                    );
+                }
+                _ => out.push_str("    ft: mock\n"),
+            }
+            match find(&format!("devices.{r}.gripper")) {
+                Some(EndpointKind::RobotiqTcp { addr, slave_id }) => {
+                    let _ = writeln!(
+                        out,
+                        "    gripper: {{robotiq: {{tcp: \"{addr}\", slave_id: {slave_id}}}}}"
+                    );
+                }
+                Some(EndpointKind::RobotiqPty { path, slave_id, .. }) => {
+                    let _ = writeln!(
+                        out,
+                        "    gripper: {{robotiq: {{serial: \"{}\", slave_id: {slave_id}}}}}",
+                        path.display()
+                    );
+                }
+                _ => out.push_str("    gripper: mock\n"),
+            }
+            let _ = writeln!(
+                out,
+                "    tool: {{tcp_in_sensor: {{xyz: [{}, {}, {}]}}, mass: {}, com: [{}, {}, {}]}}",
+                tcp.x, tcp.y, tcp.z, cfg.ft.end_effector_mass, com[0], com[1], com[2]
+            );
+            let base = self.sim.base_pose(side);
+            let b = base.translation.vector;
+            let _ = writeln!(out, "    base: {{xyz: [{}, {}, {}]}}", b.x, b.y, b.z);
+            let ws = &cfg.workspace;
+            // The simulator's box in this base frame (the bases are not rotated in the paper cell).
+            let _ = writeln!(
+                out,
+                "    workspace: {{min: [{}, {}, {}], max: [{}, {}, {}]}}",
+                ws.min[0] - b.x,
+                ws.min[1] - b.y,
+                ws.min[2] - b.z,
+                ws.max[0] - b.x,
+                ws.max[1] - b.y,
+                ws.max[2] - b.z
+            );
+        }
+        match find("devices.tracker") {
+            Some(EndpointKind::NatNet { command, data }) => {
+                let _ = writeln!(
+                    out,
+                    "  tracker: {{natnet: {{server: {}, command_port: {}, data_port: {}}}}}",
+                    command.ip(),
+                    command.port(),
+                    data.port()
+                );
+            }
+            _ => out.push_str("  tracker: mock\n"),
+        }
+        let _ = writeln!(out, "limits:\n  max_force: 30.0\n  max_torque: 2.0");
+        out
+    }
+
+    /// Injects a device fault; an error if the faulted device is not served.
+    pub fn inject(&self, fault: &Fault) -> Result<(), String> {
+        let links = lock(&self.links);
+        let side = |s: Side| &links.sides[usize::from(s == Side::Right)];
+        let missing = |what: &str, s: Side| format!("devices.{}.{what} is not served", role(s));
+        match fault {
+            Fault::FtStreamCut { side: s } => side(*s)
+                .ft
+                .as_ref()
+                .ok_or_else(|| missing("ft", *s))?
+                .emulator
+                .set_silent(true),
+            Fault::TrackerLost { body } | Fault::TrackerFound { body } => links
+                .tracker
+                .as_ref()
+                .ok_or_else(|| "devices.tracker is not served".to_string())?
+                .emulator
+                .set_valid(body, matches!(fault, Fault::TrackerFound { .. })),
+            Fault::ArmErrorReply { side: s, code } => side(*s)
+                .arm
+                .as_ref()
+                .ok_or_else(|| missing("arm", *s))?
+                .emulator
+                .fail_next_slv_move(*code),
+            Fault::ArmWatchdogExpiry { side: s } => side(*s)
+                .arm
+                .as_ref()
+                .ok_or_else(|| missing("arm", *s))?
+                .emulator
+                .expire_wdt(),
+            Fault::ArmTcpReset { side: s } => side(*s)
+                .arm
+                .as_ref()
+                .ok_or_else(|| missing("arm", *s))?
+                .emulator
+                .reset_next(),
+            Fault::GripperCrcBurst { side: s, replies } => side(*s)
+                .gripper
+                .as_ref()
+                .ok_or_else(|| missing("gripper", *s))?
+                .server
+                .emulator()
+                .corrupt_next_replies(*replies),
+        }
+        Ok(())
     }
 
     /// What is served, in the cell file's order (per arm: arm, sensor, gripper; then the
@@ -478,6 +666,7 @@ fn start_tracker(
         path,
         kind: EndpointKind::NatNet {
             command: emulator.command_addr(),
+            data: SocketAddr::new(emulator.command_addr().ip(), emulator.data_port()),
         },
     });
     Ok(TrackerLink {
@@ -578,7 +767,7 @@ impl Links {
 /// The real-time loop: each period, the clients' commands into the simulation, the simulation
 /// advanced to the wall clock (whole periods), its state out to the emulators, then sleep to the
 /// next period boundary.
-fn run(sim: &SimCell, links: &mut Links, stop: &AtomicBool, stats: &Mutex<BridgeStats>) {
+fn run(sim: &SimCell, links: &Mutex<Links>, stop: &AtomicBool, stats: &Mutex<BridgeStats>) {
     let period = Duration::from_secs_f64(sim.config().control_period);
     let period_ns = period.as_nanos().max(1);
     let start = Instant::now();
@@ -586,6 +775,7 @@ fn run(sim: &SimCell, links: &mut Links, stop: &AtomicBool, stats: &Mutex<Bridge
     let mut sim_epoch = sim.now();
     let mut local = BridgeStats::default();
     while !stop.load(Ordering::SeqCst) {
+        let mut links = lock(links);
         links.take_commands(&mut local);
         let wall = epoch.elapsed();
         let due_periods = wall.as_nanos() / period_ns;
@@ -600,6 +790,7 @@ fn run(sim: &SimCell, links: &mut Links, stop: &AtomicBool, stats: &Mutex<Bridge
             sim.advance_to(due);
         }
         links.publish(sim);
+        drop(links);
         local.iterations += 1;
         let lag = (sim_epoch + epoch.elapsed()).saturating_sub(sim.now());
         local.max_lag = local.max_lag.max(lag);

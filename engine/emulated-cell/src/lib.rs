@@ -35,5 +35,7 @@
 mod bridge;
 pub mod plan;
 
-pub use bridge::{BridgeStats, EmulatedCell, Endpoint, EndpointKind, MAX_CATCH_UP, StartError};
+pub use bridge::{
+    BridgeStats, EmulatedCell, Endpoint, EndpointKind, Fault, MAX_CATCH_UP, StartError,
+};
 pub use plan::ServePlan;

@@ -88,7 +88,7 @@ fn the_four_real_drivers_see_and_move_the_simulated_cell() {
     assert!(spread > 0.0, "the simulated noise reaches the driver");
 
     // ---- the tracker: pin and stick where the simulated tracker sees them, in the cell frame.
-    let EndpointKind::NatNet { command } = *endpoint(&cell, "devices.tracker") else {
+    let EndpointKind::NatNet { command, .. } = *endpoint(&cell, "devices.tracker") else {
         panic!()
     };
     let mut nn = NatNetConfig::new(Ipv4Addr::LOCALHOST);

@@ -35,6 +35,10 @@ pub struct RobotiqSettings {
     /// Bound on one request/reply exchange, ms.
     #[serde(default = "default_reply_ms")]
     pub reply_timeout_ms: f64,
+    /// An action-request write with a lost or garbled reply is sent again this many times
+    /// (0..=10) before the command fails and the role's protective stop latches.
+    #[serde(default = "default_write_retries")]
+    pub write_retries: u32,
     /// A status older than this is stale: the watchdog latches a protective stop (ms).
     #[serde(default = "default_stale_ms")]
     pub stale_after_ms: f64,
@@ -69,6 +73,9 @@ fn default_poll_ms() -> f64 {
 }
 fn default_reply_ms() -> f64 {
     100.0
+}
+fn default_write_retries() -> u32 {
+    2
 }
 fn default_stale_ms() -> f64 {
     250.0
@@ -131,6 +138,12 @@ impl RobotiqSettings {
         }
         check_positive_ms("poll_interval_ms", self.poll_interval_ms)?;
         check_positive_ms("reply_timeout_ms", self.reply_timeout_ms)?;
+        if self.write_retries > 10 {
+            return Err(SettingsError::new(
+                "write_retries",
+                format!("must be 0..=10, got {}", self.write_retries),
+            ));
+        }
         check_positive_ms("stale_after_ms", self.stale_after_ms)?;
         check_positive_ms("activation_timeout_ms", self.activation_timeout_ms)?;
         check_positive_ms("connect_timeout_ms", self.connect_timeout_ms)?;
@@ -147,6 +160,7 @@ impl RobotiqSettings {
             },
             poll_interval: ms(self.poll_interval_ms),
             reply_timeout: ms(self.reply_timeout_ms),
+            write_retries: self.write_retries,
             stale_after: ms(self.stale_after_ms),
             activation_timeout: ms(self.activation_timeout_ms),
             connect_timeout: ms(self.connect_timeout_ms),

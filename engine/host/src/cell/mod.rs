@@ -507,14 +507,33 @@ impl Cell {
         g.limits()
             .check(w, v, f)
             .map_err(|e| SafetyError::device(device.clone(), e))?;
-        g.move_to(w, v, f)
-            .map_err(|e| SafetyError::device(format!("{device} move"), e))
+        let result = g.move_to(w, v, f);
+        result.map_err(|e| self.gripper_link_fault(role, format!("{device} move"), e))
     }
 
     pub fn gripper_stop(&mut self, role: &str) -> SafetyResult<()> {
-        self.gripper(role)?
-            .stop()
-            .map_err(|e| SafetyError::device(format!("gripper `{role}` stop"), e))
+        let result = self.gripper(role)?.stop();
+        result.map_err(|e| self.gripper_link_fault(role, format!("gripper `{role}` stop"), e))
+    }
+
+    /// A gripper whose link failed (no reply, a garbled one after the driver's retries, a
+    /// dropped connection) cannot be trusted to hold or let go: the role's protective stop
+    /// latches, as the watchdog would once the status goes stale. A refusal (limits, a
+    /// gripper fault it reports) is the command's failure only.
+    fn gripper_link_fault(
+        &mut self,
+        role: &str,
+        device: String,
+        e: driver_api::DeviceError,
+    ) -> SafetyError {
+        use driver_api::DeviceError as D;
+        if matches!(e, D::Protocol(_) | D::NotConnected | D::Timeout { .. })
+            && let Some(k) = self.arms.iter().position(|a| a.role == role)
+            && self.arms[k].overload.is_none()
+        {
+            self.latch(k, format!("{device}: {e}"));
+        }
+        SafetyError::device(device, e)
     }
 
     /// A command's status; under a protective stop of the role, the command has failed.
