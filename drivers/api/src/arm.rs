@@ -237,6 +237,13 @@ pub trait Arm: Send {
     fn joint_state(&self) -> Result<JointState, DeviceError>;
     /// Measured tool pose in the base frame.
     fn tool_pose(&self) -> Result<Pose, DeviceError>;
+
+    /// For a driver that streams setpoints to a controller on its own cycle (an RC8's 8 ms
+    /// slvMove): the time from each new `servo_cartesian` setpoint to its dispatch on the
+    /// wire. `None` for a driver that applies setpoints directly.
+    fn stream_latency(&self) -> Option<crate::LatencyHistogram> {
+        None
+    }
 }
 
 #[cfg(test)]

@@ -22,7 +22,7 @@ use crate::protocol::Variant;
 use arm_kinematics::{ArmModel, IkParams, JointLimits, step_toward};
 use driver_api::{
     Arm, ArmLimits, CartesianProfile, CommandId, CommandStatus, DeviceError, JointProfile,
-    JointState, JointVector, Pose, SharedClock, Timestamp,
+    JointState, JointVector, LatencyHistogram, Pose, SharedClock, Timestamp,
 };
 use std::collections::BTreeMap;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
@@ -211,6 +211,10 @@ struct Inner {
     statuses: BTreeMap<u64, CommandStatus>,
     next_id: u64,
     stats: SlaveStats,
+    /// When the newest servo setpoint arrived, until a slvMove carries it.
+    servo_arrived: Option<Instant>,
+    /// servo_cartesian → the slvMove that carries the setpoint.
+    dispatch: LatencyHistogram,
 }
 
 impl Inner {
@@ -395,6 +399,8 @@ impl Rc8Arm {
                 statuses: BTreeMap::new(),
                 next_id: 0,
                 stats: SlaveStats::default(),
+                servo_arrived: None,
+                dispatch: LatencyHistogram::new(),
             }),
             stop: AtomicBool::new(false),
             model,
@@ -628,14 +634,17 @@ fn slave_loop(
     let mut next = Instant::now() + cycle;
     let mut prev: Option<JointVector> = None;
     while !shared.stop.load(Ordering::SeqCst) {
-        let q = {
+        let (q, arrived) = {
             let mut inner = shared.lock();
             tick(&mut inner, &shared.model, &shared.config, dt);
-            inner.q_cmd
+            (inner.q_cmd, inner.servo_arrived.take())
         };
         let mut pose: Vec<f64> = q.iter().map(|&x| deg(x)).collect();
         pose.extend(extra.iter().copied());
         pose.resize(8, 0.0);
+        if let Some(t) = arrived {
+            shared.lock().dispatch.record(t.elapsed());
+        }
         let reply = client.robot_execute(robot, "slvMove", Variant::r8_array(pose));
         let now = shared.clock.now();
         let result = reply.and_then(|r| {
@@ -769,6 +778,9 @@ impl Arm for Rc8Arm {
         }
         // Sample and hold: the next cycle sends the latest setpoint; earlier ones are dropped.
         inner.motion = Motion::Servo(q);
+        // The latency is the dispatched setpoint's: the newest (the ones it replaced are
+        // never sent).
+        inner.servo_arrived = Some(Instant::now());
         Ok(())
     }
 
@@ -806,6 +818,10 @@ impl Arm for Rc8Arm {
 
     fn tool_pose(&self) -> Result<Pose, DeviceError> {
         Ok(self.shared.model.tool_pose(&self.joint_state()?.positions))
+    }
+
+    fn stream_latency(&self) -> Option<LatencyHistogram> {
+        Some(self.shared.lock().dispatch.clone())
     }
 }
 

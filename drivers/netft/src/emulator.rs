@@ -387,21 +387,20 @@ fn rdt_loop(socket: UdpSocket, shared: &EmuShared) {
     let period = Duration::from_secs_f64(1.0 / shared.config.rate_hz.clamp(1.0, 20_000.0));
     let mut next_send = Instant::now();
     let mut buf = [0u8; 512];
+    // Paced by sleeps, not by socket read timeouts: SO_RCVTIMEO has a jiffy's granularity
+    // (4 ms at HZ=250), which sent the stream in 4 ms bursts; a sleep is an hrtimer.
+    let _ = socket.set_nonblocking(true);
     while !shared.stop.load(Ordering::SeqCst) {
-        let wait = next_send
-            .saturating_duration_since(Instant::now())
-            .clamp(Duration::from_micros(100), Duration::from_millis(5));
-        let _ = socket.set_read_timeout(Some(wait));
-        if let Ok((n, from)) = socket.recv_from(&mut buf) {
+        while let Ok((n, from)) = socket.recv_from(&mut buf) {
             let mut st = shared.lock();
             if handle_request(&mut st, &buf[..n], from) {
                 next_send = Instant::now();
             }
         }
         let now = Instant::now();
-        // Every period that has passed is due: socket timeouts are coarse (a jiffy, 4 ms on many
-        // kernels) and the host may be loaded, so one datagram per wakeup would fall short of
-        // `rate_hz`. A long stall is skipped rather than sent as a burst.
+        // Every period that has passed is due: the host may be loaded, so one datagram per
+        // wakeup would fall short of `rate_hz`. A long stall is skipped rather than sent as a
+        // burst.
         let mut due = 0u32;
         while next_send <= now && due < MAX_BURST {
             next_send += period;
@@ -411,6 +410,11 @@ fn rdt_loop(socket: UdpSocket, shared: &EmuShared) {
             next_send = now + period;
         }
         if due == 0 {
+            // Requests are read at least every 500 µs; the next datagram is sent on time.
+            let wait = next_send
+                .saturating_duration_since(Instant::now())
+                .min(Duration::from_micros(500));
+            std::thread::sleep(wait);
             continue;
         }
         let mut st = shared.lock();

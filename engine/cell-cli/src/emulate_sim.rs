@@ -145,7 +145,13 @@ fn serve(
     } else {
         "--for"
     };
+    // The simulator's truth, to judge a run's verdict against (the tree's own is not evidence).
+    let truth = match cell.sim().pin_inserted() {
+        Some(h) => format!("the pin is inserted in hole {h} and released"),
+        None => "the pin is not inserted in a hole".to_string(),
+    };
     let s = cell.stop();
+    out!("truth: {truth} (simulator)");
     out!(
         "stopping the emulated cell ({why}): simulated {:.3} s in {:.3} s of wall time, {} stall{} ({:.3} s skipped), largest lag {:.1} ms",
         s.simulated.as_secs_f64(),

@@ -404,6 +404,29 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
     if let Some(s) = &result.force_loop {
         out!("force loop {}", s.summary());
     }
+    if cell.wall_clock {
+        // How old the data was when used: the drivers stamp each datagram, frame and setpoint
+        // on arrival.
+        let c = bt_host::lock_cell(&cell.shared);
+        let l = c.latency();
+        if l.ft_to_control.count() > 0 {
+            out!(
+                "latency    F/T datagram → force loop: {}",
+                l.ft_to_control.summary_ms()
+            );
+        }
+        if l.tracker_to_tree.count() > 0 {
+            out!(
+                "latency    tracker frame → tree: {}",
+                l.tracker_to_tree.summary_ms()
+            );
+        }
+        for (role, h) in c.stream_latencies() {
+            if h.count() > 0 {
+                out!("latency    setpoint → slvMove ({role}): {}", h.summary_ms());
+            }
+        }
+    }
     if let Some(s) = &result.tree_loop {
         out!("tree loop  {}", s.summary());
     }

@@ -286,8 +286,7 @@ impl Cell {
         reading: Option<Result<WrenchReading, DeviceError>>,
     ) {
         let period = self.control_period;
-        let slot = &mut self.arms[k];
-        let due = match &slot.active {
+        let due = match &self.arms[k].active {
             Some(a) if a.stop.is_none() => a
                 .last_update
                 .is_none_or(|t| now.saturating_sub(t) + Duration::from_micros(1) >= period),
@@ -296,6 +295,12 @@ impl Cell {
         if !due {
             return;
         }
+        if let Some(Ok(r)) = &reading {
+            self.latency
+                .ft_to_control
+                .record(now.saturating_sub(r.stamp));
+        }
+        let slot = &mut self.arms[k];
         let result = (|| -> Result<(), String> {
             let role = &slot.role;
             let reading = match reading {

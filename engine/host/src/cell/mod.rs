@@ -19,7 +19,7 @@ pub use watchdog::Staleness;
 
 use driver_api::{
     Arm, ArmLimits, CartesianProfile, CommandId, ForceTorqueSensor, Gripper, JointProfile,
-    JointVector, Pose, PoseTracker, SharedClock,
+    JointVector, LatencyHistogram, Pose, PoseTracker, SharedClock,
 };
 use force::ActiveForce;
 use force_control::{ControllerConfig, ForceController, SensorRange};
@@ -74,6 +74,19 @@ pub struct Cell {
     /// Wall clock: the force loop's missed deadlines so far (the runtime counts them here, so
     /// a trace can sample them between ticks).
     deadline_misses: u64,
+    latency: CellLatency,
+}
+
+/// How old the data is when the cell uses it, on the cell's clock (zero on a simulated cell,
+/// whose devices are stamped at the step that reads them).
+#[derive(Debug, Clone, Default)]
+pub struct CellLatency {
+    /// An F/T reading's age when a force controller uses it: from the driver's receipt of the
+    /// datagram (its stamp) to the control update.
+    pub ft_to_control: LatencyHistogram,
+    /// A tracked pose's age when a leaf reads it: from the driver's receipt of the frame to
+    /// the tree.
+    pub tracker_to_tree: LatencyHistogram,
 }
 
 /// The cell as leaves share it.
@@ -119,6 +132,7 @@ impl Cell {
             staleness: Staleness::default(),
             watchdog: watchdog::State::default(),
             deadline_misses: 0,
+            latency: CellLatency::default(),
         }
     }
 
@@ -435,6 +449,19 @@ impl Cell {
             .and_then(|s| s.host_stop_reason.clone())
     }
 
+    /// How old the F/T readings and tracked poses were when used, so far.
+    pub fn latency(&self) -> &CellLatency {
+        &self.latency
+    }
+
+    /// Per arm that streams to a controller: the setpoint-to-wire latency of its driver.
+    pub fn stream_latencies(&self) -> Vec<(String, LatencyHistogram)> {
+        self.arms
+            .iter()
+            .filter_map(|a| a.arm.stream_latency().map(|h| (a.role.clone(), h)))
+            .collect()
+    }
+
     /// Every latched protective stop: (role, why).
     pub fn protective_stops(&self) -> Vec<(String, String)> {
         self.arms
@@ -639,6 +666,9 @@ impl Cell {
         // The tracker is read per body, so its watchdog is here: a pose older than the limit is
         // an error, never a fresh reading.
         let age = self.clock.now().saturating_sub(p.stamp);
+        if p.valid {
+            self.latency.tracker_to_tree.record(age);
+        }
         if p.valid && age > self.staleness.tracker {
             return Err(SafetyError::device(
                 format!("tracker body `{body}`"),

@@ -1,11 +1,7 @@
 //! Timing statistics of a periodic loop: a fixed histogram, so recording never allocates.
 
+use driver_api::LatencyHistogram;
 use std::time::Duration;
-
-/// Histogram resolution and range: 1 µs bins up to 20 ms; longer periods go to the last bin
-/// (the maximum is kept exactly).
-const BIN_NS: u64 = 1_000;
-const BINS: usize = 20_000;
 
 /// Periods and deadline misses of one periodic task.
 #[derive(Debug, Clone)]
@@ -20,7 +16,7 @@ pub struct LoopStats {
     pub max_consecutive_missed: u64,
     /// The longest time between two cycle starts.
     pub max_gap: Duration,
-    histogram: Vec<u32>,
+    gaps: LatencyHistogram,
 }
 
 impl LoopStats {
@@ -31,36 +27,19 @@ impl LoopStats {
             missed: 0,
             max_consecutive_missed: 0,
             max_gap: Duration::ZERO,
-            histogram: vec![0; BINS],
+            gaps: LatencyHistogram::new(),
         }
     }
 
     /// Records the time since the previous cycle started.
     pub fn record_gap(&mut self, gap: Duration) {
-        let bin = ((gap.as_nanos() as u64) / BIN_NS).min(BINS as u64 - 1) as usize;
-        self.histogram[bin] = self.histogram[bin].saturating_add(1);
+        self.gaps.record(gap);
         self.max_gap = self.max_gap.max(gap);
     }
 
     /// The gap below which a fraction `q` (0..=1) of the recorded gaps lie, to 1 µs.
     pub fn gap_quantile(&self, q: f64) -> Duration {
-        let total: u64 = self.histogram.iter().map(|&c| c as u64).sum();
-        if total == 0 {
-            return Duration::ZERO;
-        }
-        let want = ((q.clamp(0.0, 1.0) * total as f64).ceil() as u64).max(1);
-        let mut seen = 0;
-        for (i, &c) in self.histogram.iter().enumerate() {
-            seen += c as u64;
-            if seen >= want {
-                // The last bin holds everything longer: the maximum bounds it.
-                if i == BINS - 1 {
-                    return self.max_gap;
-                }
-                return Duration::from_nanos((i as u64 + 1) * BIN_NS).min(self.max_gap);
-            }
-        }
-        self.max_gap
+        self.gaps.quantile(q)
     }
 
     /// One line for a run summary.
