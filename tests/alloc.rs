@@ -92,3 +92,99 @@ fn halting_and_restarting_does_not_allocate() {
     COUNTING.with(|c| c.set(false));
     assert_eq!(ALLOCS.load(Ordering::Relaxed) - before, 0);
 }
+
+/// Notes whether a tick changed any node's status or logged: a tick that did neither is
+/// steady state. Allocates nothing itself.
+#[derive(Default)]
+struct Steady {
+    changed: bool,
+}
+
+impl bt_core::EventSink for Steady {
+    fn on_event(&mut self, e: &bt_core::Event<'_>) {
+        if matches!(
+            e.kind,
+            bt_core::EventKind::Status { .. } | bt_core::EventKind::Log { .. }
+        ) {
+            self.changed = true;
+        }
+    }
+    fn mask(&self) -> bt_core::EventMask {
+        bt_core::EventMask {
+            status: true,
+            log: true,
+            ..bt_core::EventMask::NONE
+        }
+    }
+}
+
+/// The product's tick, not only the built-ins': `trees/pin_insertion.yaml` with the standard
+/// primitives through the C ABI on the simulated cell. Every steady-state tick (no node
+/// started, finished or logged, no device command issued) and the 1 kHz force-loop steps
+/// after it allocate nothing.
+/// The simulator's own step (the world) is not counted: on a real cell it is the hardware.
+#[test]
+fn the_pin_insertions_steady_ticks_and_force_steps_do_not_allocate() {
+    use bt_host::{PluginSet, SafetyLimits, SharedCell, World, lock_cell};
+    use std::sync::{Arc, Mutex};
+    let sim = driver_sim::SimCell::paper(1);
+    let mut cell = cell_assembly::cell_from_sim(&sim);
+    cell.set_limits(SafetyLimits {
+        max_force: 30.0,
+        max_torque: 2.0,
+    });
+    let shared: SharedCell = Arc::new(Mutex::new(cell));
+    let mut set = PluginSet::default();
+    for (table, name) in primitives_standard::tables() {
+        set.add_static(table, name).expect("add");
+    }
+    let mut registry = bt_core::Registry::with_builtins();
+    set.register_into(&mut registry, Some(shared.clone()))
+        .expect("register");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../trees/pin_insertion.yaml");
+    let mut tree = bt_yaml::load_file(&path, &registry)
+        .unwrap_or_else(|d| panic!("{}", bt_yaml::render(&d)))
+        .tree;
+    let mut world = sim.clone();
+    let (mut steady, mut allocating) = (0u64, Vec::new());
+    let mut status = Status::Running;
+    for tick in 0..20_000u64 {
+        let now = World::now(&world);
+        let mut sink = Steady::default();
+        let commands = lock_cell(&shared).commands_issued();
+        let before = ALLOCS.load(Ordering::Relaxed);
+        COUNTING.with(|c| c.set(true));
+        status = tree.tick(now, &mut sink);
+        COUNTING.with(|c| c.set(false));
+        let in_tick = ALLOCS.load(Ordering::Relaxed) - before;
+        let mut n = in_tick;
+        if status != Status::Running {
+            break;
+        }
+        for _ in 0..10 {
+            World::advance(&mut world, Duration::from_millis(1));
+            let t = World::now(&world);
+            let before = ALLOCS.load(Ordering::Relaxed);
+            COUNTING.with(|c| c.set(true));
+            lock_cell(&shared).step(t);
+            COUNTING.with(|c| c.set(false));
+            n += ALLOCS.load(Ordering::Relaxed) - before;
+        }
+        // A tick that issued a device command is an event too (a primitive's next phase).
+        let commanded = lock_cell(&shared).commands_issued() != commands;
+        if !sink.changed && !commanded {
+            steady += 1;
+            if n > 0 {
+                allocating.push((tick, now, in_tick, n - in_tick));
+            }
+        }
+    }
+    assert_eq!(status, Status::Success, "the task itself must complete");
+    assert!(steady > 1000, "only {steady} steady ticks");
+    assert!(
+        allocating.is_empty(),
+        "{} of {steady} steady ticks allocated; the first (tick, time, in the tick, in the 10 force steps): {:?}",
+        allocating.len(),
+        &allocating[..allocating.len().min(10)]
+    );
+}

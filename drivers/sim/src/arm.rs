@@ -183,13 +183,12 @@ impl ArmSim {
 
     fn check_workspace(&self, target: &Pose) -> Result<(), DeviceError> {
         let p = (self.base * target).translation.vector;
-        for (i, axis) in ["x", "y", "z"].iter().enumerate() {
-            DeviceError::check_range(
-                &format!("tool {axis} (world)"),
-                p[i],
-                self.workspace_min[i],
-                self.workspace_max[i],
-            )?;
+        // Static names: this runs on every servo setpoint, and must not allocate.
+        for (i, quantity) in ["tool x (world)", "tool y (world)", "tool z (world)"]
+            .iter()
+            .enumerate()
+        {
+            DeviceError::check_range(quantity, p[i], self.workspace_min[i], self.workspace_max[i])?;
         }
         Ok(())
     }

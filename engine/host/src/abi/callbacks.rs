@@ -24,6 +24,14 @@ pub(crate) struct Used {
 }
 
 impl Used {
+    /// Forgets the devices, keeping the lists' capacity (a restarted leaf does not allocate).
+    pub(crate) fn clear(&mut self) {
+        self.arms.clear();
+        self.force.clear();
+        self.grippers.clear();
+        self.device_fault = None;
+    }
+
     fn arm(&mut self, role: &str) {
         if !self.arms.iter().any(|r| r == role) {
             self.arms.push(role.to_string());
@@ -122,9 +130,11 @@ fn run(ctx: *mut BtHostCtx, f: impl FnOnce(&mut HostCtx<'_, '_>) -> HostResult<(
     }
 }
 
-fn s(x: &BtStr) -> String {
+/// A plugin's string, borrowed for the call: no allocation unless it is not UTF-8 (then the
+/// lossy copy).
+fn s(x: &BtStr) -> std::borrow::Cow<'_, str> {
     // SAFETY: the plugin passes strings valid for the call.
-    unsafe { x.as_str() }.into_owned()
+    unsafe { x.as_str() }
 }
 
 fn out<T>(p: *mut T, v: T) -> HostResult<()> {
@@ -215,7 +225,7 @@ unsafe extern "C" fn cb_log(ctx: *mut BtHostCtx, level: BtLevel, msg: BtStr) {
             BtLevel::WARN => Level::Warn,
             _ => Level::Error,
         };
-        let path = h.leaf.path().to_string();
+        let path = h.leaf.path();
         match lvl {
             Level::Debug => {
                 tracing::debug!(target: "bt_plugin", node = %path, plugin = %h.provider, "{m}")
@@ -253,19 +263,25 @@ unsafe extern "C" fn cb_get_input(ctx: *mut BtHostCtx, port: BtStr, o: *mut BtVa
             };
             HostError::new(code, e.to_string())
         })?;
+        // A string is copied once, into the context's scratch buffer (reused: no allocation
+        // once it is large enough), which outlives the call as the ABI requires.
+        if let bt_core::Value::String(st) = v {
+            h.scratch.clear();
+            h.scratch.push_str(st);
+            let bt = BtValue {
+                tag: BtValueTag::STRING,
+                s: BtStr::new(&h.scratch),
+                ..BtValue::default()
+            };
+            return out(o, bt);
+        }
         let pv = value_to_port(v).ok_or_else(|| {
             HostError::new(
                 BtCode::PORT_WRONG_TYPE,
                 format!("port `{name}`: lists do not cross the plugin ABI"),
             )
         })?;
-        let mut bt = pv.to_bt();
-        if let PortValue::String(st) = &pv {
-            h.scratch.clear();
-            h.scratch.push_str(st);
-            bt.s = BtStr::new(&h.scratch);
-        }
-        out(o, bt)
+        out(o, pv.to_bt())
     })
 }
 

@@ -227,7 +227,7 @@ impl PluginLeaf {
 impl Leaf for PluginLeaf {
     fn tick(&mut self, leaf: &mut LeafContext<'_>) -> Status {
         if !self.running {
-            self.used = Used::default();
+            self.used.clear();
             self.running = true;
         }
         // SAFETY: a plugin entry point; the shim catches panics and returns PANICKED.

@@ -160,6 +160,8 @@ impl Cell {
             .map_err(|e| SafetyError::device(format!("{device} stop"), e))?;
         slot.last_stop = None;
         slot.host_stop_reason = None;
+        self.commands += 1;
+        let slot = self.arm_slot(role)?;
         slot.active = Some(ActiveForce {
             reference,
             velocity: vel,
@@ -210,7 +212,7 @@ impl Cell {
 
     pub fn force_set_reference(&mut self, role: &str, pose: &Pose) -> SafetyResult<()> {
         let slot = self.arm_slot(role)?;
-        slot.workspace.check(&arm_name(role), pose)?;
+        slot.workspace.check(|| arm_name(role), pose)?;
         let (_, a) = self.active(role)?;
         a.reference = *pose;
         Ok(())

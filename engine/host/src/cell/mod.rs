@@ -75,6 +75,8 @@ pub struct Cell {
     /// a trace can sample them between ticks).
     deadline_misses: u64,
     latency: CellLatency,
+    /// Motion, gripper and force-task commands accepted so far.
+    commands: u64,
 }
 
 /// How old the data is when the cell uses it, on the cell's clock (zero on a simulated cell,
@@ -133,6 +135,7 @@ impl Cell {
             watchdog: watchdog::State::default(),
             deadline_misses: 0,
             latency: CellLatency::default(),
+            commands: 0,
         }
     }
 
@@ -307,11 +310,12 @@ impl Cell {
         profile: &CartesianProfile,
     ) -> SafetyResult<CommandId> {
         self.check_overload(role)?;
-        let device = arm_name(role);
+        // Named only on an error: no allocation on the way through.
+        let device = || arm_name(role);
         let slot = self.arm_slot(role)?;
         if slot.active.is_some() {
             return Err(SafetyError::refused(
-                device,
+                device(),
                 "a force task is running; release it before a move",
             ));
         }
@@ -340,13 +344,13 @@ impl Cell {
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(SafetyError::bad(
-                    device,
+                    device(),
                     format!("{what} must be > 0 and finite, got {v}"),
                 ));
             }
             if v > max {
                 return Err(SafetyError::LimitExceeded {
-                    device,
+                    device: device(),
                     what: what.into(),
                     value: v,
                     limit: max,
@@ -354,10 +358,12 @@ impl Cell {
                 });
             }
         }
-        slot.workspace.check(&device, target)?;
+        slot.workspace.check(device, target)?;
+        self.commands += 1;
+        let slot = self.arm_slot(role)?;
         slot.arm
             .move_cartesian(target, profile)
-            .map_err(|e| SafetyError::device(format!("{device} move"), e))
+            .map_err(|e| SafetyError::device(format!("{} move", device()), e))
     }
 
     /// Moves the joints. Refused outside the declared joint limits or with scalings outside (0, 1].
@@ -369,24 +375,26 @@ impl Cell {
         acceleration_scaling: f64,
     ) -> SafetyResult<CommandId> {
         self.check_overload(role)?;
-        let device = arm_name(role);
+        // Named only on an error: no allocation on the way through.
+        let device = || arm_name(role);
         let slot = self.arm_slot(role)?;
         if slot.active.is_some() {
             return Err(SafetyError::refused(
-                device,
+                device(),
                 "a force task is running; release it before a move",
             ));
         }
         let q = JointVector::from_column_slice(target);
         slot.limits
             .check_joint_positions(&q)
-            .map_err(|e| SafetyError::device(device.clone(), e))?;
+            .map_err(|e| SafetyError::device(device(), e))?;
         let prof = JointProfile::new(velocity_scaling, acceleration_scaling);
-        prof.check()
-            .map_err(|e| SafetyError::device(device.clone(), e))?;
+        prof.check().map_err(|e| SafetyError::device(device(), e))?;
+        self.commands += 1;
+        let slot = self.arm_slot(role)?;
         slot.arm
             .move_joints(&q, &prof)
-            .map_err(|e| SafetyError::device(format!("{device} joint move"), e))
+            .map_err(|e| SafetyError::device(format!("{} joint move", device()), e))
     }
 
     /// One servo setpoint. Refused during a force task (the host servoes then), outside the
@@ -394,23 +402,24 @@ impl Cell {
     pub fn arm_servo(&mut self, role: &str, setpoint: &Pose) -> SafetyResult<()> {
         self.check_overload(role)?;
         let period = self.control_period.as_secs_f64();
-        let device = arm_name(role);
+        // Named only on an error: no allocation on the way through.
+        let device = || arm_name(role);
         let slot = self.arm_slot(role)?;
         if slot.active.is_some() {
             return Err(SafetyError::refused(
-                device,
+                device(),
                 "the force controller owns the servo stream",
             ));
         }
-        slot.workspace.check(&device, setpoint)?;
+        slot.workspace.check(device, setpoint)?;
         let current = slot
             .arm
             .tool_pose()
-            .map_err(|e| SafetyError::device(format!("{device} tool pose"), e))?;
+            .map_err(|e| SafetyError::device(format!("{} tool pose", device()), e))?;
         let v = (setpoint.translation.vector - current.translation.vector).norm() / period;
         if v > slot.limits.max_linear_speed {
             return Err(SafetyError::LimitExceeded {
-                device,
+                device: device(),
                 what: "the servo step's speed (m/s)".into(),
                 value: v,
                 limit: slot.limits.max_linear_speed,
@@ -419,7 +428,7 @@ impl Cell {
         }
         slot.arm
             .servo_cartesian(setpoint)
-            .map_err(|e| SafetyError::device(format!("{device} servo"), e))
+            .map_err(|e| SafetyError::device(format!("{} servo", device()), e))
     }
 
     pub fn arm_status(
@@ -447,6 +456,12 @@ impl Cell {
         self.arm_ref(role)
             .ok()
             .and_then(|s| s.host_stop_reason.clone())
+    }
+
+    /// Motion, gripper and force-task commands the cell has accepted so far (a new command is
+    /// an event, not steady state: a driver may allocate its bookkeeping for it).
+    pub fn commands_issued(&self) -> u64 {
+        self.commands
     }
 
     /// How old the F/T readings and tracked poses were when used, so far.
@@ -535,6 +550,7 @@ impl Cell {
             .check(w, v, f)
             .map_err(|e| SafetyError::device(device.clone(), e))?;
         let result = g.move_to(w, v, f);
+        self.commands += 1;
         result.map_err(|e| self.gripper_link_fault(role, format!("{device} move"), e))
     }
 

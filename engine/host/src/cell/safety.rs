@@ -133,17 +133,18 @@ impl Workspace {
         }
     }
 
-    /// Refuses a non-finite pose or one outside the box.
-    pub fn check(&self, device: &str, p: &Pose) -> SafetyResult<()> {
+    /// Refuses a non-finite pose or one outside the box. `device` names the device for the
+    /// error, built only on an error (this runs on servo setpoints: no allocation).
+    pub fn check(&self, device: impl FnOnce() -> String, p: &Pose) -> SafetyResult<()> {
         let v = p.translation.vector;
         if !v.iter().all(|x| x.is_finite()) {
-            return Err(SafetyError::bad(device, "target is not a finite pose"));
+            return Err(SafetyError::bad(device(), "target is not a finite pose"));
         }
         if self.contains(&v) {
             Ok(())
         } else {
             Err(SafetyError::OutsideWorkspace {
-                device: device.into(),
+                device: device(),
                 position: [v.x, v.y, v.z],
                 min: self.min.into(),
                 max: self.max.into(),

@@ -17,6 +17,11 @@ pub struct LoopStats {
     /// The longest time between two cycle starts.
     pub max_gap: Duration,
     gaps: LatencyHistogram,
+    /// Per cycle: the wait for the cell's lock (held by a leaf's call on the tree thread).
+    pub lock_wait: LatencyHistogram,
+    /// Per cycle: the work under the lock (the cell's step: every device read, controller
+    /// update and servo command).
+    pub work: LatencyHistogram,
 }
 
 impl LoopStats {
@@ -28,6 +33,8 @@ impl LoopStats {
             max_consecutive_missed: 0,
             max_gap: Duration::ZERO,
             gaps: LatencyHistogram::new(),
+            lock_wait: LatencyHistogram::new(),
+            work: LatencyHistogram::new(),
         }
     }
 
@@ -44,7 +51,7 @@ impl LoopStats {
 
     /// One line for a run summary.
     pub fn summary(&self) -> String {
-        format!(
+        let mut line = format!(
             "{} cycles at {:.3} ms: gap p50 {:.3} ms, p99 {:.3} ms, max {:.3} ms; {} missed deadlines (longest run {})",
             self.cycles,
             self.period.as_secs_f64() * 1e3,
@@ -53,7 +60,18 @@ impl LoopStats {
             self.max_gap.as_secs_f64() * 1e3,
             self.missed,
             self.max_consecutive_missed
-        )
+        );
+        let ms = |d: Duration| d.as_secs_f64() * 1e3;
+        if self.work.count() > 0 {
+            line += &format!(
+                "; cell lock wait p99 {:.3} ms, max {:.3} ms; step p99 {:.3} ms, max {:.3} ms",
+                ms(self.lock_wait.quantile(0.99)),
+                ms(self.lock_wait.max()),
+                ms(self.work.quantile(0.99)),
+                ms(self.work.max())
+            );
+        }
+        line
     }
 }
 

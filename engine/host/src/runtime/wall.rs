@@ -174,7 +174,12 @@ fn force_loop(
             consecutive = 0;
         }
         world.advance(period);
+        // Timed on the monotonic clock, not the injected one: these are diagnostics of this
+        // thread (what makes a cycle late), whatever clock the cell runs on.
+        let asked = std::time::Instant::now();
         let mut c = lock_cell(cell);
+        let locked = std::time::Instant::now();
+        stats.lock_wait.record(locked - asked);
         c.count_deadline_misses(missed_now);
         if consecutive > cfg.max_consecutive_misses && !latched {
             latched = true;
@@ -185,6 +190,8 @@ fn force_loop(
             ));
         }
         c.step(now);
+        drop(c);
+        stats.work.record(locked.elapsed());
     }
     stats
 }
