@@ -94,13 +94,20 @@ pub fn print_primitives(set: &PluginSet) {
             out!("    {}", p.doc);
         }
         for port in &p.ports {
+            // What the port accepts beyond its type: the same constraints the loader checks.
+            let accepts = port.constraints.describe();
             out!(
-                "    {:<18} {:<6} {:<8} {:<22} {}",
+                "    {:<18} {:<6} {:<8} {:<22} {}{}",
                 port.name,
                 format!("{:?}", port.direction).to_lowercase(),
                 format!("{:?}", port.ty).to_lowercase(),
                 bt_host::PrimitiveInfo::default_text(port),
-                port.doc
+                port.doc,
+                if accepts.is_empty() {
+                    String::new()
+                } else {
+                    format!(" [{accepts}]")
+                }
             );
         }
     }

@@ -23,13 +23,19 @@ pub fn print_kinds(registry: &Registry) {
                 bt_core::PortDefault::Literal(l) => format!("default {l:?}"),
                 bt_core::PortDefault::Key(k) => format!("default {{{k}}}"),
             };
+            let accepts = p.constraints.describe();
             out!(
-                "    {:<16} {:<6} {:<14} {:<22} {}",
+                "    {:<16} {:<6} {:<14} {:<22} {}{}",
                 p.name,
                 p.direction.as_str(),
                 p.ty.name(),
                 default,
-                p.doc
+                p.doc,
+                if accepts.is_empty() {
+                    String::new()
+                } else {
+                    format!(" [{accepts}]")
+                }
             );
         }
     }

@@ -1,7 +1,7 @@
 //! Node kinds: the built-in controls, decorators and leaves, plus registered leaf kinds.
 
 use crate::leaf::LeafFactory;
-use crate::ports::{PortDefault, PortSpec};
+use crate::ports::{PortConstraints, PortDefault, PortSpec};
 use crate::value::{Literal, ScalarType, Value, ValueType};
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -341,18 +341,18 @@ fn builtin_kinds() -> Vec<NodeKind> {
         k("ForceFailure", B::ForceFailure, N::Decorator, C::Exactly(1), vec![],
           "Turns a finished child's result into failure."),
         k("Repeat", B::Repeat, N::Decorator, C::Exactly(1), vec![
-            PortSpec::input("num_cycles", ValueType::INT).doc("successes to repeat; -1 repeats forever"),
+            PortSpec::input("num_cycles", ValueType::INT).constraints(PortConstraints::NONE.min(-1.0)).doc("successes to repeat; -1 repeats forever"),
           ], "Repeats the child until it has succeeded num_cycles times; fails on its first failure."),
         k("RetryUntilSuccessful", B::RetryUntilSuccessful, N::Decorator, C::Exactly(1), vec![
-            PortSpec::input("num_attempts", ValueType::INT).doc("attempts before failing; -1 retries forever"),
+            PortSpec::input("num_attempts", ValueType::INT).constraints(PortConstraints::NONE.min(-1.0)).doc("attempts before failing; -1 retries forever"),
           ], "Re-runs a failing child up to num_attempts times."),
         k("KeepRunningUntilFailure", B::KeepRunningUntilFailure, N::Decorator, C::Exactly(1), vec![],
           "Restarts the child after each success; fails when it fails."),
         k("Timeout", B::Timeout, N::Decorator, C::Exactly(1), vec![
-            PortSpec::input("msec", ValueType::INT).doc("time limit in milliseconds of the injected clock"),
+            PortSpec::input("msec", ValueType::INT).constraints(PortConstraints::NONE.non_negative()).doc("time limit in milliseconds of the injected clock"),
           ], "Halts the child and fails once it has run for msec."),
         k("Delay", B::Delay, N::Decorator, C::Exactly(1), vec![
-            PortSpec::input("delay_msec", ValueType::INT).doc("wait before the first tick of the child, in ms"),
+            PortSpec::input("delay_msec", ValueType::INT).constraints(PortConstraints::NONE.non_negative()).doc("wait before the first tick of the child, in ms"),
           ], "Waits delay_msec (injected clock), then ticks the child."),
         k("RunOnce", B::RunOnce, N::Decorator, C::Exactly(1), vec![
             PortSpec::input("then_skip", ValueType::BOOL).default(Literal::Bool(true))
@@ -366,7 +366,7 @@ fn builtin_kinds() -> Vec<NodeKind> {
         k("AlwaysSuccess", B::AlwaysSuccess, N::Action, C::None, vec![], "Succeeds."),
         k("AlwaysFailure", B::AlwaysFailure, N::Action, C::None, vec![], "Fails."),
         k("Sleep", B::Sleep, N::Action, C::None, vec![
-            PortSpec::input("msec", ValueType::INT).doc("how long to run, in ms of the injected clock"),
+            PortSpec::input("msec", ValueType::INT).constraints(PortConstraints::NONE.non_negative()).doc("how long to run, in ms of the injected clock"),
           ], "Runs for msec, then succeeds."),
         k("SetBlackboard", B::SetBlackboard, N::Action, C::None, vec![
             PortSpec::output("output_key", ValueType::Any).doc("the {key} to write"),

@@ -152,3 +152,46 @@ fn the_schema_carries_the_constraints() {
     );
     assert!(!ty["enum"].as_array().unwrap().contains(&"poze".into()));
 }
+
+/// The built-ins declare their ranges as data too: a negative duration or count is a located
+/// load error, and the schema carries the bound.
+#[test]
+fn builtin_durations_and_counts_have_declared_ranges() {
+    let cases = [
+        ("Sleep: {msec: -5}", "must be >= 0, found -5"),
+        (
+            "Timeout: {msec: -1, children: [{AlwaysSuccess: {}}]}",
+            "must be >= 0, found -1",
+        ),
+        (
+            "Delay: {delay_msec: -3, children: [{AlwaysSuccess: {}}]}",
+            "must be >= 0, found -3",
+        ),
+        (
+            "Repeat: {num_cycles: -2, children: [{AlwaysSuccess: {}}]}",
+            "must be >= -1, found -2",
+        ),
+        (
+            "RetryUntilSuccessful: {num_attempts: -7, children: [{AlwaysSuccess: {}}]}",
+            "must be >= -1, found -7",
+        ),
+    ];
+    for (node, want) in cases {
+        let text = format!("trees:\n  Main:\n    root:\n      {node}\n");
+        let d = match load_str(&text, "t.yaml", &Registry::with_builtins()) {
+            Ok(_) => panic!("expected an error for `{node}`"),
+            Err(d) => d,
+        };
+        let text = bt_yaml::render(&d);
+        assert!(text.contains(want), "{node}: {text}");
+        assert!(
+            text.contains("t.yaml:4:"),
+            "located on the node's line: {text}"
+        );
+    }
+    let schema = serde_json::to_string(&tree_schema(&Registry::with_builtins())).unwrap();
+    assert!(
+        schema.contains("\"minimum\":-1"),
+        "Repeat's bound in the schema"
+    );
+}

@@ -37,35 +37,6 @@ impl Builder<'_> {
                     }
                 }
             }
-            Builtin::Repeat
-            | Builtin::RetryUntilSuccessful
-            | Builtin::Timeout
-            | Builtin::Delay
-            | Builtin::Sleep => {
-                let (port, min) = match b {
-                    Builtin::Repeat => ("num_cycles", -1),
-                    Builtin::RetryUntilSuccessful => ("num_attempts", -1),
-                    Builtin::Timeout => ("msec", 0),
-                    Builtin::Delay => ("delay_msec", 0),
-                    _ => ("msec", 0),
-                };
-                if let Some(PortBinding::Literal(Value::Int(v))) = binding(self, 0)
-                    && v < min
-                {
-                    let what = if min == -1 {
-                        "-1 (forever) or more"
-                    } else {
-                        "0 or more"
-                    };
-                    self.err(
-                        def,
-                        &path,
-                        Some(port),
-                        format!("`{port}: {v}` is not valid"),
-                        Some(format!("use {what}")),
-                    );
-                }
-            }
             Builtin::Scripted => {
                 if let Some(PortBinding::Literal(Value::List(items))) = binding(self, 0) {
                     let mut statuses = Vec::new();
