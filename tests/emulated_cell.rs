@@ -76,12 +76,27 @@ impl Ran {
 fn run_pin_insertion(trigger: Option<(&'static str, Fault)>) -> (EmulatedCell, Ran) {
     let emulated = EmulatedCell::start(SimCell::paper(1), &ServePlan::ephemeral())
         .expect("the emulators bind");
-    // As in real_drivers.rs: on a loaded test machine a slvMove reply can take longer than a
-    // controller's 16 ms (the emulator's thread is not scheduled), which would end the stream.
-    let text = emulated.cell_file().replace(
-        "arm: {bcap: {",
-        "arm: {bcap: {slave_call_timeout_ms: 250, stale_after_ms: 500, ",
-    );
+    // These tests are about the protocols and the drills, not deadlines: a shared 2-core test
+    // machine deschedules a thread for 20-130 ms now and then (docs/results.md), which would
+    // end a slvMove stream (16 ms) or trip a staleness watchdog (50 ms) in a healthy run. So
+    // every bound is set above such a stall; the drills' faults are permanent and still trip
+    // them. engine/cell/tests/runtime.rs and tests/real_drivers.rs test the tight bounds.
+    let text = emulated
+        .cell_file()
+        .replace(
+            "arm: {bcap: {",
+            "arm: {bcap: {slave_call_timeout_ms: 250, stale_after_ms: 500, ",
+        )
+        .replace("ft: {netft: {", "ft: {netft: {stale_after_ms: 300, ")
+        .replace(
+            "gripper: {robotiq: {",
+            "gripper: {robotiq: {stale_after_ms: 1000, ",
+        )
+        .replace(
+            "tracker: {natnet: {",
+            "tracker: {natnet: {stale_after_ms: 500, ",
+        )
+        + "runtime: {ft_stale_ms: 300, arm_stale_ms: 500, gripper_stale_ms: 1000, tracker_stale_ms: 500}\n";
     let file = CellFile::parse(&text, "emulated.yaml").unwrap_or_else(|e| panic!("{e}\n{text}"));
     assert!(file.has_hardware(), "every device is a real driver");
     let mut built = file.build(1).unwrap_or_else(|e| panic!("{e}"));
@@ -223,7 +238,7 @@ fn drill_the_ft_stream_cut_during_a_slide() {
     let ran = drill(
         "detect_first_edge",
         Fault::FtStreamCut { side: Side::Left },
-        "F/T sensor `left`: the stream is stale",
+        "protective stop on `left`: F/T sensor `left`:",
         true,
     );
     // The slide had started: the fault came mid-primitive, not before it.

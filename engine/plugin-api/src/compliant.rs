@@ -6,10 +6,6 @@
 use crate::abi::{BtForceLimits, BtStopKind};
 use crate::math::{Pose, Quat, Vec3};
 use crate::primitive::{ForceState, PrimitiveContext, SensorStatus};
-use std::time::Duration;
-
-/// An F/T reading older than this is a stale stream.
-pub const MAX_READING_AGE: Duration = Duration::from_millis(50);
 
 /// The task frame whose +z is `-axis`, so a setpoint `-f` on z pushes with `f` along `axis`.
 pub fn frame_for_axis(axis: Vec3) -> Pose {
@@ -44,7 +40,8 @@ pub fn force_limits(approach_speed: f64, travel: f64) -> BtForceLimits {
     }
 }
 
-/// Checks the arm's F/T sensor: an error, saturation or a stale stream is a failure message.
+/// Checks the arm's F/T sensor: an error (a stale reading is one: the host refuses it),
+/// saturation or a stream the driver calls stale is a failure message.
 pub fn check_sensor(ctx: &PrimitiveContext<'_>, arm: &str) -> Result<(), String> {
     let r = ctx
         .ft(arm)
@@ -66,13 +63,8 @@ pub fn check_sensor(ctx: &PrimitiveContext<'_>, arm: &str) -> Result<(), String>
         }
         SensorStatus::Stale => return Err("F/T sensor stream is stale".into()),
     }
-    let age = ctx.now().saturating_sub(r.stamp);
-    if age > MAX_READING_AGE {
-        return Err(format!(
-            "F/T sensor stream is stale: the last reading is {} ms old",
-            age.as_millis()
-        ));
-    }
+    // The reading's age is the host's to judge, with the cell's bound (`runtime.ft_stale_ms`):
+    // a read older than that is an error above, and the role's protective stop has latched.
     Ok(())
 }
 

@@ -92,7 +92,12 @@ fn saturated_sensor_fails() {
         Trigger::At(Duration::from_millis(500)),
         SensorFault::Saturated(AxisMask::FZ),
     );
-    fails_with(&mut h, node(500), "F/T sensor saturated on fz");
+    // The host refuses the reading and latches the role's protective stop, naming the axis.
+    fails_with(
+        &mut h,
+        node(500),
+        "protective stop on `left`: F/T sensor `left` saturated on fz",
+    );
     assert!(force_released(&h));
 }
 
@@ -112,7 +117,13 @@ fn frozen_sensor_stream_fails() {
     let (mock, mut h) = host();
     mock.ft(Side::Left)
         .inject(Trigger::At(Duration::from_millis(500)), SensorFault::Frozen);
-    fails_with(&mut h, node(500), "F/T sensor stream is stale");
+    // Stale by the cell's bound (runtime.ft_stale_ms, 50 ms by default), judged by the host.
+    fails_with(
+        &mut h,
+        node(500),
+        "protective stop on `left`: F/T sensor `left`: the latest reading is",
+    );
+    assert!(force_released(&h));
 }
 
 #[test]
@@ -297,4 +308,28 @@ fn a_host_stop_names_its_reason_on_the_leaf() {
         "the host stopped the force task on `left`: commanded pose",
     );
     assert!(force_released(&h));
+}
+
+/// The staleness bound is the cell's, stated once (`runtime.ft_stale_ms`), not a constant in
+/// the primitive: at 200 ms, a reading 60 ms old is still used and one 201 ms old is refused.
+#[test]
+fn the_cells_staleness_bound_is_the_one_that_applies() {
+    let (mock, mut h) = host();
+    {
+        let mut c = bt_host::lock_cell(&h.cell);
+        let mut s = c.staleness();
+        s.ft = Duration::from_millis(200);
+        c.set_staleness(s);
+    }
+    mock.ft(Side::Left)
+        .inject(Trigger::At(Duration::from_millis(500)), SensorFault::Frozen);
+    let (out, ev) = h.run_node(node(500));
+    assert_eq!(out.status, Status::Failure);
+    let errs = TestHost::errors(&ev);
+    assert!(
+        errs.iter().any(|e| e.contains("(limit 200 ms)")),
+        "{errs:?}"
+    );
+    // It ran on for the 200 ms the cell allows, not 50.
+    assert!(out.time >= Duration::from_millis(700), "{:?}", out.time);
 }

@@ -601,10 +601,36 @@ impl Cell {
 
     // ---- sensors, tracker ----
 
+    /// A wrist sensor's reading for a primitive. On an arm's role the watchdog's judgement
+    /// applies here too, with the cell's staleness bound (`runtime.ft_stale_ms`): a stale,
+    /// saturated or failed reading latches the role's protective stop at once and is an error,
+    /// so a primitive never acts on it and never needs a bound of its own.
     pub fn ft_read(&mut self, role: &str) -> SafetyResult<driver_api::WrenchReading> {
-        self.ft(role)?
-            .read()
-            .map_err(|e| SafetyError::device(format!("F/T sensor `{role}`"), e))
+        let reading = self.ft(role)?.read();
+        if let Some(k) = self.arms.iter().position(|a| a.role == role)
+            && let Some(why) = self.ft_problem(role, self.clock.now(), &reading)
+        {
+            let age = reading
+                .as_ref()
+                .map(|r| self.clock.now().saturating_sub(r.stamp))
+                .unwrap_or_default();
+            if self.arms[k].overload.is_none() {
+                self.latch(k, why.clone());
+            }
+            return Err(SafetyError::device(
+                format!("F/T sensor `{role}`"),
+                match reading {
+                    Err(e) => e,
+                    Ok(r) => match r.status {
+                        driver_api::SensorStatus::Saturated(axes) => {
+                            driver_api::DeviceError::Saturated { axes }
+                        }
+                        _ => driver_api::DeviceError::StaleData { age },
+                    },
+                },
+            ));
+        }
+        reading.map_err(|e| SafetyError::device(format!("F/T sensor `{role}`"), e))
     }
 
     /// Tares the wrist sensor of `role` (the tool must be in free space).

@@ -52,23 +52,20 @@ impl Cell {
         self.staleness
     }
 
-    /// Checks the devices of arm `k` with this step's F/T reading, and latches a protective
-    /// stop on the first problem found.
-    pub(crate) fn watch_arm(
-        &mut self,
-        k: usize,
+    /// What is wrong with a wrist sensor's reading, if anything: a failed read, saturation, a
+    /// stream the driver calls stale, or a reading older than the cell's `ft` staleness. One
+    /// judgement for the watchdog and for a primitive's read ([`Cell::ft_read`]).
+    pub(crate) fn ft_problem(
+        &self,
+        role: &str,
         now: Duration,
-        reading: Option<&Result<WrenchReading, DeviceError>>,
-    ) {
-        if self.arms[k].overload.is_some() {
-            return;
-        }
-        let role = &self.arms[k].role;
-        let why = match reading {
-            Some(Err(e)) => Some(format!("F/T sensor `{role}`: read failed: {e}")),
-            Some(Ok(r)) => match r.status {
+        reading: &Result<WrenchReading, DeviceError>,
+    ) -> Option<String> {
+        match reading {
+            Err(e) => Some(format!("F/T sensor `{role}`: read failed: {e}")),
+            Ok(r) => match r.status {
                 SensorStatus::Saturated(axes) => Some(format!(
-                    "F/T sensor `{role}` saturated ({axes:?}): overload or collision"
+                    "F/T sensor `{role}` saturated on {axes}: overload or collision"
                 )),
                 SensorStatus::Stale => Some(format!(
                     "F/T sensor `{role}`: the stream is stale (the driver saw no data in time)"
@@ -82,8 +79,21 @@ impl Cell {
                 }
                 SensorStatus::Ok => None,
             },
-            None => None,
-        };
+        }
+    }
+
+    /// Checks the devices of arm `k` with this step's F/T reading, and latches a protective
+    /// stop on the first problem found.
+    pub(crate) fn watch_arm(
+        &mut self,
+        k: usize,
+        now: Duration,
+        reading: Option<&Result<WrenchReading, DeviceError>>,
+    ) {
+        if self.arms[k].overload.is_some() {
+            return;
+        }
+        let why = reading.and_then(|r| self.ft_problem(&self.arms[k].role, now, r));
         let why = why.or_else(|| {
             if !self.watchdog.steps.is_multiple_of(SLOW_EVERY) {
                 return None;
