@@ -16,8 +16,9 @@
 #   3. lift, move back 45 mm, contact, slide the other way (-y) to the second edge;
 #   4. the middle axis is half-way between the two edge poses (EdgeMidline, which also checks
 #      that they are 50 mm + 2 x 3.9 mm overshoot apart);
-#   5. scratch along the axis (+x) at 3 N until the pin drops into the hole, then insert it 12 mm
-#      at 5 N with zero lateral force. A missed hole or a jam is retried from the axis (3 tries).
+#   5. scratch along the axis (+x) at 3 N, compliant across it, in up to 5 lanes 0.5 mm apart,
+#      until the pin drops into the hole, then insert it 12 mm at 5 N with zero lateral force. A
+#      missed hole or a jam is retried from the axis (3 tries).
 # `strategy: direct` replaces 1-5 by the baseline: go over the *perceived* hole and push.
 trees:
   CompliantInsertion:
@@ -189,7 +190,11 @@ trees:
                         approach_speed: 0.01
                         max_travel: 0.025
                         hold_ms: 100
-                    # Scratch along the axis: the hole is 3-9 mm ahead.
+                    # Scratch along the axis: the hole is 3-9 mm ahead. Compliant across the
+                    # slide (0 N), so the rim draws the pin into a hole up to ~0.3 mm beside
+                    # the line; and in 5 lanes 0.5 mm apart (0, +-0.5, +-1 mm), slid back and
+                    # forth, for a hole up to ~1.2 mm off the measured axis (holes drilled off
+                    # the midline, an axis estimate off by a fraction of a mm).
                     - SlideExplore:
                         name: find_hole
                         taxonomy: 16
@@ -200,7 +205,10 @@ trees:
                         speed: 0.006
                         event: hole
                         hole_depth: 0.001
-                        max_distance: 0.02
+                        max_distance: 0.014
+                        lateral_compliance: true
+                        lanes: 5
+                        lane_spacing: 0.0005
                     # f = [0, 0, -5 N], zero force across: 12 mm more (13 of the 15 mm).
                     - Insert:
                         name: insert

@@ -11,6 +11,15 @@
 //!   drops the slide pauses and the force controller lets the tool sink; if the force comes back
 //!   before the depth (a scratch, not a hole) the slide resumes.
 //!
+//! With `lateral_compliance`, the in-plane axis across the slide is force-controlled at 0 N: the
+//! tool follows whatever pushes it sideways, so a pin that passes beside a hole is drawn into
+//! it by the rim (the paper's compliant mode). With `lanes` > 1 a slide that reaches
+//! `max_distance` without its event shifts across by `lane_spacing` (staying in contact) and
+//! slides back, then to the other side, and so on (lanes at 0, +p, −p, +2p, ...): a
+//! boustrophedon that covers a band `lanes · lane_spacing` wide instead of a line. With lateral
+//! compliance, each lane captures a hole whose centre is within about the pin's edge radius of
+//! it, so the spacing should be about twice that.
+//!
 //! Writes where the event happened (`event_pose`, `event_position`, arm base frame) and how far
 //! it slid (`distance`). Fails if it slides `max_distance` without the event, on `timeout_ms`, an
 //! F/T sensor error, saturation or stale stream, `force_limit`, or a controller or host safety
@@ -23,6 +32,9 @@ use bt_plugin_api::compliant::{check_sensor, force_limits as limits, make_safe, 
 use bt_plugin_api::prelude::*;
 use bt_plugin_api::stateful::{self, StatefulAction};
 use std::time::Duration;
+
+/// A lane shift has arrived within this of the lane's offset, m.
+const LANE_ARRIVAL: f64 = 5e-5;
 
 /// The slide-explore primitive.
 #[derive(Debug, Default)]
@@ -45,6 +57,8 @@ enum Phase {
     Sliding { n0: f64, s0: f64 },
     /// Hole search: the force dropped, the slide is paused while the tool sinks.
     Probing { n0: f64, s0: f64 },
+    /// Between lanes: moving across (in contact) to the lateral offset `to` of the next lane.
+    Shifting { n0: f64, to: f64 },
 }
 
 /// The state of a running action, between ticks.
@@ -53,8 +67,12 @@ pub struct Run {
     arm: String,
     event: Event,
     force: f64,
-    dir: Vec3,
-    twist: [f64; 6],
+    speed: f64,
+    lanes: i64,
+    lane_spacing: f64,
+    /// The lane being slid (0-based) and its direction along the task frame's x (±1).
+    lane: i64,
+    sign: f64,
     edge_fraction: f64,
     edge_drop: f64,
     hole_depth: f64,
@@ -62,6 +80,19 @@ pub struct Run {
     timeout_ms: i64,
     deadline: Duration,
     phase: Phase,
+}
+
+impl Run {
+    /// The reference twist while sliding the current lane (task frame).
+    fn twist(&self) -> [f64; 6] {
+        [self.sign * self.speed, 0.0, 0.0, 0.0, 0.0, 0.0]
+    }
+
+    /// Lane `k`'s offset across the line: 0, +p, −p, +2p, −2p, ...
+    fn lane_offset(&self, k: i64) -> f64 {
+        let step = ((k + 1) / 2) as f64 * self.lane_spacing;
+        if k % 2 == 1 { step } else { -step }
+    }
 }
 
 impl SlideExplore {
@@ -125,6 +156,9 @@ impl StatefulAction for SlideExplore {
         let approach_speed = ctx.input_f64("approach_speed").map_err(e)?;
         let force_limit = ctx.input_f64("force_limit").map_err(e)?;
         let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
+        let lateral_compliance = ctx.input_bool("lateral_compliance").map_err(e)?;
+        let lanes = ctx.input_i64("lanes").map_err(e)?;
+        let lane_spacing = ctx.input_f64("lane_spacing").map_err(e)?;
         // The sliding direction lies in the task frame's x-y plane.
         let planar = Vec3::new(direction.x, direction.y, 0.0);
         if !(planar.is_finite() && planar.norm() > 1e-9) {
@@ -146,9 +180,15 @@ impl StatefulAction for SlideExplore {
             let base = ctx.arm(&arm).base_pose().map_err(e)?;
             (base.inverse() * tracked.pose).orientation
         };
-        let mut task = ForceTask::new(Pose::new(Vec3::ZERO, rotation))
+        // The task frame turned about its normal so that its x is the sliding direction: then
+        // y is across the slide, the axis `lateral_compliance` frees and lanes shift along.
+        let heading = Quat::from_axis_angle(Vec3::new(0.0, 0.0, 1.0), dir.y.atan2(dir.x));
+        let mut task = ForceTask::new(Pose::new(Vec3::ZERO, rotation * heading))
             .force(2, -force)
             .force_limit(force_limit);
+        if lateral_compliance {
+            task = task.force(1, 0.0);
+        }
         task.limits = limits(approach_speed, 0.02);
         ctx.force(&arm)
             .start(&task)
@@ -165,8 +205,11 @@ impl StatefulAction for SlideExplore {
             arm,
             event,
             force,
-            dir,
-            twist: [speed * dir.x, speed * dir.y, 0.0, 0.0, 0.0, 0.0],
+            speed,
+            lanes,
+            lane_spacing,
+            lane: 0,
+            sign: 1.0,
             edge_fraction,
             edge_drop,
             hole_depth,
@@ -192,7 +235,7 @@ impl StatefulAction for SlideExplore {
         let d = &s.displacement;
         // Along the normal, into the surface; along the sliding direction.
         let normal = -d[2];
-        let along = d[0] * r.dir.x + d[1] * r.dir.y;
+        let along = d[0];
         let fn_ = -s.contact_wrench[2];
         let low = fn_ < r.edge_fraction * r.force;
         let timed_out = ctx.now() >= r.deadline;
@@ -200,7 +243,7 @@ impl StatefulAction for SlideExplore {
             Phase::Contacting => {
                 if s.in_contact() && (fn_ - r.force).abs() <= 0.2 * r.force {
                     ctx.force(&r.arm)
-                        .set_velocity(r.twist)
+                        .set_velocity(r.twist())
                         .map_err(|e| format!("slide refused: {e}"))?;
                     r.phase = Phase::Sliding {
                         n0: normal,
@@ -214,8 +257,33 @@ impl StatefulAction for SlideExplore {
                 }
                 Ok(Status::Running)
             }
+            Phase::Shifting { n0, to } => {
+                let off = to - d[1];
+                if off.abs() <= LANE_ARRIVAL {
+                    r.sign = -r.sign;
+                    ctx.force(&r.arm)
+                        .set_velocity(r.twist())
+                        .map_err(|e| format!("slide refused: {e}"))?;
+                    r.phase = Phase::Sliding { n0, s0: along };
+                } else {
+                    // Proportional, so the shift settles on the lane instead of overshooting.
+                    let v = (off / 0.05).clamp(-r.speed, r.speed);
+                    ctx.force(&r.arm)
+                        .set_velocity([0.0, v, 0.0, 0.0, 0.0, 0.0])
+                        .map_err(|e| format!("lane shift refused: {e}"))?;
+                }
+                if timed_out {
+                    return Err(format!(
+                        "timed out after {} ms, shifting to lane {} of {}",
+                        r.timeout_ms,
+                        r.lane + 1,
+                        r.lanes
+                    ));
+                }
+                Ok(Status::Running)
+            }
             Phase::Sliding { n0, s0 } | Phase::Probing { n0, s0 } => {
-                let slid = along - s0;
+                let slid = r.sign * (along - s0);
                 let drop = normal - n0;
                 match (r.event, r.phase) {
                     (Event::Edge, _) => {
@@ -250,15 +318,33 @@ impl StatefulAction for SlideExplore {
                         }
                         if !low {
                             ctx.force(&r.arm)
-                                .set_velocity(r.twist)
+                                .set_velocity(r.twist())
                                 .map_err(|e| format!("slide refused: {e}"))?;
                             r.phase = Phase::Sliding { n0, s0 };
                         }
                     }
                 }
-                if slid >= r.max_distance {
+                if slid >= r.max_distance && matches!(r.phase, Phase::Sliding { .. }) {
+                    if r.lane + 1 < r.lanes {
+                        r.lane += 1;
+                        let to = r.lane_offset(r.lane);
+                        ctx.force(&r.arm)
+                            .set_velocity([0.0; 6])
+                            .map_err(|e| format!("pause refused: {e}"))?;
+                        r.phase = Phase::Shifting { n0, to };
+                        return Ok(Status::Running);
+                    }
+                    let band = if r.lanes > 1 {
+                        format!(
+                            " in each of {} lanes {:.2} mm apart",
+                            r.lanes,
+                            mm(r.lane_spacing)
+                        )
+                    } else {
+                        String::new()
+                    };
                     return Err(format!(
-                        "no {} within {:.1} mm of sliding",
+                        "no {} within {:.1} mm of sliding{band}",
                         if r.event == Event::Edge {
                             "edge"
                         } else {
@@ -299,6 +385,9 @@ impl Primitive for SlideExplore {
             .port(PortDecl::input("approach_speed", PortType::Float).default(0.002).positive().max(0.01).doc("speed towards the surface while not in contact, m/s, at most 0.01"))
             .port(PortDecl::input("force_limit", PortType::Float).default(15.0).positive().max(500.0).doc("fail if the force exceeds this, N"))
             .port(PortDecl::input("timeout_ms", PortType::Int).default(30_000i64).non_negative().doc("fail if no event after this long, ms"))
+            .port(PortDecl::input("lateral_compliance", PortType::Bool).default(false).doc("force-control the axis across the slide at 0 N, so a rim can draw the tool into a hole beside the line"))
+            .port(PortDecl::input("lanes", PortType::Int).default(1i64).min(1.0).max(21.0).doc("parallel passes before failing: lane k is offset 0, +p, -p, +2p, ... across the line, slid in alternate directions"))
+            .port(PortDecl::input("lane_spacing", PortType::Float).default(0.0005).positive().max(0.01).doc("distance p between lanes, m (about twice the lateral capture of a hole)"))
             .port(PortDecl::output("event_pose", PortType::Pose).doc("tool pose where the event happened (arm base frame)"))
             .port(PortDecl::output("event_position", PortType::Vec3).doc("tool position where the event happened (arm base frame)"))
             .port(PortDecl::output("distance", PortType::Float).doc("distance slid before the event, m"))

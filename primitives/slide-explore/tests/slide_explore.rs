@@ -283,3 +283,108 @@ trees:
         other => panic!("{other:?}"),
     }
 }
+
+/// A small pocket (0.4 mm radius) 0.8 mm beside the slide's line: a point tool finds it only
+/// from a lane within 0.4 mm of it.
+fn pocket_beside_the_line() -> WrenchScript {
+    let y0 = MockCell::home_pose().translation.y + 0.0008;
+    surface(move |x, y| {
+        if ((x - 0.365).powi(2) + (y - y0).powi(2)).sqrt() < 0.0004 {
+            top() - 0.01
+        } else {
+            top()
+        }
+    })
+}
+
+fn hole_search(lanes: i64) -> NodeDef {
+    slide()
+        .port("event", Literal::Str("hole".into()))
+        .port("max_distance", Literal::Float(0.03))
+        .port("lanes", Literal::Int(lanes))
+        .port("lane_spacing", Literal::Float(0.0005))
+}
+
+#[test]
+fn one_lane_misses_a_hole_beside_the_line() {
+    let (_mock, mut h) = host(pocket_beside_the_line());
+    fails_with(&mut h, hole_search(1), "no hole within 30.0 mm of sliding");
+    assert!(force_released(&h));
+}
+
+#[test]
+fn lanes_find_a_hole_beside_the_line_and_say_where() {
+    let (mock, mut h) = host(pocket_beside_the_line());
+    let (out, ev) = h.run_node(hole_search(3));
+    assert_eq!(out.status, Status::Success, "{:?}", TestHost::errors(&ev));
+    // Lane 1 is +0.5 mm, slid back towards -x: 0.3 mm from the pocket's centre.
+    let p = tool(&mock);
+    let y0 = MockCell::home_pose().translation.y;
+    assert!(
+        ((p.y - y0) - 0.0005).abs() < 0.0001,
+        "found from lane +0.5 mm: {} mm",
+        (p.y - y0) * 1e3
+    );
+    assert!((p.x - 0.365).abs() < 0.0004, "over the pocket: {}", p.x);
+    assert!(top() - p.z >= 0.001, "sank into it");
+    // Five lanes would have failed saying so; three were enough.
+    assert!(force_released(&h));
+}
+
+#[test]
+fn all_lanes_without_the_event_fail_naming_the_band() {
+    let (_mock, mut h) = host(stick_with_edge());
+    fails_with(
+        &mut h,
+        slide()
+            .port("event", Literal::Str("hole".into()))
+            .port("max_distance", Literal::Float(0.01))
+            .port("lanes", Literal::Int(3)),
+        "no hole within 10.0 mm of sliding in each of 3 lanes 0.50 mm apart",
+    );
+}
+
+/// A surface that pushes the tool sideways, towards y0 + 1 mm, with 2 N/mm (a rim's slope):
+/// with lateral compliance the tool goes there; without, the position axis holds the line.
+fn sideways_push() -> WrenchScript {
+    let y_rim = MockCell::home_pose().translation.y + 0.001;
+    WrenchScript::Custom(Box::new(move |i| {
+        let p = i.tool_pose.expect("coupled");
+        let t = p.translation.vector;
+        let pen = top() - t.z;
+        let fz = if pen > 0.0 { 1e4 * pen } else { 0.0 };
+        // The force on the tool is towards the rim while in contact; the sensor reads it.
+        let fy = if pen > 0.0 {
+            2000.0 * (y_rim - t.y)
+        } else {
+            0.0
+        };
+        Wrench::new(
+            p.rotation.inverse() * Vector3::new(0.0, fy, fz),
+            Vector3::zeros(),
+        )
+    }))
+}
+
+#[test]
+fn lateral_compliance_lets_the_tool_follow_a_sideways_push() {
+    let y0 = MockCell::home_pose().translation.y;
+    let node = |compliant: bool| {
+        slide()
+            .port("event", Literal::Str("hole".into()))
+            .port("max_distance", Literal::Float(0.01))
+            .port("lateral_compliance", Literal::Bool(compliant))
+    };
+    let (mock, mut h) = host(sideways_push());
+    let _ = h.run_node(node(false));
+    let stiff = tool(&mock).y - y0;
+    let (mock, mut h) = host(sideways_push());
+    let _ = h.run_node(node(true));
+    let compliant = tool(&mock).y - y0;
+    assert!(stiff.abs() < 0.0001, "position-controlled across: {stiff}");
+    assert!(
+        compliant > 0.0005,
+        "compliant across, drawn towards the rim: {} mm",
+        compliant * 1e3
+    );
+}
