@@ -348,9 +348,13 @@ impl<'r> Loader<'r> {
         if is_root && let Some(m) = &self.main_override {
             self.library.main = m.clone();
         } else if is_root {
-            self.library.main = match (&parsed.main, parsed.trees.len()) {
+            // Distinct names: a name written twice is its own error below, not a second tree.
+            let mut names: Vec<String> = parsed.trees.keys().cloned().collect();
+            names.sort();
+            names.dedup();
+            self.library.main = match (&parsed.main, names.len()) {
                 (Some(m), _) => m.clone(),
-                (None, 1) => parsed.trees.keys().next().cloned().unwrap_or_default(),
+                (None, 1) => names[0].clone(),
                 (None, n) => {
                     if n > 1 {
                         let src = self.sources_ref(file, vec![Seg::Key("trees".into())]);
@@ -363,7 +367,7 @@ impl<'r> Loader<'r> {
                             )
                             .help(Some(format!(
                                 "add `main: <name>` with one of: {}",
-                                parsed.trees.keys().cloned().collect::<Vec<_>>().join(", ")
+                                names.join(", ")
                             )));
                         self.diags.push(d);
                     }

@@ -111,6 +111,18 @@ fn a_utf8_byte_order_mark_is_accepted() {
     assert_eq!((d[0].line, d[0].col), (3, 11), "{}", d[0]);
 }
 
+/// Without `main:`, one name written twice is one error, not also "the file defines 2 trees".
+#[test]
+fn a_lone_tree_written_twice_is_one_error() {
+    let d = errors("trees:\n  Main:\n    root: AlwaysSuccess\n  Main:\n    root: AlwaysFailure\n");
+    assert_eq!(d.len(), 1, "{}", bt_yaml::render(&d));
+    assert!(
+        d[0].message.contains("tree `Main` is defined twice"),
+        "{}",
+        d[0]
+    );
+}
+
 #[test]
 fn two_trees_with_one_name_are_an_error_naming_both() {
     let d = errors(
