@@ -378,18 +378,32 @@ impl EmulatedCell {
             );
             let base = self.sim.base_pose(side);
             let b = base.translation.vector;
-            let _ = writeln!(out, "    base: {{xyz: [{}, {}, {}]}}", b.x, b.y, b.z);
+            let r = base.rotation.euler_angles();
+            let _ = writeln!(
+                out,
+                "    base: {{xyz: [{}, {}, {}], rpy: [{}, {}, {}]}}",
+                b.x, b.y, b.z, r.0, r.1, r.2
+            );
+            // The simulator's world box as the axis-aligned box around its corners in this
+            // arm's base frame (exact for the paper cell, whose bases are not rotated).
             let ws = &cfg.workspace;
-            // The simulator's box in this base frame (the bases are not rotated in the paper cell).
+            let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+            for i in 0..8 {
+                let corner = nalgebra::Point3::new(
+                    if i & 1 == 0 { ws.min[0] } else { ws.max[0] },
+                    if i & 2 == 0 { ws.min[1] } else { ws.max[1] },
+                    if i & 4 == 0 { ws.min[2] } else { ws.max[2] },
+                );
+                let p = base.inverse_transform_point(&corner);
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
             let _ = writeln!(
                 out,
                 "    workspace: {{min: [{}, {}, {}], max: [{}, {}, {}]}}",
-                ws.min[0] - b.x,
-                ws.min[1] - b.y,
-                ws.min[2] - b.z,
-                ws.max[0] - b.x,
-                ws.max[1] - b.y,
-                ws.max[2] - b.z
+                lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
             );
         }
         match find("devices.tracker") {
