@@ -5,8 +5,9 @@
 /// The exit codes, for `--help` and the README.
 const EXIT_CODES: &str = "Exit codes:
   0  the root succeeded, or was skipped (its guards skipped it, so nothing failed);
-     with --trials: every trial succeeded
-  1  the root failed; with --trials: a trial did not succeed
+     with --trials: every trial succeeded by the tree's verdict and the simulator's
+     truth (the `success` figure)
+  1  the root failed; with --trials: a trial failed or was misjudged
   2  invalid input (diagnostics on stderr)
   3  stopped before the root finished: --max-ticks (0 ticks nothing), Ctrl-C, SIGTERM or
      SIGHUP (the tree is halted and the summary printed; with --trials, of the trials done)";
@@ -30,6 +31,7 @@ mod run;
 mod signals;
 mod sinks;
 mod trials;
+mod truth;
 
 use anyhow::Context;
 use clap::{Parser, ValueEnum};

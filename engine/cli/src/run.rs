@@ -3,6 +3,7 @@
 use crate::sinks::{
     jsonl::JsonlSink, live::LiveView, stats::StatsSink, timeline::TimelineSink, trace::TraceSink,
 };
+use crate::truth::Truth;
 use crate::{Cli, ClockKind, signals};
 use anyhow::{Context, bail};
 use bt_core::event::Fanout;
@@ -330,7 +331,11 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
         bt_host::EndReason::Stopped => Some(signals::STOPPED_BY),
     };
 
-    if let Some(e) = events {
+    let truth = cell.sim.as_ref().map(Truth::of);
+    if let Some(mut e) = events {
+        if let Some(t) = &truth {
+            e.write_truth(ticks, now, t);
+        }
         e.finish().context("writing the events file")?;
     }
     if let Some(t) = trace.as_mut() {
@@ -390,12 +395,9 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
     };
     out!();
     out!("outcome    {label}");
-    if let Some(sim) = &cell.sim {
+    if let Some(t) = &truth {
         // The tree's verdict is its own; the simulator knows where the pin is.
-        match sim.pin_inserted() {
-            Some(h) => out!("truth      the pin is inserted in hole {h} and released (simulator)"),
-            None => out!("truth      the pin is not inserted in a hole (simulator)"),
-        }
+        out!("truth      {}", t.describe(" (simulator)"));
     }
     out!("cell       {}", cell.label);
     for (role, why) in bt_host::lock_cell(&cell.shared).protective_stops() {

@@ -2,6 +2,7 @@
 //! (fresh perception errors in the simulator), spread over the machine's cores.
 
 use crate::run::{Cell, apply_sets_to, run_guarded};
+use crate::truth::Truth;
 use crate::{Cli, plugins, signals};
 use bt_core::{Event, EventKind, EventMask, EventSink, Level, Status, TreeLibrary};
 use std::collections::BTreeMap;
@@ -11,17 +12,52 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 /// What one trial produced.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct TrialResult {
     pub seed: u64,
+    /// The tree's verdict: the root's status when the trial ended.
     pub status: Status,
-    pub time: Duration,
-    /// Why it failed: the first error a node reported, or the leaf that failed.
+    /// Task time: the simulated time at the end of the trial, in seconds.
+    pub time_s: f64,
+    /// Why the tree failed: the first error a node reported, or the leaf that failed.
     pub reason: Option<String>,
-    /// The simulator's ground truth at the end: the pin inserted in a hole and released.
-    /// `None` when the cell has no simulator to ask.
-    pub truth: Option<bool>,
+    /// The simulator's ground truth at the end; `None` when the cell has no simulator to ask.
+    pub truth: Option<Truth>,
 }
+
+impl TrialResult {
+    pub fn tree_succeeded(&self) -> bool {
+        self.status == Status::Success
+    }
+
+    /// The headline verdict: the tree and the ground truth both say success (on the tree's word
+    /// alone when no simulator judged the trial).
+    pub fn succeeded(&self) -> bool {
+        self.tree_succeeded() && self.truth.as_ref().is_none_or(Truth::succeeded)
+    }
+
+    /// The tree's verdict and the simulator's truth disagree.
+    pub fn misverdict(&self) -> bool {
+        self.truth
+            .as_ref()
+            .is_some_and(|t| t.succeeded() != self.tree_succeeded())
+    }
+
+    /// Why the trial is not a success, for the failure groups.
+    fn failure_reason(&self) -> String {
+        match &self.reason {
+            _ if self.tree_succeeded() => MISVERDICT_REASON.to_string(),
+            Some(r) => r.clone(),
+            None => String::new(),
+        }
+    }
+}
+
+/// The failure reason of a trial the tree called a success and the simulator did not.
+const MISVERDICT_REASON: &str =
+    "misverdict: the tree reported success, but the pin is not inserted and released (simulator)";
+/// Misverdicts listed with their seed (the smallest seeds); the rest are counted.
+pub const MISVERDICTS_LISTED: usize = 20;
 
 /// Successful trials' task times kept exactly up to this many, then in [`TimeDist`]'s bins.
 const EXACT_TIMES: usize = 100_000;
@@ -129,17 +165,25 @@ struct Group {
     example: String,
 }
 
-/// The running totals of a `--trials` run: memory does not grow with the number of trials.
+/// The running totals of a `--trials` run or a merge: memory does not grow with the number of
+/// trials.
 #[derive(Debug, Default)]
 pub struct Tally {
     pub completed: u64,
+    /// Successes by both the tree's verdict and the simulator's truth: the headline figure, and
+    /// the one the exit code uses.
     pub successes: u64,
+    /// Successes by the tree's own verdict.
+    pub tree_successes: u64,
     /// Trials the simulator judged a success (the pin inserted and released), of those it could
-    /// judge; and the trials where that disagrees with the tree's verdict.
+    /// judge.
     pub truth_successes: u64,
     pub truth_judged: u64,
-    pub disagreements: u64,
+    /// Trials where the tree's verdict and the truth disagree; the first of them by seed.
+    pub misverdicts: u64,
+    first_misverdicts: BTreeMap<u64, TrialResult>,
     pub sim_total: f64,
+    /// Task times of the successful trials (headline successes).
     pub times: TimeDist,
     groups: BTreeMap<String, Group>,
     /// Failures whose group came after [`MAX_GROUPS`] others.
@@ -149,18 +193,39 @@ pub struct Tally {
 impl Tally {
     pub fn add(&mut self, r: TrialResult) {
         self.completed += 1;
-        self.sim_total += r.time.as_secs_f64();
-        if let Some(inserted) = r.truth {
+        self.sim_total += r.time_s;
+        self.tree_successes += u64::from(r.tree_succeeded());
+        if let Some(t) = &r.truth {
             self.truth_judged += 1;
-            self.truth_successes += u64::from(inserted);
-            self.disagreements += u64::from(inserted != (r.status == Status::Success));
+            self.truth_successes += u64::from(t.succeeded());
         }
-        if r.status == Status::Success {
+        let succeeded = r.succeeded();
+        if succeeded {
             self.successes += 1;
-            self.times.add(r.time.as_secs_f64());
-            return;
+            self.times.add(r.time_s);
+        } else {
+            self.add_failure(&r);
         }
-        let reason = r.reason.unwrap_or_default();
+        if r.misverdict() {
+            self.misverdicts += 1;
+            // Keep the smallest seeds, so the list does not depend on the finishing order.
+            let full = self.first_misverdicts.len() >= MISVERDICTS_LISTED;
+            if !full
+                || self
+                    .first_misverdicts
+                    .last_key_value()
+                    .is_some_and(|(&s, _)| r.seed < s)
+            {
+                self.first_misverdicts.insert(r.seed, r);
+                if full {
+                    self.first_misverdicts.pop_last();
+                }
+            }
+        }
+    }
+
+    fn add_failure(&mut self, r: &TrialResult) {
+        let reason = r.failure_reason();
         let key = reason_group(&reason);
         let full = self.groups.len() >= MAX_GROUPS;
         match self.groups.get_mut(&key) {
@@ -181,6 +246,107 @@ impl Tally {
                 );
             }
             None => self.other_failures += 1,
+        }
+    }
+
+    /// The figures of a summary: success (both agree), the tree's verdict, the truth, the
+    /// misverdicts with their seeds, and the task times.
+    pub fn print_figures(&mut self) {
+        let rate = |k: u64, n: u64| format!("{k}/{n} = {:.1}%", 100.0 * k as f64 / n.max(1) as f64);
+        let ci = |k: u64, n: u64| {
+            let (lo, hi) = wilson_95(k, n);
+            format!("95% CI {:.1}-{:.1}%", 100.0 * lo, 100.0 * hi)
+        };
+        let judged_by = if self.truth_judged == 0 {
+            "by the tree's verdict alone: no simulator judged these trials".to_string()
+        } else if self.truth_judged < self.completed {
+            format!(
+                "the tree and the ground truth both say success; {} trial(s) without ground truth count on the tree's verdict",
+                self.completed - self.truth_judged
+            )
+        } else {
+            "the tree and the ground truth both say success".to_string()
+        };
+        let (k, n) = (self.successes, self.completed);
+        out!(
+            "success    {} ({}, Wilson): {judged_by}",
+            rate(k, n),
+            ci(k, n)
+        );
+        if self.truth_judged > 0 {
+            let (k, n) = (self.tree_successes, self.completed);
+            out!(
+                "verdict    {} by the tree's own verdict ({})",
+                rate(k, n),
+                ci(k, n)
+            );
+            let (k, n) = (self.truth_successes, self.truth_judged);
+            out!(
+                "truth      {} with the pin inserted and released (the simulator's ground truth; {})",
+                rate(k, n),
+                ci(k, n)
+            );
+            if self.misverdicts == 0 {
+                out!("misverdicts 0: the tree's verdict agrees with the truth in every trial");
+            } else {
+                out!(
+                    "misverdicts {}: the tree's verdict and the truth disagree (by seed):",
+                    self.misverdicts
+                );
+                for r in self.first_misverdicts.values() {
+                    let tree = match &r.reason {
+                        Some(why) if !r.tree_succeeded() => format!("{} ({why})", r.status),
+                        _ => r.status.to_string(),
+                    };
+                    let truth = r.truth.as_ref().map(|t| t.describe("")).unwrap_or_default();
+                    out!(
+                        "  seed {}  the tree: {tree}; the simulator: {truth}",
+                        r.seed
+                    );
+                }
+                let more = self.misverdicts - self.first_misverdicts.len() as u64;
+                if more > 0 {
+                    out!("  and {more} more");
+                }
+            }
+        }
+        if self.times.len() > 0 {
+            out!(
+                "task time  median {:.2} s, p10 {:.2} s, p90 {:.2} s, min {:.2} s, max {:.2} s (successful trials)",
+                self.times.percentile(0.5),
+                self.times.percentile(0.1),
+                self.times.percentile(0.9),
+                self.times.min(),
+                self.times.max()
+            );
+        }
+    }
+
+    /// The failures grouped by reason, most frequent first.
+    pub fn print_failures(&mut self) {
+        if self.groups.is_empty() {
+            return;
+        }
+        let mut g: Vec<_> = std::mem::take(&mut self.groups).into_values().collect();
+        g.sort_by_key(|x| (std::cmp::Reverse(x.count), x.seed));
+        out!("failure reasons (count, first seed, example):");
+        for x in g.iter().take(10) {
+            out!("  {:>5}  seed {}  {}", x.count, x.seed, x.example);
+        }
+        if self.other_failures > 0 {
+            out!(
+                "  {:>5}  with reasons beyond the first {MAX_GROUPS} kinds",
+                self.other_failures
+            );
+        }
+    }
+
+    /// The exit code of a finished sweep: 0 when every trial is a success.
+    pub fn exit_code(&self) -> ExitCode {
+        if self.successes == self.completed {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::from(1)
         }
     }
 }
@@ -273,11 +439,11 @@ fn one_trial(cli: &Cli, library: &TreeLibrary, seed: u64) -> anyhow::Result<Opti
             .or(sink.failed_leaf)
             .or_else(|| Some("the root failed".into())),
     };
-    let truth = cell.sim.as_ref().map(|s| s.pin_inserted().is_some());
+    let truth = cell.sim.as_ref().map(Truth::of);
     Ok(Some(TrialResult {
         seed,
         status: out.status,
-        time: out.time,
+        time_s: out.time.as_secs_f64(),
         reason,
         truth,
     }))
@@ -387,7 +553,6 @@ pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: u64) -> anyhow::Result<Ex
     }
     let mut t = tally.into_inner().unwrap_or_else(|p| p.into_inner());
     let stopped = t.completed < n;
-    let (lo, hi) = wilson_95(t.successes, t.completed);
 
     out!();
     if stopped {
@@ -418,62 +583,18 @@ pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: u64) -> anyhow::Result<Ex
             .unwrap_or_default();
         out!("baseline   {name}");
     }
-    out!(
-        "success    {}/{} = {:.1}% (95% CI {:.1}-{:.1}%, Wilson)",
-        t.successes,
-        t.completed,
-        100.0 * t.successes as f64 / t.completed.max(1) as f64,
-        100.0 * lo,
-        100.0 * hi
-    );
-    if t.truth_judged > 0 {
-        let (lo, hi) = wilson_95(t.truth_successes, t.truth_judged);
-        out!(
-            "truth      {}/{} = {:.1}% with the pin inserted and released (the simulator's ground truth; 95% CI {:.1}-{:.1}%); the tree's verdict disagreed in {}",
-            t.truth_successes,
-            t.truth_judged,
-            100.0 * t.truth_successes as f64 / t.truth_judged as f64,
-            100.0 * lo,
-            100.0 * hi,
-            t.disagreements
-        );
-    }
-    if t.times.len() > 0 {
-        out!(
-            "task time  median {:.2} s, p10 {:.2} s, p90 {:.2} s, min {:.2} s, max {:.2} s (successful trials)",
-            t.times.percentile(0.5),
-            t.times.percentile(0.1),
-            t.times.percentile(0.9),
-            t.times.min(),
-            t.times.max()
-        );
-    }
+    t.print_figures();
     out!(
         "wall time  {:.2} s for {:.0} s simulated ({:.0}x real time over {workers} workers)",
         wall.as_secs_f64(),
         t.sim_total,
         t.sim_total / wall.as_secs_f64().max(1e-9)
     );
-    if !t.groups.is_empty() {
-        let mut g: Vec<_> = std::mem::take(&mut t.groups).into_values().collect();
-        g.sort_by_key(|x| (std::cmp::Reverse(x.count), x.seed));
-        out!("failure reasons (count, first seed, example):");
-        for x in g.iter().take(10) {
-            out!("  {:>5}  seed {}  {}", x.count, x.seed, x.example);
-        }
-        if t.other_failures > 0 {
-            out!(
-                "  {:>5}  with reasons beyond the first {MAX_GROUPS} kinds",
-                t.other_failures
-            );
-        }
-    }
+    t.print_failures();
     Ok(if stopped {
         ExitCode::from(3)
-    } else if t.successes == t.completed {
-        ExitCode::SUCCESS
     } else {
-        ExitCode::from(1)
+        t.exit_code()
     })
 }
 
@@ -528,7 +649,7 @@ mod tests {
         let fail = |seed, reason: &str| TrialResult {
             seed,
             status: Status::Failure,
-            time: Duration::from_secs(1),
+            time_s: 1.0,
             reason: Some(reason.into()),
             truth: None,
         };

@@ -322,9 +322,17 @@ fn max_ticks_0_ticks_nothing() {
         stdout.contains("stopped by --max-ticks") && stdout.contains("ticks      0 "),
         "{stdout}"
     );
-    // Not one event: no node ticked, so no gripper or arm command was sent.
+    // Not one node event: no node ticked, so no gripper or arm command was sent. The only line
+    // is the simulator's ground truth, which ends every simulated run's file.
     let events = std::fs::read_to_string(&ev).expect("events written");
-    assert!(events.is_empty(), "{events}");
+    let lines: Vec<&str> = events.lines().collect();
+    assert_eq!(lines.len(), 1, "{events}");
+    assert!(
+        lines[0].starts_with(
+            r#"{"tick":0,"time":0.0,"node":"","event":"truth","status":"failure","inserted":null,"#
+        ),
+        "{events}"
+    );
     let out = bt_run(&[
         "trees/pin_insertion.yaml",
         "--max-ticks",
@@ -402,14 +410,16 @@ fn trials_report_the_simulators_ground_truth_beside_the_trees_verdict() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{stdout}");
     assert!(
-        stdout.contains("truth      2/2 = 100.0% with the pin inserted and released")
-            && stdout.contains("the tree's verdict disagreed in 0"),
+        stdout.contains("success    2/2 = 100.0% (95% CI 34.2-100.0%, Wilson): the tree and the ground truth both say success")
+            && stdout.contains("verdict    2/2 = 100.0% by the tree's own verdict")
+            && stdout.contains("truth      2/2 = 100.0% with the pin inserted and released")
+            && stdout.contains("misverdicts 0: "),
         "{stdout}"
     );
     let out = bt_run(&["trees/pin_insertion.yaml", "--seed", "1"]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
-        stdout.contains("truth      the pin is inserted in hole 1 and released (simulator)"),
+        stdout.contains("truth      the pin is inserted in hole 1 and released (simulator): tip "),
         "{stdout}"
     );
 }

@@ -1,8 +1,10 @@
 //! `--events FILE.jsonl`: one JSON object per event. The format is stable; see docs/events.md.
 
+use crate::truth::Truth;
 use bt_core::{Event, EventKind, EventMask, EventSink};
 use serde::Serialize;
 use std::io::Write;
+use std::time::Duration;
 
 pub struct JsonlSink<W: Write> {
     out: W,
@@ -13,6 +15,30 @@ pub struct JsonlSink<W: Write> {
 impl<W: Write> JsonlSink<W> {
     pub fn new(out: W) -> Self {
         Self { out, error: None }
+    }
+
+    /// The last line of a simulated run: the simulator's ground truth at its end (`tick` and
+    /// `time` of the last tick). `status` is the simulator's verdict on the task.
+    pub fn write_truth(&mut self, tick: u64, time: Duration, truth: &Truth) {
+        if self.error.is_some() {
+            return;
+        }
+        let line = TruthLine {
+            tick,
+            time: time.as_secs_f64(),
+            node: "",
+            event: "truth",
+            status: if truth.succeeded() {
+                "success"
+            } else {
+                "failure"
+            },
+            truth,
+        };
+        let text = serde_json::to_string(&line).unwrap_or_default();
+        if let Err(err) = writeln!(self.out, "{text}") {
+            self.error = Some(err);
+        }
     }
 
     pub fn finish(mut self) -> std::io::Result<()> {
@@ -38,6 +64,18 @@ struct Line<'a> {
     level: Option<&'static str>,
     #[serde(skip_serializing_if = "Option::is_none")]
     message: Option<&'a str>,
+}
+
+/// The ground-truth line: the common fields, then [`Truth`]'s.
+#[derive(Serialize)]
+struct TruthLine<'a> {
+    tick: u64,
+    time: f64,
+    node: &'static str,
+    event: &'static str,
+    status: &'static str,
+    #[serde(flatten)]
+    truth: &'a Truth,
 }
 
 /// The JSON text of one event.
