@@ -5,9 +5,9 @@
 /// The exit codes, for `--help` and the README.
 const EXIT_CODES: &str = "Exit codes:
   0  the root succeeded, or was skipped (its guards skipped it, so nothing failed);
-     with --trials: every trial succeeded by the tree's verdict and the simulator's
-     truth (the `success` figure)
-  1  the root failed; with --trials: a trial failed or was misjudged
+     with --trials and merge: every trial succeeded by the tree's verdict and the
+     simulator's truth (the `success` figure)
+  1  the root failed; with --trials and merge: a trial failed or was misjudged
   2  invalid input (diagnostics on stderr)
   3  stopped before the root finished: --max-ticks (0 ticks nothing), Ctrl-C, SIGTERM or
      SIGHUP (the tree is halted and the summary printed; with --trials, of the trials done)";
@@ -30,6 +30,7 @@ mod plugins;
 mod run;
 mod signals;
 mod sinks;
+mod sweep;
 mod trials;
 mod truth;
 
@@ -60,9 +61,14 @@ pub enum Baseline {
     name = "bt-run",
     version,
     about = "Load, validate and run a YAML behaviour tree",
-    after_help = EXIT_CODES
+    after_help = EXIT_CODES,
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true,
+    disable_help_subcommand = true
 )]
 pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
     /// The tree file to run.
     #[arg(required_unless_present_any = ["list_kinds", "schema", "list_primitives", "cell_schema"])]
     pub tree: Option<PathBuf>,
@@ -120,6 +126,14 @@ pub struct Cli {
     /// The seed of the simulated cell (the first seed with --trials).
     #[arg(long, value_name = "S", default_value_t = 1)]
     pub seed: u64,
+    /// With --trials: run only the K-th (from 1) of M contiguous slices of the seeds S..S+N-1,
+    /// for a sweep over several machines (docs/sweeps.md).
+    #[arg(long, value_name = "K/M", requires = "trials")]
+    pub shard: Option<sweep::Shard>,
+    /// With --trials: write one JSON line per trial as it finishes (seed, verdict, truth, task
+    /// time, failure reason), for `bt-run merge` (docs/sweeps.md).
+    #[arg(long, value_name = "FILE.jsonl", requires = "trials")]
+    pub trials_out: Option<PathBuf>,
     /// Also search this directory for primitive plugins (repeatable; searched first).
     #[arg(long = "plugin-path", value_name = "DIR")]
     pub plugin_path: Vec<PathBuf>,
@@ -141,6 +155,19 @@ pub struct Cli {
     /// Print the JSON Schema for tree files (with every loaded kind), and exit.
     #[arg(long)]
     pub schema: bool,
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum Command {
+    /// One summary of the trials in --trials-out files, as if one run had made them all.
+    ///
+    /// For the shards of a sweep (docs/sweeps.md). A malformed line, or a seed in two lines,
+    /// is an error (exit 2); otherwise the exit code is that of one --trials run.
+    Merge {
+        /// The --trials-out files.
+        #[arg(required = true, value_name = "FILE.jsonl")]
+        files: Vec<PathBuf>,
+    },
 }
 
 /// Whether to colour stderr: only on a terminal, and never with `NO_COLOR` set to anything
@@ -179,6 +206,9 @@ fn main() -> ExitCode {
 }
 
 fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
+    if let Some(Command::Merge { files }) = &cli.command {
+        return sweep::merge(files);
+    }
     if cli.cell_schema {
         outp!("{}", cell_assembly::cell_schema_text());
         return Ok(ExitCode::SUCCESS);
@@ -226,6 +256,13 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
             "--seed {} with --trials {n} runs past the largest seed ({}): the last seed is S+N-1",
             cli.seed,
             u64::MAX
+        );
+    }
+    if let (Some(n), Some(shard)) = (cli.trials, cli.shard)
+        && shard.count > n
+    {
+        anyhow::bail!(
+            "--shard {shard} with --trials {n}: more slices than trials would leave slices empty; use at most {n} slices"
         );
     }
     if cli.trials.is_some() {

@@ -2,6 +2,7 @@
 //! (fresh perception errors in the simulator), spread over the machine's cores.
 
 use crate::run::{Cell, apply_sets_to, run_guarded};
+use crate::sweep::{Shard, TrialsOut};
 use crate::truth::Truth;
 use crate::{Cli, plugins, signals};
 use bt_core::{Event, EventKind, EventMask, EventSink, Level, Status, TreeLibrary};
@@ -488,21 +489,46 @@ fn reason_group(r: &str) -> String {
     out
 }
 
+/// What the workers share: the running totals and the `--trials-out` file, under one lock so
+/// that lines are written whole and in the order they are counted.
+struct Folded {
+    tally: Tally,
+    out: Option<TrialsOut>,
+}
+
 pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: u64) -> anyhow::Result<ExitCode> {
+    let shard = cli.shard.unwrap_or(Shard::WHOLE);
+    let seeds = shard.seeds(cli.seed, n);
+    let count = seeds.count;
+    let out = match &cli.trials_out {
+        Some(p) => Some(TrialsOut::create(p, cli)?),
+        None => None,
+    };
     let workers = std::thread::available_parallelism()
         .map_or(2, |p| p.get())
-        .min(usize::try_from(n).unwrap_or(usize::MAX));
+        .min(usize::try_from(count).unwrap_or(usize::MAX));
     // Trials are handed out one at a time and folded into running totals as they finish, so
     // memory does not grow with N.
     let next = AtomicU64::new(0);
-    let tally = Mutex::new(Tally::default());
+    let folded = Mutex::new(Folded {
+        tally: Tally::default(),
+        out,
+    });
     let failure: Mutex<Option<String>> = Mutex::new(None);
     let abort = AtomicBool::new(false);
     let abandoned = AtomicU64::new(0);
+    let fail = |e: String| {
+        // One trial that cannot run (or be recorded) means none can: stop the others.
+        abort.store(true, Ordering::SeqCst);
+        failure
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .get_or_insert(e);
+    };
     let bar = if cli.quiet {
         indicatif::ProgressBar::hidden()
     } else {
-        indicatif::ProgressBar::new(n)
+        indicatif::ProgressBar::new(count)
     };
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -518,13 +544,20 @@ pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: u64) -> anyhow::Result<Ex
             s.spawn(|| {
                 while !signals::stop_requested() && !abort.load(Ordering::SeqCst) {
                     let i = next.fetch_add(1, Ordering::SeqCst);
-                    if i >= n {
+                    if i >= count {
                         break;
                     }
-                    match one_trial(cli, library, cli.seed + i) {
+                    match one_trial(cli, library, seeds.first + i) {
                         Ok(Some(r)) => {
-                            let mut t = tally.lock().unwrap_or_else(|p| p.into_inner());
-                            t.add(r);
+                            let mut f = folded.lock().unwrap_or_else(|p| p.into_inner());
+                            if let Some(out) = f.out.as_mut()
+                                && let Err(e) = out.write(&r)
+                            {
+                                fail(format!("{e:#}"));
+                                break;
+                            }
+                            f.tally.add(r);
+                            let t = &f.tally;
                             bar.set_message(format!("{}/{} succeeded", t.successes, t.completed));
                         }
                         Ok(None) => {
@@ -532,12 +565,7 @@ pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: u64) -> anyhow::Result<Ex
                             break;
                         }
                         Err(e) => {
-                            // One trial that cannot run means none can: stop the others.
-                            abort.store(true, Ordering::SeqCst);
-                            failure
-                                .lock()
-                                .unwrap_or_else(|p| p.into_inner())
-                                .get_or_insert(format!("{e:#}"));
+                            fail(format!("a trial could not run: {e:#}"));
                             break;
                         }
                     }
@@ -549,17 +577,25 @@ pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: u64) -> anyhow::Result<Ex
     bar.finish_and_clear();
     let wall = wall.elapsed();
     if let Some(e) = failure.into_inner().unwrap_or_else(|p| p.into_inner()) {
-        anyhow::bail!("a trial could not run: {e}");
+        anyhow::bail!("{e}");
     }
-    let mut t = tally.into_inner().unwrap_or_else(|p| p.into_inner());
-    let stopped = t.completed < n;
+    let Folded { tally: mut t, out } = folded.into_inner().unwrap_or_else(|p| p.into_inner());
+    let stopped = t.completed < count;
+    let of_shard = if shard == Shard::WHOLE {
+        String::new()
+    } else {
+        format!(
+            ", shard {shard} of seeds {}",
+            Shard::WHOLE.seeds(cli.seed, n)
+        )
+    };
 
     out!();
     if stopped {
         out!(
-            "trials     {} of {n} completed (from seed {}), {workers} workers",
+            "trials     {} of {count} completed (from seed {}{of_shard}), {workers} workers",
             t.completed,
-            cli.seed
+            seeds.first
         );
         out!(
             "stopped    by {}; {} running trial(s) abandoned, the rest not started",
@@ -567,12 +603,7 @@ pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: u64) -> anyhow::Result<Ex
             abandoned.load(Ordering::SeqCst)
         );
     } else {
-        out!(
-            "trials     {n} (seeds {}..{}), {} workers",
-            cli.seed,
-            cli.seed + (n - 1),
-            workers
-        );
+        out!("trials     {count} (seeds {seeds}{of_shard}), {workers} workers");
     }
     out!("cell       {}", Cell::describe(cli));
     if let Some(b) = cli.baseline {
@@ -590,6 +621,13 @@ pub fn run_trials(cli: &Cli, library: &TreeLibrary, n: u64) -> anyhow::Result<Ex
         t.sim_total,
         t.sim_total / wall.as_secs_f64().max(1e-9)
     );
+    if let Some(out) = out {
+        out!(
+            "written    {} ({} lines, one per trial)",
+            out.path().display(),
+            t.completed
+        );
+    }
     t.print_failures();
     Ok(if stopped {
         ExitCode::from(3)
