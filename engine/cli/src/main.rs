@@ -106,6 +106,10 @@ pub struct Cli {
     /// Print only errors and the summary.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Print every leaf result, also a condition re-checked with the same result every tick
+    /// (by default such a run of repeats is said once, with its count).
+    #[arg(long, short, conflicts_with = "quiet")]
+    pub verbose: bool,
     /// Print the final blackboard after the run.
     #[arg(long)]
     pub blackboard: bool,

@@ -285,7 +285,7 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
     }
 
     let tree = &mut loaded.tree;
-    let mut live = LiveView::new(tree, cli.quiet);
+    let mut live = LiveView::new(tree, cli.quiet, cli.verbose);
     let mut stats = StatsSink::new(tree);
     let mut trace = cli.trace.as_ref().map(|_| TraceSink::new(tree));
     let mut timeline = TimelineSink::new(tree);

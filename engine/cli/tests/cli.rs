@@ -48,6 +48,14 @@ fn pin_insertion_succeeds_on_the_simulated_cell_with_a_summary() {
     }
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("start    pin_insertion/"), "{stderr}");
+    // The two `Holding` guards re-checked every tick by their ReactiveSequence are said once,
+    // with a count, not 1,924 times each (the log was 3,934 lines; issue 12).
+    let lines = stderr.lines().count();
+    assert!(lines < 200, "{lines} lines on stderr");
+    assert!(
+        stderr.contains("left_holds_pin (the same on the next "),
+        "{stderr}"
+    );
 }
 
 #[test]

@@ -8,11 +8,20 @@ use std::time::{Duration, Instant};
 pub struct LiveView {
     is_leaf: Vec<bool>,
     running: Vec<bool>,
+    /// Per node, its last finished result and the tick it came on: a condition that a reactive
+    /// parent re-checks returns the same result every tick, which is not news.
+    last_result: Vec<Option<(Status, u64)>>,
+    /// Results like the last one on consecutive ticks, not printed yet.
+    repeats: Vec<u64>,
+    /// The nodes with repeats not printed yet.
+    repeating: Vec<usize>,
     describe: Vec<String>,
     tty: bool,
     /// Dim the status line (not with NO_COLOR); clearing it is cursor control, done on any tty.
     colour: bool,
     quiet: bool,
+    /// Every result, repeats too.
+    verbose: bool,
     wall_start: Instant,
     last_draw: Option<Instant>,
     status_line_shown: bool,
@@ -20,7 +29,7 @@ pub struct LiveView {
 }
 
 impl LiveView {
-    pub fn new(tree: &Tree, quiet: bool) -> Self {
+    pub fn new(tree: &Tree, quiet: bool, verbose: bool) -> Self {
         let describe = tree
             .nodes()
             .map(|(_, i)| {
@@ -41,10 +50,14 @@ impl LiveView {
                 .map(|(_, i)| matches!(i.category, NodeCategory::Action | NodeCategory::Condition))
                 .collect(),
             running: vec![false; tree.len()],
+            last_result: vec![None; tree.len()],
+            repeats: vec![0; tree.len()],
+            repeating: Vec::new(),
             describe,
             tty: std::io::stderr().is_terminal(),
             colour: crate::stderr_colour(),
             quiet,
+            verbose,
             wall_start: Instant::now(),
             last_draw: None,
             status_line_shown: false,
@@ -107,7 +120,28 @@ impl LiveView {
         self.status_line_shown = true;
     }
 
+    /// Says how many consecutive ticks repeated node `i`'s last result, if any did.
+    fn flush_repeats(&mut self, i: usize) {
+        let n = std::mem::take(&mut self.repeats[i]);
+        self.repeating.retain(|&k| k != i);
+        if n > 0
+            && let Some((s, _)) = self.last_result[i]
+        {
+            let d = self.describe[i].clone();
+            let ticks = if n == 1 { "tick" } else { "ticks" };
+            self.line(&format!(
+                "{:<8} {d} (the same on the next {n} {ticks})",
+                s.as_str()
+            ));
+        }
+    }
+
     pub fn finish(&mut self) {
+        if !self.quiet {
+            for i in 0..self.repeats.len() {
+                self.flush_repeats(i);
+            }
+        }
         let mut err = std::io::stderr().lock();
         self.clear_status(&mut err);
     }
@@ -118,7 +152,17 @@ impl EventSink for LiveView {
         self.now = e.time;
         let i = e.node.index();
         if i == 0 && matches!(e.kind, EventKind::Tick(_)) {
-            // The root's tick ends a tree tick: a good moment to redraw.
+            // The root's tick ends a tree tick: a node that was not re-checked in it has ended
+            // its run of repeats, and it is a good moment to redraw.
+            let ended: Vec<usize> = self
+                .repeating
+                .iter()
+                .copied()
+                .filter(|&k| self.last_result[k].is_some_and(|(_, t)| t < e.tick))
+                .collect();
+            for k in ended {
+                self.flush_repeats(k);
+            }
             self.draw();
         }
         match e.kind {
@@ -129,9 +173,23 @@ impl EventSink for LiveView {
                     return;
                 }
                 if s == Status::Running && !was {
+                    self.flush_repeats(i);
                     let d = self.describe[i].clone();
                     self.line(&format!("start    {d}"));
                 } else if s != Status::Running {
+                    // The same result as on the previous tick: counted, said once later.
+                    if !self.verbose
+                        && matches!(self.last_result[i], Some((last, t)) if last == s && t + 1 == e.tick)
+                    {
+                        if self.repeats[i] == 0 {
+                            self.repeating.push(i);
+                        }
+                        self.repeats[i] += 1;
+                        self.last_result[i] = Some((s, e.tick));
+                        return;
+                    }
+                    self.flush_repeats(i);
+                    self.last_result[i] = Some((s, e.tick));
                     let d = self.describe[i].clone();
                     self.line(&format!("{:<8} {d}", s.as_str()));
                 }
