@@ -431,3 +431,51 @@ fn trials_report_the_simulators_ground_truth_beside_the_trees_verdict() {
         "{stdout}"
     );
 }
+
+/// The timeline names every primitive beside its number, and no two labels overlap (at the
+/// 7 px a character the figure assumes for its 12 px font).
+#[test]
+fn timeline_labels_name_the_primitives_and_never_overlap() {
+    let svg_path = tmp("timeline_labels.svg");
+    let out = bt_run(&[
+        "trees/pin_insertion.yaml",
+        "-q",
+        "--timeline",
+        svg_path.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0));
+    let svg = std::fs::read_to_string(&svg_path).unwrap();
+    let mut labels: Vec<(f64, f64, String)> = Vec::new();
+    for part in svg.split(r#"<text class="label" "#).skip(1) {
+        let attr = |name: &str| -> f64 {
+            let start = part.find(&format!("{name}=\"")).unwrap() + name.len() + 2;
+            let end = start + part[start..].find('"').unwrap();
+            part[start..end].parse().unwrap()
+        };
+        let text = &part[part.find('>').unwrap() + 1..part.find("</text>").unwrap()];
+        labels.push((attr("x"), attr("y"), text.to_string()));
+    }
+    assert!(labels.len() >= 20, "{} labels", labels.len());
+    for want in [
+        "2 approach",
+        "5 contact",
+        "9 grasp",
+        "14 contact-push",
+        "16 slide",
+        "3 release",
+    ] {
+        assert!(labels.iter().any(|l| l.2 == want), "no `{want}` label");
+    }
+    for (i, a) in labels.iter().enumerate() {
+        for b in &labels[i + 1..] {
+            if (a.1 - b.1).abs() >= 12.0 {
+                continue;
+            }
+            let (wa, wb) = (7.0 * a.2.len() as f64 / 2.0, 7.0 * b.2.len() as f64 / 2.0);
+            assert!(
+                a.0 + wa <= b.0 - wb || b.0 + wb <= a.0 - wa,
+                "labels overlap: {a:?} and {b:?}"
+            );
+        }
+    }
+}

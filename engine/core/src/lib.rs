@@ -15,6 +15,7 @@ pub mod leaf;
 pub mod ports;
 pub mod registry;
 pub mod status;
+pub mod taxonomy;
 pub mod tree;
 pub mod value;
 
@@ -30,5 +31,6 @@ pub use registry::{
     ChildCount, KindMeta, LeafKindDecl, NodeCategory, NodeKind, Registry, RegistryError,
 };
 pub use status::Status;
+pub use taxonomy::{taxonomy_label, taxonomy_name};
 pub use tree::{NodeCounters, NodeId, NodeInfo, Tree};
 pub use value::{ConvertError, Literal, ScalarType, Value, ValueType};

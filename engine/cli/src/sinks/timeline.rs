@@ -83,13 +83,12 @@ impl TimelineSink {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "{:>8} {:>8}  {:<9} {:<10} {:<6} action",
+            "{:>8} {:>8}  {:<18} {:<10} {:<6} action",
             "start", "end", "primitive", "mode", "arm"
         );
         let mut runs: Vec<&PrimitiveRun> = self.runs.iter().collect();
         runs.sort_by_key(|r| (r.start, r.end));
         for r in runs {
-            let nums: Vec<String> = r.taxonomy.iter().map(u32::to_string).collect();
             let mark = if r.outcome == "success" {
                 String::new()
             } else {
@@ -97,10 +96,10 @@ impl TimelineSink {
             };
             let _ = writeln!(
                 s,
-                "{:>8.2} {:>8.2}  {:<9} {:<10} {:<6} {}{mark}",
+                "{:>8.2} {:>8.2}  {:<18} {:<10} {:<6} {}{mark}",
                 r.start.as_secs_f64(),
                 r.end.as_secs_f64(),
-                nums.join(","),
+                bt_core::taxonomy_label(&r.taxonomy),
                 r.mode,
                 r.arm,
                 r.action
@@ -109,7 +108,9 @@ impl TimelineSink {
         s
     }
 
-    /// The time-line figure as SVG.
+    /// The time-line figure as SVG. Each box is labelled with its primitive's number and name
+    /// (`14 contact-push`): inside the box when the label fits, else on a line under the lane,
+    /// the first line where it overlaps no other label, with a leader to its box.
     pub fn svg(&self) -> String {
         let mut lanes: Vec<&str> = Vec::new();
         for r in &self.runs {
@@ -129,33 +130,9 @@ impl TimelineSink {
             .fold(1.0, f64::max);
         let (left, top, lane_h, width) = (90.0, 40.0, 70.0, 1100.0);
         let scale = (width - left - 20.0) / end;
-        let height = top + lane_h * lanes.len().max(1) as f64 + 50.0;
-        let mut s = String::new();
-        let _ = writeln!(
-            s,
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" font-family="sans-serif" font-size="12">"#
-        );
-        let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-        let _ = writeln!(
-            s,
-            r#"<text x="{left}" y="20" font-size="14">Primitives over time ({:.1} s): rectangles are position mode, rounded boxes compliant</text>"#,
-            end
-        );
-        for (li, lane) in lanes.iter().enumerate() {
-            let y = top + lane_h * li as f64;
-            let _ = writeln!(
-                s,
-                r#"<text x="10" y="{:.1}" font-size="13">{}</text>"#,
-                y + lane_h / 2.0 + 4.0,
-                xml(lane)
-            );
-            let _ = writeln!(
-                s,
-                r##"<line x1="{left}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#ddd"/>"##,
-                y + lane_h,
-                width - 20.0,
-                y + lane_h
-            );
+        let mut body = String::new();
+        let mut y = top;
+        for lane in &lanes {
             // Runs that overlap on one arm (a contact held while the gripper closes) get rows.
             let mut rows: Vec<Duration> = Vec::new();
             let mut placed: Vec<(&PrimitiveRun, usize)> = Vec::new();
@@ -174,14 +151,16 @@ impl TimelineSink {
                 placed.push((r, row));
             }
             let row_h = (lane_h - 16.0) / rows.len().max(1) as f64;
+            // Labels that do not fit their box: (centre x, half width, text, box bottom).
+            let mut outside: Vec<(f64, f64, String, f64)> = Vec::new();
             for (r, row) in placed {
-                let y = y + row as f64 * row_h - 4.0;
-                let lane_h = row_h + 24.0 - 4.0;
+                let by = y + row as f64 * row_h - 4.0;
+                let bh = row_h + 24.0 - 4.0;
                 let x = left + r.start.as_secs_f64() * scale;
                 let w = ((r.end - r.start).as_secs_f64() * scale).max(2.0);
                 let compliant = matches!(r.mode.as_str(), "compliant" | "impedance");
                 let (rx, fill) = if compliant {
-                    (w.min(lane_h) / 2.5, "#cfe8d4")
+                    (w.min(bh) / 2.5, "#cfe8d4")
                 } else {
                     (0.0, "#d6e2f5")
                 };
@@ -191,25 +170,75 @@ impl TimelineSink {
                     "halted" => r##"#333" stroke-dasharray="4 2"##,
                     _ => "#333",
                 };
-                let nums: Vec<String> = r.taxonomy.iter().map(u32::to_string).collect();
-                let _ = writeln!(
-                    s,
-                    r#"<g><title>{} - {} ({:.2}-{:.2} s, {})</title><rect x="{x:.1}" y="{:.1}" width="{w:.1}" height="{:.1}" rx="{rx:.1}" fill="{fill}" stroke="{stroke}"/><text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text></g>"#,
+                let label = bt_core::taxonomy_label(&r.taxonomy);
+                let half = label_width(&label) / 2.0;
+                let inside = 2.0 * half + 6.0 <= w;
+                let _ = write!(
+                    body,
+                    r#"<g><title>{} - {} ({:.2}-{:.2} s, {})</title><rect x="{x:.1}" y="{:.1}" width="{w:.1}" height="{:.1}" rx="{rx:.1}" fill="{fill}" stroke="{stroke}"/>"#,
                     xml(&r.path),
                     xml(&r.action),
                     r.start.as_secs_f64(),
                     r.end.as_secs_f64(),
                     r.outcome,
-                    y + 12.0,
-                    lane_h - 24.0,
-                    x + w / 2.0,
-                    y + lane_h / 2.0 + 4.0,
-                    nums.join(",")
+                    by + 12.0,
+                    bh - 24.0,
+                );
+                if inside {
+                    let _ = write!(
+                        body,
+                        r#"<text class="label" x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
+                        x + w / 2.0,
+                        by + bh / 2.0 + 4.0,
+                        xml(&label)
+                    );
+                } else {
+                    outside.push((x + w / 2.0, half, label, by + bh - 12.0));
+                }
+                body.push_str("</g>\n");
+            }
+            // Greedy by x: each outside label on the first line whose last label ends before it.
+            outside.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut line_ends: Vec<f64> = Vec::new();
+            let lines_top = y + lane_h + 4.0;
+            for (cx, half, label, bottom) in outside {
+                let line = match line_ends.iter().position(|&e| e + 6.0 <= cx - half) {
+                    Some(i) => i,
+                    None => {
+                        line_ends.push(f64::NEG_INFINITY);
+                        line_ends.len() - 1
+                    }
+                };
+                line_ends[line] = cx + half;
+                let ty = lines_top + 12.0 + line as f64 * LABEL_LINE;
+                let _ = writeln!(
+                    body,
+                    r##"<line x1="{cx:.1}" y1="{bottom:.1}" x2="{cx:.1}" y2="{:.1}" stroke="#999"/><text class="label" x="{cx:.1}" y="{ty:.1}" text-anchor="middle">{}</text>"##,
+                    ty - 10.0,
+                    xml(&label)
                 );
             }
+            let this_h = lane_h + line_ends.len() as f64 * LABEL_LINE + 6.0;
+            let _ = writeln!(
+                body,
+                r#"<text x="10" y="{:.1}" font-size="13">{}</text>"#,
+                y + lane_h / 2.0 + 4.0,
+                xml(lane)
+            );
+            let _ = writeln!(
+                body,
+                r##"<line x1="{left}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#ddd"/>"##,
+                y + this_h,
+                width - 20.0,
+                y + this_h
+            );
+            y += this_h;
+        }
+        if lanes.is_empty() {
+            y += lane_h;
         }
         // The time axis.
-        let axis_y = top + lane_h * lanes.len().max(1) as f64 + 15.0;
+        let axis_y = y + 15.0;
         let step = [1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0]
             .into_iter()
             .find(|st| end / st <= 12.0)
@@ -218,7 +247,7 @@ impl TimelineSink {
         while t <= end + 1e-9 {
             let x = left + t * scale;
             let _ = writeln!(
-                s,
+                body,
                 r##"<line x1="{x:.1}" y1="{:.1}" x2="{x:.1}" y2="{:.1}" stroke="#999"/><text x="{x:.1}" y="{:.1}" text-anchor="middle">{t}</text>"##,
                 axis_y - 5.0,
                 axis_y,
@@ -227,14 +256,35 @@ impl TimelineSink {
             t += step;
         }
         let _ = writeln!(
-            s,
+            body,
             r#"<text x="{:.1}" y="{:.1}">time (s)</text>"#,
             width - 80.0,
             axis_y + 30.0
         );
+        let height = axis_y + 50.0;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height:.0}" font-family="sans-serif" font-size="12">"#
+        );
+        let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+        let _ = writeln!(
+            s,
+            r#"<text x="{left}" y="20" font-size="14">Primitives over time ({:.1} s): rectangles are position mode, rounded boxes compliant</text>"#,
+            end
+        );
+        s.push_str(&body);
         s.push_str("</svg>\n");
         s
     }
+}
+
+/// Height of one line of labels under a lane, px.
+const LABEL_LINE: f64 = 14.0;
+
+/// A label's width at 12 px sans-serif, px: 7 px a character bounds the usual fonts' average.
+pub(crate) fn label_width(text: &str) -> f64 {
+    7.0 * text.chars().count() as f64
 }
 
 fn xml(s: &str) -> String {
