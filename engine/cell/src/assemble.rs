@@ -72,6 +72,9 @@ impl CellFile {
     /// Mock and real devices, each from its backend.
     fn build_devices(&self) -> Result<BuiltCell, String> {
         let mock = MockCell::new();
+        if let Some(scene) = &self.mock {
+            scene.apply(&mock);
+        }
         let wall = self.has_hardware().then(|| Arc::new(WallClock::new()));
         let clock: SharedClock = match &wall {
             Some(w) => w.clone(),

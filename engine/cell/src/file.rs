@@ -84,6 +84,10 @@ pub struct CellFile {
     /// when the devices are simulated.
     #[serde(default)]
     pub sim: Option<SimConfig>,
+    /// The scripted world of the `mock` devices: the tracker's bodies, the objects the grippers
+    /// close on, the surfaces the sensors feel. Used only by mock devices.
+    #[serde(default)]
+    pub mock: Option<crate::MockScene>,
     /// Cell-wide safety limits, on top of each device's declared limits.
     #[serde(default)]
     pub limits: Option<LimitsConfig>,

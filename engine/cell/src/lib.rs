@@ -13,6 +13,7 @@
 mod assemble;
 pub mod backends;
 pub mod file;
+pub mod mock_scene;
 pub mod testing;
 mod wall;
 
@@ -20,6 +21,7 @@ pub use assemble::BuiltCell;
 pub use backends::mock::cell_from_mock;
 pub use backends::sim::cell_from_sim;
 pub use file::*;
+pub use mock_scene::{MockScene, MockSideScene};
 pub use wall::WallWorld;
 
 use bt_yaml::Seg;
@@ -41,6 +43,7 @@ impl CellFile {
             name: "paper bimanual cell (simulated)".into(),
             devices: Devices::default(),
             sim: None,
+            mock: None,
             limits: None,
             runtime: RuntimeConfig::default(),
             path: None,
@@ -195,6 +198,14 @@ impl CellFile {
                 ),
             ));
         }
+        if let Some(m) = &self.mock {
+            m.validate().map_err(|(rest, why)| {
+                let mut p = vec![Seg::Key("mock".into())];
+                p.extend(rest.iter().map(|k| Seg::Key(k.clone())));
+                let msg = format!("{}: {why}", pretty(&p));
+                (p, msg)
+            })?;
+        }
         if let Some(sim) = &self.sim {
             sim.validate().map_err(|e| {
                 let mut path = vec![Seg::Key("sim".into())];
@@ -328,6 +339,37 @@ mod tests {
         let e = err("name: x\nlimits: {max_force: -1, max_torque: 1}\n");
         assert!(e.message.contains("positive"), "{e}");
         assert_eq!(e.location, Some((2, 9)), "{e}");
+    }
+
+    #[test]
+    fn a_mock_scene_is_validated_and_located() {
+        let devices = "devices:\n  left: {arm: mock, gripper: mock, ft: mock}\n  right: {arm: mock, gripper: mock, ft: mock}\n  tracker: mock\n";
+        let e = err(&format!(
+            "name: x\n{devices}mock:\n  left: {{object_width: .nan}}\n"
+        ));
+        assert!(
+            e.message
+                .contains("mock.left.object_width: must be in [0, 0.2] m"),
+            "{e}"
+        );
+        assert_eq!(e.location.map(|l| l.0), Some(7), "{e}");
+        let e = err(&format!(
+            "name: x\n{devices}mock:\n  bodies: {{pin: {{xyz: [1e9, 0, 0]}}}}\n"
+        ));
+        assert!(e.message.contains("mock.bodies.pin"), "{e}");
+        let e = err(&format!("name: x\n{devices}mock:\n  lefft: {{}}\n"));
+        assert!(e.message.contains("unknown field `lefft`"), "{e}");
+        // A valid scene scripts the mocks: the tracker knows the body.
+        let f = CellFile::parse(
+            &format!("name: x\n{devices}mock:\n  bodies: {{pin: {{xyz: [0.4, 0.5, 0.004]}}}}\n"),
+            "c.yaml",
+        )
+        .expect("valid");
+        let b = f.build(1).expect("builds");
+        let p = bt_host::lock_cell(&b.shared)
+            .tracker_pose("pin")
+            .expect("the scripted body");
+        assert!((p.pose.translation.vector.x - 0.4).abs() < 1e-12);
     }
 
     #[test]

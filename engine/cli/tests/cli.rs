@@ -479,3 +479,30 @@ fn timeline_labels_name_the_primitives_and_never_overlap() {
         }
     }
 }
+
+/// The shipped dry-run mock cell scripts a world (bodies, objects, the table), so the paper's
+/// tree runs through its grasps and its pick and place, and stops where the mocks have no
+/// contact, saying so (issue 12 §5).
+#[test]
+fn the_dry_run_mock_cell_runs_the_pin_insertion_to_a_clear_end() {
+    let out = bt_run(&[
+        "trees/pin_insertion.yaml",
+        "--cell",
+        "trees/cells/dry_run_mock.yaml",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    for want in [
+        "9 grasp            position   left",
+        "9 grasp            position   right",
+        "11 move            position   right  right: move the stick to the insertion area",
+    ] {
+        assert!(stdout.contains(want), "missing `{want}` in:\n{stdout}");
+    }
+    assert!(
+        stderr.contains("contact_stick: contact-hold: no contact within 25.0 mm of travel"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("unknown rigid body"), "{stderr}");
+}
