@@ -154,15 +154,30 @@ fn events_file_is_one_json_object_per_event() {
             assert!(v.get(field).is_some(), "missing {field}: {line}");
         }
         let kind = v["event"].as_str().unwrap().to_string();
-        if kind != "log" {
+        if kind != "log" && kind != "enter" {
             assert!(v["status"].is_string(), "{line}");
         }
         kinds.insert(kind);
     }
     assert!(
-        kinds.contains("tick") && kinds.contains("status"),
+        kinds.contains("tick") && kinds.contains("status") && kinds.contains("enter"),
         "{kinds:?}"
     );
+    // Each `tick` line of a node follows its `enter` in the same tick.
+    let lines: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    for (i, v) in lines.iter().enumerate() {
+        if v["event"] == "tick" {
+            assert!(
+                lines[..i].iter().rev().any(|u| u["event"] == "enter"
+                    && u["node"] == v["node"]
+                    && u["tick"] == v["tick"]),
+                "a tick without its enter: {v}"
+            );
+        }
+    }
     // The catch child runs in the tick where `insert` failed.
     assert!(
         text.contains(r#""node":"insert_or_retreat/retreat","event":"tick","status":"running""#),

@@ -116,7 +116,7 @@ pub fn event_line(e: &Event<'_>) -> String {
 
 impl<W: Write> EventSink for JsonlSink<W> {
     fn on_event(&mut self, e: &Event<'_>) {
-        if self.error.is_some() || matches!(e.kind, EventKind::Enter) {
+        if self.error.is_some() {
             return;
         }
         let line = event_line(e);
@@ -125,10 +125,9 @@ impl<W: Write> EventSink for JsonlSink<W> {
         }
     }
 
+    /// Every event, `enter` included: a porter can then tell a node that was entered but
+    /// decided by its guard (an `enter`, then its status) from one that was ticked.
     fn mask(&self) -> EventMask {
-        EventMask {
-            enter: false,
-            ..EventMask::ALL
-        }
+        EventMask::ALL
     }
 }

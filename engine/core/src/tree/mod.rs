@@ -256,8 +256,11 @@ impl Tree {
         status
     }
 
-    /// Halts the whole tree (for a stop request, or the end of `--max-ticks`).
+    /// Halts the whole tree (for a stop request, or the end of `--max-ticks`). The halt is a
+    /// pass of its own: its events carry the next tick number, not the last tick's, so a log
+    /// tells the stop's halts from what the last tick did.
     pub fn halt(&mut self, now: Duration, sink: &mut dyn EventSink) {
+        self.tick_count += 1;
         let mut ex = self.exec(now, sink);
         ex.halt_child(Tree::ROOT);
     }
