@@ -98,3 +98,23 @@ fn run_a_equals_run_b() {
         assert_eq!(x, y, "event {i} differs");
     }
 }
+
+/// A stop's halts are a pass of their own: they carry the tick number after the last tick, so
+/// a log tells them from what that tick did (issue 11 §6).
+#[test]
+fn a_stop_halt_carries_its_own_tick_number() {
+    use bt_core::{RecordedKind, Recorder};
+    let mut tree = workspace_tests::build(workspace_tests::scripted("work", &["running"]));
+    let mut rec = Recorder::default();
+    for t in 0..2 {
+        tree.tick(std::time::Duration::from_millis(t), &mut rec);
+    }
+    tree.halt(std::time::Duration::from_millis(2), &mut rec);
+    let halts: Vec<u64> = rec
+        .events
+        .iter()
+        .filter(|e| e.kind == RecordedKind::Halt)
+        .map(|e| e.tick)
+        .collect();
+    assert_eq!(halts, vec![3], "{:?}", rec.events);
+}
