@@ -2,7 +2,10 @@
 //!
 //! Pushes the gripped object along the hole axis `axis` (arm base frame, default −z) under
 //! explicit force control, the paper's `f = [0, 0, −f_z]`: `force` along the axis and, with
-//! `lateral_compliance`, zero force across it so the hole can centre the peg. Succeeds when the
+//! `lateral_compliance`, zero force across it so the hole can centre the peg; with
+//! `angular_compliance`, zero torque about the two axes across it too, so the walls can turn a
+//! peg held tilted into line with the hole (the tool turns about the task frame's origin, the
+//! tool point). Succeeds when the
 //! measured tool displacement along the axis reaches `depth`, and reports the depth reached.
 //!
 //! Fails with "jammed at X mm" when the force rises past `force_limit` before the depth, or when
@@ -62,6 +65,7 @@ impl StatefulAction for Insert {
         let stall_ms = ctx.input_i64("stall_ms").map_err(e)?;
         let approach_speed = ctx.input_f64("approach_speed").map_err(e)?;
         let lateral = ctx.input_bool("lateral_compliance").map_err(e)?;
+        let angular = ctx.input_bool("angular_compliance").map_err(e)?;
         let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
         if force_limit <= force {
             return Err(format!(
@@ -74,6 +78,9 @@ impl StatefulAction for Insert {
             .stop_on_displacement(Vec3::new(0.0, 0.0, -1.0), depth);
         if lateral {
             task = task.force(0, 0.0).force(1, 0.0);
+        }
+        if angular {
+            task = task.force(3, 0.0).force(4, 0.0);
         }
         task.limits = limits(approach_speed, depth);
         ctx.force(&arm)
@@ -173,6 +180,7 @@ impl Primitive for Insert {
             .port(PortDecl::input("stall_ms", PortType::Int).default(1000i64).positive().doc("jammed if the depth grows less than 0.1 mm in this long, ms"))
             .port(PortDecl::input("approach_speed", PortType::Float).default(0.002).positive().max(0.01).doc("speed while not in contact, m/s, at most 0.01"))
             .port(PortDecl::input("lateral_compliance", PortType::Bool).default(true).doc("zero-force control across the axis, so the hole centres the peg"))
+            .port(PortDecl::input("angular_compliance", PortType::Bool).default(false).doc("zero-torque control about the two axes across the insertion axis, so the walls turn a tilted peg into line"))
             .port(PortDecl::input("timeout_ms", PortType::Int).default(15_000i64).non_negative().doc("fail if the depth is not reached after this long, ms"))
             .port(PortDecl::output("depth_reached", PortType::Float).doc("depth reached along the axis, m (also on failure)"))
             .port(PortDecl::output("pose", PortType::Pose).doc("tool pose at the end of the insertion (base frame)"))

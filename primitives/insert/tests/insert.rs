@@ -164,3 +164,48 @@ fn bad_literals_are_load_errors() {
         .unwrap_err();
     assert!(format!("{err:?}").contains("port `depth` (float) must be > 0"));
 }
+
+/// The hole's walls push a tilted peg straight: a torque about the tool's x while the peg is
+/// inside (0.05 N·m per 0.01 rad of the tool's turn from its start, a restoring wall contact).
+/// With angular compliance the tool turns with it; without, it keeps its orientation.
+fn tilting_walls() -> WrenchScript {
+    let top = z0();
+    let start = MockCell::home_pose().rotation;
+    WrenchScript::Custom(Box::new(move |i| {
+        let p = i.tool_pose.expect("coupled");
+        let inside = p.translation.z < top - 0.0001;
+        let f = if inside { 2.0 } else { 0.0 };
+        // Turn about base x from the start: the walls push towards +0.02 rad about x.
+        let turned = (start.inverse() * p.rotation).scaled_axis().x;
+        let tx = if inside { 5.0 * (0.02 - turned) } else { 0.0 };
+        Wrench::new(
+            p.rotation.inverse() * Vector3::new(0.0, 0.0, f),
+            p.rotation.inverse() * Vector3::new(tx, 0.0, 0.0),
+        )
+    }))
+}
+
+#[test]
+fn angular_compliance_lets_the_walls_turn_the_peg() {
+    let turned = |compliant: bool| {
+        let (mock, mut h) = host(tilting_walls());
+        let _ = h.run_node(
+            NodeDef::new("Insert")
+                .port("depth", Literal::Float(0.005))
+                .port("angular_compliance", Literal::Bool(compliant)),
+        );
+        let r =
+            MockCell::home_pose().rotation.inverse() * mock.arm(Side::Left).current_pose().rotation;
+        r.scaled_axis().x
+    };
+    let stiff = turned(false);
+    let compliant = turned(true);
+    assert!(
+        stiff.abs() < 1e-4,
+        "orientation held without angular compliance: {stiff}"
+    );
+    assert!(
+        compliant > 0.005,
+        "turned by the walls with angular compliance: {compliant} rad"
+    );
+}
