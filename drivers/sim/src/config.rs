@@ -1,6 +1,12 @@
 //! The simulated cell's parameters, as data a cell file can carry (serde), with validation.
+//!
+//! A document is read *over* [`SimConfig::paper`] (`overlay.rs`): every field at every level may
+//! be left out and keeps the paper's value, so a cell file's `sim:` section names only what it
+//! changes. Lists (the holes, the tool segments) are replaced whole. The schema derives carry
+//! the same defaults, so an editor shows the paper's value of each field.
 
-use arm_kinematics::ToolStack;
+use crate::overlay::{overlay_by_replacing, overlay_struct};
+use arm_kinematics::{ToolSegment, ToolStack};
 use driver_api::{Pose, pose_from_xyz_rpy};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -39,13 +45,21 @@ impl PoseConfig {
     }
 }
 
-/// One arm: where it stands and how its servo behaves.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+/// One arm: where it stands and how its servo behaves. Left out, a field is the paper's (the
+/// left arm stands at y = +0.521 m, the right at −0.521 m).
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_arm")]
 pub struct ArmConfig {
     /// Arm base in the world frame.
+    #[schemars(
+        with = "SimPose",
+        default = "paper_arm_base",
+        skip_serializing_if = "no_schema_default"
+    )]
     pub base: PoseConfig,
     /// Initial tool pose in the arm's base frame (solved by IK at start).
+    #[schemars(with = "SimPose")]
     pub home_tool: PoseConfig,
     /// First-order servo lag time constant (s), after the velocity/acceleration-limited
     /// trajectory.
@@ -56,8 +70,9 @@ pub struct ArmConfig {
 }
 
 /// Workspace box (world frame) the tool point must stay in; targets outside are refused.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_workspace")]
 pub struct WorkspaceConfig {
     pub min: [f64; 3],
     pub max: [f64; 3],
@@ -65,8 +80,9 @@ pub struct WorkspaceConfig {
 
 /// Series compliance of the F/T sensor and the fingers: the tool-side body that carries the
 /// fingertips and the grasped object hangs on this spring from the arm's nominal tool pose.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_compliance")]
 pub struct ComplianceConfig {
     /// Stiffness across the tool axis (tool x, y), N/m.
     pub lateral_stiffness: f64,
@@ -81,8 +97,9 @@ pub struct ComplianceConfig {
 }
 
 /// The penalty contact model.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_contact")]
 pub struct ContactConfig {
     /// Normal stiffness of one contact probe, N/m.
     pub stiffness: f64,
@@ -101,8 +118,9 @@ pub struct ContactConfig {
 }
 
 /// The Robotiq 2F-85 as simulated.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_gripper")]
 pub struct GripperConfig {
     /// Finger-pad width across the closing direction (tool y), m.
     pub pad_width: f64,
@@ -129,8 +147,9 @@ pub struct GripperConfig {
 }
 
 /// The ATI Gamma SI-32-2.5 as simulated (range and resolution are the device constants).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_ft")]
 pub struct FtConfig {
     /// Sensor origin along the flange z axis, m.
     pub sensor_offset: f64,
@@ -149,8 +168,9 @@ pub struct FtConfig {
 }
 
 /// The motion-capture system.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_tracker")]
 pub struct TrackerConfig {
     /// Sample rate, Hz (sample-and-hold between samples).
     pub rate_hz: f64,
@@ -165,8 +185,9 @@ pub struct TrackerConfig {
 }
 
 /// The table: a box whose top face is the plane z = `top_z` (world).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_table")]
 pub struct TableConfig {
     pub top_z: f64,
     /// x, y extent of the top, m: `[xmin, xmax, ymin, ymax]`.
@@ -175,8 +196,9 @@ pub struct TableConfig {
 
 /// The pin: a cylinder with a rounded edge at both ends. Its frame has its origin at the centre
 /// of one end face and z along the axis into the pin.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_pin")]
 pub struct PinConfig {
     pub radius: f64,
     pub length: f64,
@@ -184,6 +206,7 @@ pub struct PinConfig {
     pub edge_radius: f64,
     pub mass: f64,
     /// Initial pose of the pin frame in the world.
+    #[schemars(with = "SimPose")]
     pub pose: PoseConfig,
 }
 
@@ -197,13 +220,16 @@ pub struct HoleConfig {
 
 /// The wooden stick: a box with blind vertical holes in its top (+z) face. Its frame is at the
 /// box centre.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_stick")]
 pub struct StickConfig {
     /// Full size (x, y, z), m.
     pub size: [f64; 3],
     pub mass: f64,
+    #[schemars(with = "SimPose")]
     pub pose: PoseConfig,
+    /// The holes, replaced whole by a list (each hole needs both `x` and `y`).
     pub holes: Vec<HoleConfig>,
     pub hole_diameter: f64,
     pub hole_depth: f64,
@@ -212,8 +238,9 @@ pub struct StickConfig {
 }
 
 /// Everything the simulated cell needs. [`SimConfig::paper`] is the paper's cell.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "SimConfig::paper")]
 pub struct SimConfig {
     /// Control (and sensor) period, s. Physics substeps subdivide it.
     pub control_period: f64,
@@ -221,6 +248,7 @@ pub struct SimConfig {
     pub right: ArmConfig,
     pub workspace: WorkspaceConfig,
     /// Flange → tool point (the closed fingertips' centre).
+    #[schemars(with = "SimToolStack")]
     pub tool: ToolStack,
     pub compliance: ComplianceConfig,
     pub contact: ContactConfig,
@@ -549,6 +577,139 @@ impl SimConfig {
         pose("stick.pose", &s.pose)?;
         Ok(())
     }
+}
+
+// ---------------------------------------------------------------- reading over the paper's
+
+overlay_by_replacing!(
+    f64,
+    u32,
+    bool,
+    [f64; 3],
+    [f64; 4],
+    Vec<HoleConfig>,
+    Vec<ToolSegment>
+);
+overlay_struct!(PoseConfig, "a pose" { xyz, rpy });
+overlay_struct!(ArmConfig, "an arm" { base, home_tool, servo_lag, lab_wrist_limits });
+overlay_struct!(WorkspaceConfig, "the workspace box" { min, max });
+overlay_struct!(ToolStack, "the tool stack" { segments });
+overlay_struct!(ComplianceConfig, "the compliance" {
+    lateral_stiffness, axial_stiffness, damping_ratio, mass, max_deflection
+});
+overlay_struct!(ContactConfig, "the contact model" {
+    stiffness, damping_ratio, friction, pad_friction, regularization_velocity, omega_h,
+    max_substeps
+});
+overlay_struct!(GripperConfig, "the gripper" {
+    pad_width, pad_length, tip_probe_radius, grasp_friction, min_grasp_depth,
+    min_grasp_overlap, slip_stiffness, initial_width, advance_peak, advance_peak_width
+});
+overlay_struct!(FtConfig, "the F/T sensor" {
+    sensor_offset, end_effector_mass, end_effector_com, noise_force, noise_torque,
+    offset_force_max, offset_torque_max
+});
+overlay_struct!(TrackerConfig, "the tracker" {
+    rate_hz, position_error_max, orientation_error_max, position_jitter, orientation_jitter
+});
+overlay_struct!(TableConfig, "the table" { top_z, extent });
+overlay_struct!(PinConfig, "the pin" { radius, length, edge_radius, mass, pose });
+overlay_struct!(StickConfig, "the stick" {
+    size, mass, pose, holes, hole_diameter, hole_depth, hole_edge_radius
+});
+overlay_struct!(SimConfig, "the simulated scene" {
+    control_period, left, right, workspace, tool, compliance, contact, gripper, ft, tracker,
+    table, pin, stick
+});
+
+/// A document is read over [`SimConfig::paper`]: what it leaves out is the paper's.
+impl<'de> Deserialize<'de> for SimConfig {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        crate::overlay::over(SimConfig::paper(), d)
+    }
+}
+
+// The schema's view of the same rules: nothing required, the paper's value as each default.
+
+/// A pose in the `sim` section: a part left out keeps the paper's (not 0).
+#[derive(schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)] // schema only
+struct SimPose {
+    /// Position, m.
+    #[schemars(default = "zero3", skip_serializing_if = "no_schema_default")]
+    xyz: [f64; 3],
+    /// Fixed-axis roll, pitch, yaw, rad.
+    #[schemars(default = "zero3", skip_serializing_if = "no_schema_default")]
+    rpy: [f64; 3],
+}
+
+/// The tool stack in the `sim` section: the segments are replaced whole.
+#[derive(schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)] // schema only
+struct SimToolStack {
+    /// Segments from the flange outwards.
+    #[schemars(default = "paper_tool_segments")]
+    segments: Vec<ToolSegment>,
+}
+
+fn zero3() -> [f64; 3] {
+    [0.0; 3]
+}
+
+/// Optional in the schema, without a default: the default depends on where the type is used
+/// (the property that holds it carries it).
+fn no_schema_default<T>(_: &T) -> bool {
+    true
+}
+
+fn paper_tool_segments() -> Vec<ToolSegment> {
+    ToolStack::lab_default().segments
+}
+
+fn paper_arm() -> ArmConfig {
+    SimConfig::paper().left
+}
+
+fn paper_arm_base() -> PoseConfig {
+    SimConfig::paper().left.base
+}
+
+fn paper_workspace() -> WorkspaceConfig {
+    SimConfig::paper().workspace
+}
+
+fn paper_compliance() -> ComplianceConfig {
+    SimConfig::paper().compliance
+}
+
+fn paper_contact() -> ContactConfig {
+    SimConfig::paper().contact
+}
+
+fn paper_gripper() -> GripperConfig {
+    SimConfig::paper().gripper
+}
+
+fn paper_ft() -> FtConfig {
+    SimConfig::paper().ft
+}
+
+fn paper_tracker() -> TrackerConfig {
+    SimConfig::paper().tracker
+}
+
+fn paper_table() -> TableConfig {
+    SimConfig::paper().table
+}
+
+fn paper_pin() -> PinConfig {
+    SimConfig::paper().pin
+}
+
+fn paper_stick() -> StickConfig {
+    SimConfig::paper().stick
 }
 
 impl ConfigError {

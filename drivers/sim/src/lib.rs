@@ -27,6 +27,7 @@ mod arm;
 mod config;
 mod devices;
 mod geometry;
+mod overlay;
 pub mod scenario;
 mod world;
 

@@ -49,6 +49,20 @@ fn config_round_trips_through_serde_and_validates() {
 }
 
 #[test]
+fn a_partial_document_is_read_over_the_paper_scene() {
+    let c: SimConfig =
+        serde_json::from_str(r#"{"pin": {"radius": 0.0041}, "table": {"top_z": 0.001}}"#).unwrap();
+    let mut want = SimConfig::paper();
+    want.pin.radius = 0.0041;
+    want.table.top_z = 0.001;
+    assert_eq!(c, want);
+    let e = serde_json::from_str::<SimConfig>(r#"{"pin": {"raduis": 0.0041}}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("did you mean `radius`"), "{e}");
+}
+
+#[test]
 fn arms_stand_1042_mm_apart_and_move_in_straight_lines() {
     let cell = SimCell::paper(1);
     let d = cell.base_pose(Side::Left).translation.vector

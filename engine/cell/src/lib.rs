@@ -76,10 +76,14 @@ impl CellFile {
     /// Parses and validates a cell file's text. Nothing is connected.
     pub fn parse(text: &str, file: &str) -> Result<Self, CellFileError> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let mut cell: CellFile = serde_yaml_ng::from_str(text).map_err(|e| CellFileError {
-            file: file.to_string(),
-            location: e.location().map(|l| (l.line(), l.column())),
-            message: without_position(&e.to_string()),
+        let mut cell: CellFile = serde_yaml_ng::from_str(text).map_err(|e| {
+            let message = without_position(&e.to_string());
+            CellFileError {
+                file: file.to_string(),
+                location: unknown_field_location(text, &message)
+                    .or(e.location().map(|l| (l.line(), l.column()))),
+                message,
+            }
         })?;
         cell.validate().map_err(|(path, message)| CellFileError {
             file: file.to_string(),
@@ -281,6 +285,25 @@ impl CellFile {
     }
 }
 
+/// serde_yaml_ng places an unknown field at its mapping; the message names the mapping's path
+/// (`sim.tracker: unknown field `rate_hx``), so the field itself can be found.
+fn unknown_field_location(text: &str, message: &str) -> Option<(usize, usize)> {
+    let (path, rest) = message.split_once(": unknown field `")?;
+    let (field, _) = rest.split_once('`')?;
+    let mut segs = Vec::new();
+    for part in path.split('.') {
+        let (name, indices) = part.split_once('[').unwrap_or((part, ""));
+        segs.push(Seg::Key(name.to_string()));
+        for index in indices.split('[') {
+            if let Ok(i) = index.trim_end_matches(']').parse() {
+                segs.push(Seg::Index(i));
+            }
+        }
+    }
+    segs.push(Seg::Key(field.to_string()));
+    bt_yaml::locate(text, &segs)
+}
+
 /// serde_yaml_ng appends " at line L column C"; the location is shown before the message already.
 fn without_position(message: &str) -> String {
     match message.rfind(" at line ") {
@@ -455,6 +478,107 @@ mod tests {
         assert_eq!(e.location.map(|l| l.0), Some(6), "{e}");
         let e = err("name: x\ndevices:\n  tracker: {natnet: {server: motive.local}}\n");
         assert!(e.message.contains("invalid"), "an address, not a name: {e}");
+    }
+
+    fn cell_dir() -> std::path::PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../trees/cells")
+    }
+
+    /// The map keys of a document, recursively (lists: their first element's).
+    fn keys(v: &serde_yaml_ng::Value, prefix: &str, out: &mut Vec<String>) {
+        match v {
+            serde_yaml_ng::Value::Mapping(m) => {
+                for (k, v) in m {
+                    let path = format!("{prefix}.{}", k.as_str().unwrap_or("?"));
+                    out.push(path.clone());
+                    keys(v, &path, out);
+                }
+            }
+            serde_yaml_ng::Value::Sequence(s) => {
+                if let Some(first) = s.first() {
+                    keys(first, &format!("{prefix}[]"), out);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    #[test]
+    fn the_complete_example_is_the_paper_scene_and_names_every_field() {
+        let path = cell_dir().join("paper_sim_full.yaml");
+        let full = CellFile::load(&path).expect("loads");
+        assert_eq!(full.sim, Some(SimConfig::paper()));
+        let text = std::fs::read_to_string(&path).expect("read");
+        let doc: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text).expect("YAML");
+        let (mut written, mut all) = (Vec::new(), Vec::new());
+        keys(&doc["sim"], "sim", &mut written);
+        let paper = serde_yaml_ng::to_value(SimConfig::paper()).expect("serialises");
+        keys(&paper, "sim", &mut all);
+        written.sort();
+        all.sort();
+        assert_eq!(
+            written, all,
+            "paper_sim_full.yaml must write out every sim field"
+        );
+        full.build(1).expect("builds");
+    }
+
+    #[test]
+    fn a_partial_sim_section_is_merged_over_the_paper_scene() {
+        let c = CellFile::parse(
+            "name: x\nsim:\n  control_period: 0.002\n  pin: {pose: {xyz: [0.39, 0.52, 0.004]}}\n  tracker: {position_error_max: 0.008}\n",
+            "c.yaml",
+        )
+        .expect("parses");
+        let mut want = SimConfig::paper();
+        want.control_period = 0.002;
+        // The pose's rpy is the paper's (the pin lies along x), not 0.
+        want.pin.pose.xyz = [0.39, 0.52, 0.004];
+        want.tracker.position_error_max = 0.008;
+        assert_eq!(c.sim, Some(want));
+        for empty in [
+            "sim: {}\n",
+            "sim:\n  tracker:\n",
+            "sim: {pin: {}, stick: ~}\n",
+        ] {
+            let c = CellFile::parse(&format!("name: x\n{empty}"), "c.yaml").expect(empty);
+            assert_eq!(c.sim, Some(SimConfig::paper()), "{empty}");
+        }
+        // A list is replaced whole.
+        let c = CellFile::parse(
+            "name: x\nsim: {stick: {holes: [{x: 0.0, y: 0.0}]}}\n",
+            "c.yaml",
+        )
+        .expect("parses");
+        assert_eq!(c.sim.expect("sim").stick.holes.len(), 1);
+    }
+
+    #[test]
+    fn a_misspelt_or_mistyped_sim_field_is_located() {
+        let e = err("name: x\nsim:\n  tracker:\n    rate_hx: 50.0\n");
+        assert_eq!(e.location.map(|l| l.0), Some(4), "{e}");
+        assert!(
+            e.message
+                .contains("unknown field `rate_hx` (did you mean `rate_hz`?)"),
+            "{e}"
+        );
+        assert!(
+            e.message.contains("`position_jitter`"),
+            "lists the fields: {e}"
+        );
+        let e = err("name: x\nsim:\n  gripper:\n    pad_width: 0.02\n  control_perod: 0.001\n");
+        assert_eq!(e.location.map(|l| l.0), Some(5), "{e}");
+        assert!(e.message.contains("did you mean `control_period`"), "{e}");
+        let e = err("name: x\nsim:\n  table: {holes: 3}\n");
+        assert_eq!(e.location.map(|l| l.0), Some(3), "{e}");
+        assert!(e.message.contains("unknown field `holes`"), "{e}");
+        let e = err("name: x\nsim:\n  pin:\n    radius: fast\n");
+        assert_eq!(e.location.map(|l| l.0), Some(4), "{e}");
+        assert!(e.message.contains("invalid type"), "{e}");
+        let e = err("name: x\nsim:\n  pin: {radius: 0.004, radius: 0.005}\n");
+        assert!(e.message.contains("duplicate field `radius`"), "{e}");
+        let e = err("name: x\nsim:\n  pin: 3\n");
+        assert!(e.message.contains("the pin"), "{e}");
     }
 
     #[test]
