@@ -3,8 +3,8 @@
 # The paper's simulated cell with every `sim:` field written out, each at the paper's value
 # (driver-sim's SimConfig::paper; a test checks that this file equals it). Copy it as a map of
 # what can be changed: any field left out of a `sim:` section keeps the value below, at every
-# level, so a real cell file names only what it changes (`sim: {tracker: {position_error_max:
-# 0.008}}`). Lists (the holes, the tool segments) are replaced whole. Units: m, kg, s, rad, N.
+# level, so a real cell file names only what it changes (`sim: {tolerances: {holes: {along:
+# 0.0005}}}`). Lists (the holes, the tool segments) are replaced whole. Units: m, kg, s, rad, N.
 # Where each figure comes from: docs/simulation.md.
 #
 #   bt-run trees/pin_insertion.yaml --cell trees/cells/paper_sim_full.yaml
@@ -96,3 +96,24 @@ sim:
     hole_diameter: 0.0081        # m (paper, Table I: 8.1 mm)
     hole_depth: 0.015            # m
     hole_edge_radius: 0.0002     # m: the broken mouth edge
+  # ± bounds of the true scene's deviations, drawn once per seed. 0 here: the perfect scene,
+  # the same in every trial. trees/cells/paper_varied.yaml sets the paper cell's estimates
+  # (in the comments).
+  tolerances:
+    holes:
+      along: 0.0                 # m, each hole along the stick (paper_varied: 0.0005)
+      across: 0.0                # m, each hole across it (0.0005)
+      diameter: 0.0              # m, all holes (0.00005)
+    pin:
+      radius: 0.0                # m (0.000025: ±0.05 mm on the diameter)
+      length: 0.0                # m (0.00005)
+      placement_position: 0.0    # m in world x and y (0.003)
+      placement_yaw: 0.0         # rad on the table (0.02)
+      grasp_yaw: 0.0             # rad in the hand about the approach axis (0.05)
+      grasp_tilt: 0.0            # rad in the hand about the closing axis (0.05)
+    stick:
+      size: 0.0                  # m on each size (0.00005)
+      placement_position: 0.0    # m (0.003)
+      placement_yaw: 0.0         # rad (0.02)
+      grasp_yaw: 0.0             # rad (0.05)
+      grasp_pitch: 0.0           # rad about the closing axis (0.05)

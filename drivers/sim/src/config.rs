@@ -237,6 +237,182 @@ pub struct StickConfig {
     pub hole_edge_radius: f64,
 }
 
+/// ± bounds on the holes of the true scene, m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[schemars(default = "TolerancesConfig::none_holes")]
+pub struct HoleTolerances {
+    /// Along the stick (stick x), each hole independently.
+    pub along: f64,
+    /// Across the stick (stick y), each hole independently.
+    pub across: f64,
+    /// On the diameter: one draw for all holes (one drill bit).
+    pub diameter: f64,
+}
+
+/// ± bounds on the pin of the true scene.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[schemars(default = "TolerancesConfig::none_pin")]
+pub struct PinTolerances {
+    /// On the radius, m.
+    pub radius: f64,
+    /// On the length, m.
+    pub length: f64,
+    /// On where it lies on the table, in world x and y each, m.
+    pub placement_position: f64,
+    /// On its yaw on the table, about the vertical through its centre, rad.
+    pub placement_yaw: f64,
+    /// On its turn in the gripper about the approach axis (tool z), once grasped, rad.
+    pub grasp_yaw: f64,
+    /// On its turn in the gripper about the closing axis (tool x): its axis tilts in the pads'
+    /// plane, rad.
+    pub grasp_tilt: f64,
+}
+
+/// ± bounds on the stick of the true scene.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[schemars(default = "TolerancesConfig::none_stick")]
+pub struct StickTolerances {
+    /// On each of its three sizes, independently, m.
+    pub size: f64,
+    /// On where it lies on the table, in world x and y each, m.
+    pub placement_position: f64,
+    /// On its yaw on the table, about the vertical through its centre, rad.
+    pub placement_yaw: f64,
+    /// On its turn in the gripper about the approach axis (tool z), once grasped, rad.
+    pub grasp_yaw: f64,
+    /// On its turn in the gripper about the closing axis (tool x): its long axis pitches, rad.
+    pub grasp_pitch: f64,
+}
+
+/// How far the true scene of a trial may deviate from the configured one. Each figure is the
+/// bound of a uniform draw in ±bound, made once per seed when the cell is built (see
+/// [`Scene`](crate::Scene)); 0 keeps that quantity exact. Left out, a figure is 0.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[schemars(default = "TolerancesConfig::none")]
+pub struct TolerancesConfig {
+    pub holes: HoleTolerances,
+    pub pin: PinTolerances,
+    pub stick: StickTolerances,
+}
+
+impl TolerancesConfig {
+    /// No variation: the configured scene exactly, in every trial.
+    pub const fn none() -> Self {
+        Self {
+            holes: Self::none_holes(),
+            pin: Self::none_pin(),
+            stick: Self::none_stick(),
+        }
+    }
+
+    const fn none_holes() -> HoleTolerances {
+        HoleTolerances {
+            along: 0.0,
+            across: 0.0,
+            diameter: 0.0,
+        }
+    }
+
+    const fn none_pin() -> PinTolerances {
+        PinTolerances {
+            radius: 0.0,
+            length: 0.0,
+            placement_position: 0.0,
+            placement_yaw: 0.0,
+            grasp_yaw: 0.0,
+            grasp_tilt: 0.0,
+        }
+    }
+
+    const fn none_stick() -> StickTolerances {
+        StickTolerances {
+            size: 0.0,
+            placement_position: 0.0,
+            placement_yaw: 0.0,
+            grasp_yaw: 0.0,
+            grasp_pitch: 0.0,
+        }
+    }
+
+    /// The paper cell's tolerances as estimated (the paper states none; where each figure
+    /// comes from: `docs/simulation.md`, "The randomised scene"). Holes ±0.5 mm along and
+    /// across; every dimension ±0.05 mm as a drawing states it (the pin's and the holes'
+    /// diameters, so the pin's radius ±0.025 mm); grasps ±0.05 rad about both axes; placement
+    /// on the table ±3 mm and ±0.02 rad.
+    pub const fn paper() -> Self {
+        Self {
+            holes: HoleTolerances {
+                along: 0.0005,
+                across: 0.0005,
+                diameter: 0.00005,
+            },
+            pin: PinTolerances {
+                radius: 0.000025,
+                length: 0.00005,
+                placement_position: 0.003,
+                placement_yaw: 0.02,
+                grasp_yaw: 0.05,
+                grasp_tilt: 0.05,
+            },
+            stick: StickTolerances {
+                size: 0.00005,
+                placement_position: 0.003,
+                placement_yaw: 0.02,
+                grasp_yaw: 0.05,
+                grasp_pitch: 0.05,
+            },
+        }
+    }
+
+    /// Every bound with its field path and the largest value that still makes sense.
+    fn bounds(&self) -> [(&'static str, f64, f64, &'static str); 14] {
+        // Angles: beyond 0.5 rad the grasp and placement models mean nothing. Positions: 0.1 m
+        // keeps the objects in reach. Holes: 1 cm. Dimensions: 1 mm (more is a unit typo).
+        let (h, p, s) = (&self.holes, &self.pin, &self.stick);
+        [
+            ("tolerances.holes.along", h.along, 0.01, "m"),
+            ("tolerances.holes.across", h.across, 0.01, "m"),
+            ("tolerances.holes.diameter", h.diameter, 0.001, "m"),
+            ("tolerances.pin.radius", p.radius, 0.001, "m"),
+            ("tolerances.pin.length", p.length, 0.001, "m"),
+            (
+                "tolerances.pin.placement_position",
+                p.placement_position,
+                0.1,
+                "m",
+            ),
+            ("tolerances.pin.placement_yaw", p.placement_yaw, 0.5, "rad"),
+            ("tolerances.pin.grasp_yaw", p.grasp_yaw, 0.5, "rad"),
+            ("tolerances.pin.grasp_tilt", p.grasp_tilt, 0.5, "rad"),
+            ("tolerances.stick.size", s.size, 0.001, "m"),
+            (
+                "tolerances.stick.placement_position",
+                s.placement_position,
+                0.1,
+                "m",
+            ),
+            (
+                "tolerances.stick.placement_yaw",
+                s.placement_yaw,
+                0.5,
+                "rad",
+            ),
+            ("tolerances.stick.grasp_yaw", s.grasp_yaw, 0.5, "rad"),
+            ("tolerances.stick.grasp_pitch", s.grasp_pitch, 0.5, "rad"),
+        ]
+    }
+}
+
+impl Default for TolerancesConfig {
+    fn default() -> Self {
+        Self::none()
+    }
+}
+
 /// Everything the simulated cell needs. [`SimConfig::paper`] is the paper's cell.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -258,6 +434,9 @@ pub struct SimConfig {
     pub table: TableConfig,
     pub pin: PinConfig,
     pub stick: StickConfig,
+    /// How far the true scene of a trial may deviate from this one: ± bounds of uniform draws
+    /// made once per seed. All 0 ([`SimConfig::paper`]): the perfect scene.
+    pub tolerances: TolerancesConfig,
 }
 
 /// Distance between the two arm bases (paper, Section III), m.
@@ -360,6 +539,16 @@ impl SimConfig {
                 hole_depth: 0.015,
                 hole_edge_radius: 0.0002,
             },
+            tolerances: TolerancesConfig::none(),
+        }
+    }
+
+    /// The paper's cell with its tolerances ([`TolerancesConfig::paper`]): a different true
+    /// scene for every seed (`trees/cells/paper_varied.yaml`).
+    pub fn paper_varied() -> Self {
+        Self {
+            tolerances: TolerancesConfig::paper(),
+            ..Self::paper()
         }
     }
 
@@ -575,6 +764,80 @@ impl SimConfig {
         }
         pose("pin.pose", &p.pose)?;
         pose("stick.pose", &s.pose)?;
+        self.validate_tolerances()
+    }
+
+    /// Each bound is finite, non-negative and plausible, and the worst case they allow is
+    /// still a valid scene, so that no seed draws one that is not: the widest pin fits the
+    /// narrowest hole, and every hole stays inside the smallest stick and clear of the others.
+    fn validate_tolerances(&self) -> Result<(), ConfigError> {
+        let t = &self.tolerances;
+        for (field, v, max, unit) in t.bounds() {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ConfigError::Negative { field, value: v });
+            }
+            if v > max {
+                return Err(ConfigError::Invalid {
+                    field,
+                    reason: format!("±{v} is more than the simulator's ±{max} {unit}"),
+                });
+            }
+        }
+        let (p, s) = (&self.pin, &self.stick);
+        let widest_pin = 2.0 * (p.radius + t.pin.radius);
+        let narrowest_hole = s.hole_diameter - t.holes.diameter;
+        // 1 nm of slack: the worst case may be a zero-clearance fit (rounding aside).
+        if narrowest_hole < widest_pin - 1e-9 {
+            return Err(ConfigError::Invalid {
+                field: "tolerances.holes.diameter",
+                reason: format!(
+                    "with tolerances.pin.radius, a seed could draw a pin ⌀{:.4} mm wider than its hole ⌀{:.4} mm",
+                    widest_pin * 1e3,
+                    narrowest_hole * 1e3
+                ),
+            });
+        }
+        let thinnest = (p.radius - t.pin.radius).min((p.length - t.pin.length) / 2.0);
+        if 2.0 * p.edge_radius >= thinnest {
+            return Err(ConfigError::Invalid {
+                field: "tolerances.pin.radius",
+                reason: "the smallest pin a seed could draw is too small for its edge round".into(),
+            });
+        }
+        let smallest = s.size.map(|v| v - t.stick.size);
+        if s.hole_depth >= smallest[2] {
+            return Err(ConfigError::Invalid {
+                field: "tolerances.stick.size",
+                reason: format!(
+                    "a seed could draw a stick {} m thick, not more than the holes' depth {} m",
+                    smallest[2], s.hole_depth
+                ),
+            });
+        }
+        let rh = (s.hole_diameter + t.holes.diameter) / 2.0 + s.hole_edge_radius;
+        for (i, h) in s.holes.iter().enumerate() {
+            if h.x.abs() + t.holes.along + rh >= smallest[0] / 2.0 {
+                return Err(ConfigError::Invalid {
+                    field: "tolerances.holes.along",
+                    reason: format!("a seed could draw hole {i} (0-based) off the stick's end"),
+                });
+            }
+            if h.y.abs() + t.holes.across + rh >= smallest[1] / 2.0 {
+                return Err(ConfigError::Invalid {
+                    field: "tolerances.holes.across",
+                    reason: format!("a seed could draw hole {i} (0-based) off the stick's side"),
+                });
+            }
+            for (j, o) in s.holes.iter().enumerate().skip(i + 1) {
+                let apart = (h.x - o.x).hypot(h.y - o.y);
+                if apart - 2.0 * t.holes.along.hypot(t.holes.across) < 2.0 * rh {
+                    return Err(ConfigError::Invalid {
+                        field: "tolerances.holes.along",
+                        reason: format!("a seed could draw holes {i} and {j} overlapping"),
+                    });
+                }
+            }
+        }
         Ok(())
     }
 }
@@ -617,9 +880,17 @@ overlay_struct!(PinConfig, "the pin" { radius, length, edge_radius, mass, pose }
 overlay_struct!(StickConfig, "the stick" {
     size, mass, pose, holes, hole_diameter, hole_depth, hole_edge_radius
 });
+overlay_struct!(HoleTolerances, "the holes' tolerances" { along, across, diameter });
+overlay_struct!(PinTolerances, "the pin's tolerances" {
+    radius, length, placement_position, placement_yaw, grasp_yaw, grasp_tilt
+});
+overlay_struct!(StickTolerances, "the stick's tolerances" {
+    size, placement_position, placement_yaw, grasp_yaw, grasp_pitch
+});
+overlay_struct!(TolerancesConfig, "the tolerances" { holes, pin, stick });
 overlay_struct!(SimConfig, "the simulated scene" {
     control_period, left, right, workspace, tool, compliance, contact, gripper, ft, tracker,
-    table, pin, stick
+    table, pin, stick, tolerances
 });
 
 /// A document is read over [`SimConfig::paper`]: what it leaves out is the paper's.

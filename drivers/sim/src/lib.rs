@@ -29,10 +29,12 @@ mod devices;
 mod geometry;
 mod overlay;
 pub mod scenario;
+mod scene;
 mod world;
 
 pub use config::*;
 pub use devices::{SimArm, SimForceTorque, SimGripper, SimTracker};
+pub use scene::{GraspOffset, PlacementOffset, Scene};
 pub use world::ObjectId;
 
 use driver_api::{
@@ -105,8 +107,9 @@ impl driver_api::World for SimCell {
 
 impl SimCell {
     /// Builds the cell at t = 0: arms at their home poses, grippers open, objects at their
-    /// configured poses. Per-trial random figures (sensor offsets, tracker errors) are drawn
-    /// from `seed` here.
+    /// configured poses. Per-trial random figures are drawn from `seed` here: the sensor
+    /// offsets and tracker errors, and the true scene within the configuration's tolerances
+    /// ([`Scene`], each quantity from its own stream of the seed).
     pub fn new(config: SimConfig, seed: u64) -> Result<Self, ConfigError> {
         let w = World::new(config, seed)?;
         let clock = w.clock.clone();
@@ -121,8 +124,20 @@ impl SimCell {
         Self::new(SimConfig::paper(), seed).expect("the paper's configuration is valid")
     }
 
+    /// The configuration the cell was built with (the nominal scene).
     pub fn config(&self) -> SimConfig {
         lock(&self.world).cfg.clone()
+    }
+
+    /// This seed's drawn deviations from the configured scene (all 0 without tolerances).
+    pub fn scene(&self) -> Scene {
+        lock(&self.world).scene.clone()
+    }
+
+    /// The true scene as a configuration: the configured one with the drawn dimensions, holes
+    /// and placements (the grasp offsets act when an object is grasped).
+    pub fn true_config(&self) -> SimConfig {
+        lock(&self.world).truth.clone()
     }
 
     pub fn clock(&self) -> SimClock {
@@ -256,7 +271,7 @@ impl SimCell {
         Vector3::new(t.x, t.y, t.z)
     }
 
-    /// World position of stick hole `i`'s mouth centre (top-face level).
+    /// World position of stick hole `i`'s mouth centre (top-face level), in the true scene.
     pub fn hole_position(&self, i: usize) -> Option<Vector3<f64>> {
         let w = lock(&self.world);
         let &(x, y) = w.stick.holes.get(i)?;
@@ -267,16 +282,16 @@ impl SimCell {
     }
 
     /// The ground truth of the paper's task: the hole the pin is inserted in, if any. Inserted
-    /// means its tip is inside the hole's diameter and at least 10 mm (or half the hole's depth,
-    /// if less) below its mouth, and no gripper holds it.
+    /// means its tip is inside the hole's (true) diameter and at least 10 mm (or half the hole's
+    /// depth, if less) below its mouth, and no gripper holds it.
     pub fn pin_inserted(&self) -> Option<usize> {
         if self.holder(ObjectId::Pin).is_some() {
             return None;
         }
-        let cfg = self.config();
-        let (radius, depth) = (cfg.stick.hole_diameter / 2.0, cfg.stick.hole_depth);
+        let truth = self.true_config();
+        let (radius, depth) = (truth.stick.hole_diameter / 2.0, truth.stick.hole_depth);
         let tip = self.pin_tip();
-        (0..cfg.stick.holes.len()).find(|&i| {
+        (0..truth.stick.holes.len()).find(|&i| {
             self.hole_position(i).is_some_and(|h| {
                 let lateral = ((tip.x - h.x).powi(2) + (tip.y - h.y).powi(2)).sqrt();
                 lateral < radius && tip.z < h.z - (depth / 2.0).min(0.010)
@@ -286,7 +301,8 @@ impl SimCell {
 
     /// Puts `id` into `side`'s closed gripper at `in_tool` (pose of the object frame in the tool
     /// frame), as if it had been grasped there with `force`: a test and set-up shortcut. The
-    /// fingers close on the object's width across the tool x axis.
+    /// fingers close on the object's width across the tool x axis. The pose is taken exactly:
+    /// the scene's grasp offset is not applied.
     pub fn place_in_gripper(&self, side: Side, id: ObjectId, in_tool: &Pose, force: f64) {
         let mut w = lock(&self.world);
         let s = side.index();
@@ -296,6 +312,7 @@ impl SimCell {
         if let Holder::Held { side: other, .. } = w.objects[id.index()].holder {
             w.grippers[other].held = None;
         }
+        w.pending_grasp_turn[id.index()] = None;
         let in_body = GPose::from(*in_tool);
         let width = match id {
             ObjectId::Pin => 2.0 * w.pin.radius,

@@ -7,6 +7,7 @@
 use crate::arm::ArmSim;
 use crate::config::{ConfigError, SimConfig};
 use crate::geometry::{LocalContact, PinGeom, StickGeom, TableGeom, fingertip_advance};
+use crate::scene::{GraspOffset, Scene};
 use driver_api::{
     AxisMask, CommandId, CommandStatus, DeviceError, ForceTorqueSpec, GripperLimits,
     ObjectDetection, SensorStatus, SimClock, Wrench, clip_to_range, quantize, saturated_axes,
@@ -165,7 +166,17 @@ enum Obstacle {
 }
 
 pub(crate) struct World {
+    /// The configured (nominal) scene.
     pub cfg: SimConfig,
+    /// This seed's deviations from it, and the true scene they make (the geometry, the
+    /// objects' poses and ground truth are the true scene's).
+    pub scene: Scene,
+    pub truth: SimConfig,
+    /// Per object: its grasp offset has been applied (once per trial, at its first grasp).
+    grasp_offset_applied: [bool; 2],
+    /// Per object: the turn (tool frame) waiting for the held object to be clear of every
+    /// support before it settles in the pads.
+    pub pending_grasp_turn: [Option<GPose>; 2],
     pub clock: SimClock,
     period_ns: u64,
     pub periods: u64,
@@ -217,6 +228,16 @@ impl Normal {
     }
 }
 
+/// The turn of a grasp offset about `pivot` (tool frame): tilt about tool x, then yaw about
+/// tool z.
+fn grasp_turn(offset: &GraspOffset, pivot: V3) -> GPose {
+    let turn =
+        glamx::DQuat::from_rotation_z(offset.yaw) * glamx::DQuat::from_rotation_x(offset.tilt);
+    GPose::translation(pivot.x, pivot.y, pivot.z)
+        * GPose::from_parts(V3::ZERO, turn)
+        * GPose::translation(-pivot.x, -pivot.y, -pivot.z)
+}
+
 fn uniform(rng: &mut ChaCha8Rng, max: f64) -> f64 {
     (rng.random::<f64>() * 2.0 - 1.0) * max
 }
@@ -233,6 +254,13 @@ fn random_rotation(rng: &mut ChaCha8Rng, angle: f64) -> glamx::DQuat {
 impl World {
     pub fn new(cfg: SimConfig, seed: u64) -> Result<Self, ConfigError> {
         cfg.validate()?;
+        let scene = Scene::draw(&cfg, seed);
+        let truth = scene.apply(&cfg);
+        // The worst cases were validated with the tolerances; this is the drawn scene itself.
+        truth.validate().map_err(|e| ConfigError::Invalid {
+            field: "tolerances",
+            reason: format!("seed {seed} draws a scene that is not valid: {e}"),
+        })?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let arm = |side: &'static str, a| {
             ArmSim::new(&cfg, a).map_err(|reason| ConfigError::HomeUnreachable { side, reason })
@@ -311,19 +339,19 @@ impl World {
             GPose::from_parts(t, random_rotation(&mut rng, angle))
         };
         let tracker_error = [err(), err()];
-        let pin = PinGeom::new(&cfg.pin);
-        let stick = StickGeom::new(&cfg.stick);
+        let pin = PinGeom::new(&truth.pin);
+        let stick = StickGeom::new(&truth.stick);
         let objects = [
             Object {
-                pose: gpose(&cfg.pin.pose.pose()),
+                pose: gpose(&truth.pin.pose.pose()),
                 holder: Holder::Free,
-                mass: cfg.pin.mass,
-                com: V3::new(0.0, 0.0, cfg.pin.length / 2.0),
+                mass: truth.pin.mass,
+                com: V3::new(0.0, 0.0, truth.pin.length / 2.0),
             },
             Object {
-                pose: gpose(&cfg.stick.pose.pose()),
+                pose: gpose(&truth.stick.pose.pose()),
                 holder: Holder::Free,
-                mass: cfg.stick.mass,
+                mass: truth.stick.mass,
                 com: V3::ZERO,
             },
         ];
@@ -364,6 +392,10 @@ impl World {
             rng,
             gauss: Normal { spare: None },
             cfg,
+            scene,
+            truth,
+            grasp_offset_applied: [false; 2],
+            pending_grasp_turn: [None; 2],
         };
         w.sample_tracker();
         w.sample_sensors();
@@ -424,6 +456,7 @@ impl World {
             self.step_gripper(s, dt);
         }
         self.physics(dt);
+        self.settle_grasps();
         self.check_slip();
         self.periods += 1;
         self.clock.advance_to(self.now());
@@ -536,10 +569,23 @@ impl World {
                 let pose = self.objects[id.index()].pose;
                 let dx = body.rotation * V3::new(shift, 0.0, 0.0);
                 let moved = GPose::from_parts(pose.translation + dx, pose.rotation);
-                self.objects[id.index()].holder = Holder::Held {
-                    side,
-                    in_body: inv * moved,
+                let offset = match id {
+                    ObjectId::Pin => self.scene.pin_grasp,
+                    ObjectId::Stick => self.scene.stick_grasp,
                 };
+                // No turn at all for a zero offset, so the perfect scene stays bit for bit.
+                if !self.grasp_offset_applied[id.index()] && !offset.is_zero() {
+                    // The pivot: the middle of the pads' overlap with the object, on the
+                    // closing midplane.
+                    let y = (bb.mins.y.max(-gc.pad_width / 2.0)
+                        + bb.maxs.y.min(gc.pad_width / 2.0))
+                        / 2.0;
+                    let z = (bb.mins.z.max(tip - gc.pad_length) + bb.maxs.z.min(tip)) / 2.0;
+                    self.pending_grasp_turn[id.index()] =
+                        Some(grasp_turn(&offset, V3::new(0.0, y, z)));
+                }
+                let in_body = inv * moved;
+                self.objects[id.index()].holder = Holder::Held { side, in_body };
                 let gr = &mut self.grippers[side];
                 gr.width = wc;
                 gr.moving = false;
@@ -616,6 +662,7 @@ impl World {
     /// Lets go of `id`: it keeps its world pose if something supports it, else it falls
     /// straight down onto the table or the stick.
     pub fn release(&mut self, id: ObjectId) {
+        self.pending_grasp_turn[id.index()] = None;
         let pose = self.object_pose(id);
         if let Holder::Held { side, .. } = self.objects[id.index()].holder {
             let gr = &mut self.grippers[side];
@@ -678,6 +725,54 @@ impl World {
         if dz < 0.0 {
             self.objects[id.index()].pose.translation.z += dz;
         }
+    }
+
+    /// A grasped object settles into its grasp offset once it is held clear of every support
+    /// (the table, and the stick for the pin), as a part turns in the pads when lifted. Turned
+    /// while it still rests on the table, it would be driven into it.
+    fn settle_grasps(&mut self) {
+        for id in ObjectId::ALL {
+            let Some(turn) = self.pending_grasp_turn[id.index()] else {
+                continue;
+            };
+            let Holder::Held { side, in_body } = self.objects[id.index()].holder else {
+                continue;
+            };
+            let settled = turn * in_body;
+            if self.held_object_clear(id, &(self.bodies[side].pose() * settled)) {
+                self.objects[id.index()].holder = Holder::Held {
+                    side,
+                    in_body: settled,
+                };
+                self.pending_grasp_turn[id.index()] = None;
+                self.grasp_offset_applied[id.index()] = true;
+            }
+        }
+    }
+
+    /// Whether held object `id` at world `pose` keeps 0.5 mm from everything it can touch.
+    fn held_object_clear(&mut self, id: ObjectId, pose: &GPose) -> bool {
+        let margin = 5e-4;
+        let mut out = std::mem::take(&mut self.scratch);
+        out.clear();
+        let probes = match id {
+            ObjectId::Pin => &self.pin_probes,
+            ObjectId::Stick => &self.stick_probes,
+        };
+        let (stick_pose, _) = self.obstacle_pose(Obstacle::Stick);
+        for (p, r) in probes {
+            let c = pose.transform_point(*p);
+            self.table.query(c, r + margin, &mut out);
+            if id == ObjectId::Pin {
+                self.query(Obstacle::Stick, &stick_pose, c, r + margin, &mut out);
+            }
+            if !out.is_empty() {
+                break;
+            }
+        }
+        let clear = out.is_empty();
+        self.scratch = out;
+        clear
     }
 
     fn check_slip(&mut self) {

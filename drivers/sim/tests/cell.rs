@@ -63,6 +63,70 @@ fn a_partial_document_is_read_over_the_paper_scene() {
 }
 
 #[test]
+fn the_varied_paper_scene_round_trips_and_a_misspelt_tolerance_is_named() {
+    let v = SimConfig::paper_varied();
+    v.validate().unwrap();
+    let back: SimConfig = serde_json::from_str(&serde_json::to_string(&v).unwrap()).unwrap();
+    assert_eq!(back, v);
+    let e = serde_json::from_str::<SimConfig>(r#"{"tolerances": {"pin": {"grasp_tlit": 0.1}}}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("did you mean `grasp_tilt`"), "{e}");
+}
+
+#[test]
+fn tolerances_whose_worst_case_is_not_a_scene_are_refused() {
+    let field = |f: &dyn Fn(&mut SimConfig)| {
+        let mut c = SimConfig::paper_varied();
+        f(&mut c);
+        c.validate().unwrap_err().field()
+    };
+    let is = |s: &str| Some(s.to_string());
+    assert_eq!(
+        field(&|c| c.tolerances.pin.grasp_tilt = -0.01),
+        is("tolerances.pin.grasp_tilt")
+    );
+    assert_eq!(
+        field(&|c| c.tolerances.stick.size = f64::NAN),
+        is("tolerances.stick.size")
+    );
+    assert_eq!(
+        field(&|c| c.tolerances.stick.size = 0.002),
+        is("tolerances.stick.size")
+    );
+    assert_eq!(
+        field(&|c| c.tolerances.pin.placement_yaw = 0.6),
+        is("tolerances.pin.placement_yaw")
+    );
+    // A pin ⌀8.05 mm may meet a hole ⌀8.05 mm (zero clearance), not ⌀8.04 mm.
+    assert_eq!(
+        field(&|c| c.tolerances.holes.diameter = 0.00006),
+        is("tolerances.holes.diameter")
+    );
+    assert_eq!(
+        field(&|c| c.stick.hole_depth = 0.01996),
+        is("tolerances.stick.size")
+    );
+    assert_eq!(
+        field(&|c| c.pin.edge_radius = 0.00199),
+        is("tolerances.pin.radius")
+    );
+    assert_eq!(
+        field(&|c| c.stick.holes[1].x = -0.05 + 0.0086 + 0.0009),
+        is("tolerances.holes.along"),
+        "holes 0 and 1 could overlap"
+    );
+    assert_eq!(
+        field(&|c| c.stick.holes[2].y = 0.0203),
+        is("tolerances.holes.across")
+    );
+    // Every seed's scene of a valid configuration is valid.
+    for seed in 0..50 {
+        SimCell::new(SimConfig::paper_varied(), seed).unwrap();
+    }
+}
+
+#[test]
 fn arms_stand_1042_mm_apart_and_move_in_straight_lines() {
     let cell = SimCell::paper(1);
     let d = cell.base_pose(Side::Left).translation.vector

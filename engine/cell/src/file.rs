@@ -80,10 +80,10 @@ pub struct CellFile {
     #[serde(default)]
     pub devices: Devices,
     /// The simulated devices and scene: arm placement, tool stack, compliance, contact, gripper,
-    /// F/T sensor, tracker error, table, pin and stick. Merged over the paper's cell: every
-    /// field, at every level, may be left out and keeps the paper's value (lists are replaced
-    /// whole); `trees/cells/paper_sim_full.yaml` writes them all out. Used only when the
-    /// devices are simulated.
+    /// F/T sensor, tracker error, table, pin, stick and the scene's tolerances. Merged over the
+    /// paper's cell: every field, at every level, may be left out and keeps the paper's value
+    /// (lists are replaced whole); `trees/cells/paper_sim_full.yaml` writes them all out. Used
+    /// only when the devices are simulated.
     #[serde(default)]
     pub sim: Option<SimConfig>,
     /// Cell-wide safety limits, on top of each device's declared limits.

@@ -521,6 +521,11 @@ mod tests {
             "paper_sim_full.yaml must write out every sim field"
         );
         full.build(1).expect("builds");
+        let varied = CellFile::load(&cell_dir().join("paper_varied.yaml")).expect("loads");
+        assert_eq!(varied.sim, Some(SimConfig::paper_varied()));
+        let built = varied.build(1).expect("builds");
+        let scene = built.sim.expect("simulated").scene();
+        assert_ne!(scene.pin_grasp, driver_sim::GraspOffset::default());
     }
 
     #[test]
@@ -544,6 +549,14 @@ mod tests {
             let c = CellFile::parse(&format!("name: x\n{empty}"), "c.yaml").expect(empty);
             assert_eq!(c.sim, Some(SimConfig::paper()), "{empty}");
         }
+        let c = CellFile::parse(
+            "name: x\nsim:\n  tolerances:\n    pin: {grasp_tilt: 0.05}\n",
+            "c.yaml",
+        )
+        .expect("parses");
+        let mut want = SimConfig::paper();
+        want.tolerances.pin.grasp_tilt = 0.05;
+        assert_eq!(c.sim, Some(want), "the other tolerances stay 0");
         // A list is replaced whole.
         let c = CellFile::parse(
             "name: x\nsim: {stick: {holes: [{x: 0.0, y: 0.0}]}}\n",
@@ -566,6 +579,13 @@ mod tests {
             e.message.contains("`position_jitter`"),
             "lists the fields: {e}"
         );
+        let e = err("name: x\nsim:\n  tolerances:\n    pin: {grasp_tlit: 0.05}\n");
+        assert_eq!(e.location.map(|l| l.0), Some(4), "{e}");
+        assert!(
+            e.message
+                .contains("unknown field `grasp_tlit` (did you mean `grasp_tilt`?)"),
+            "{e}"
+        );
         let e = err("name: x\nsim:\n  gripper:\n    pad_width: 0.02\n  control_perod: 0.001\n");
         assert_eq!(e.location.map(|l| l.0), Some(5), "{e}");
         assert!(e.message.contains("did you mean `control_period`"), "{e}");
@@ -579,6 +599,50 @@ mod tests {
         assert!(e.message.contains("duplicate field `radius`"), "{e}");
         let e = err("name: x\nsim:\n  pin: 3\n");
         assert!(e.message.contains("the pin"), "{e}");
+    }
+
+    #[test]
+    fn bad_tolerances_are_refused_at_the_field() {
+        for (text, field, line) in [
+            (
+                "    holes: {along: -0.001}\n",
+                "sim.tolerances.holes.along",
+                4,
+            ),
+            (
+                "    pin:\n      grasp_tilt: .nan\n",
+                "sim.tolerances.pin.grasp_tilt",
+                5,
+            ),
+            (
+                "    stick: {placement_yaw: 2.0}\n",
+                "sim.tolerances.stick.placement_yaw",
+                4,
+            ),
+            // The worst case: a pin ⌀8.05 mm in a hole ⌀7.95 mm.
+            (
+                "    holes: {diameter: 0.00015}\n    pin: {radius: 0.000025}\n",
+                "sim.tolerances.holes.diameter",
+                4,
+            ),
+            (
+                "    holes: {along: 0.02}\n",
+                "sim.tolerances.holes.along",
+                4,
+            ),
+        ] {
+            let e = err(&format!("name: x\nsim:\n  tolerances:\n{text}"));
+            assert!(e.message.starts_with(field), "{e}");
+            assert_eq!(e.location.map(|l| l.0), Some(line), "{e}");
+        }
+        // A hole 0.75 mm from the stick's end is fine, until a seed may move it 1 mm.
+        let near_end = "name: x\nsim:\n  stick: {holes: [{x: 0.1300, y: 0.0}]}\n";
+        CellFile::parse(near_end, "c.yaml").expect("fits");
+        let e = err(&format!(
+            "{near_end}  tolerances: {{holes: {{along: 0.001}}}}\n"
+        ));
+        assert!(e.message.contains("off the stick's end"), "{e}");
+        assert_eq!(e.location.map(|l| l.0), Some(4), "{e}");
     }
 
     #[test]
