@@ -1,6 +1,12 @@
 //! The simulated cell's parameters, as data a cell file can carry (serde), with validation.
+//!
+//! A document is read *over* [`SimConfig::paper`] (`overlay.rs`): every field at every level may
+//! be left out and keeps the paper's value, so a cell file's `sim:` section names only what it
+//! changes. Lists (the holes, the tool segments) are replaced whole. The schema derives carry
+//! the same defaults, so an editor shows the paper's value of each field.
 
-use arm_kinematics::ToolStack;
+use crate::overlay::{overlay_by_replacing, overlay_struct};
+use arm_kinematics::{ToolSegment, ToolStack};
 use driver_api::{Pose, pose_from_xyz_rpy};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -39,13 +45,21 @@ impl PoseConfig {
     }
 }
 
-/// One arm: where it stands and how its servo behaves.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+/// One arm: where it stands and how its servo behaves. Left out, a field is the paper's (the
+/// left arm stands at y = +0.521 m, the right at −0.521 m).
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_arm")]
 pub struct ArmConfig {
     /// Arm base in the world frame.
+    #[schemars(
+        with = "SimPose",
+        default = "paper_arm_base",
+        skip_serializing_if = "no_schema_default"
+    )]
     pub base: PoseConfig,
     /// Initial tool pose in the arm's base frame (solved by IK at start).
+    #[schemars(with = "SimPose")]
     pub home_tool: PoseConfig,
     /// First-order servo lag time constant (s), after the velocity/acceleration-limited
     /// trajectory.
@@ -56,8 +70,9 @@ pub struct ArmConfig {
 }
 
 /// Workspace box (world frame) the tool point must stay in; targets outside are refused.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_workspace")]
 pub struct WorkspaceConfig {
     pub min: [f64; 3],
     pub max: [f64; 3],
@@ -65,8 +80,9 @@ pub struct WorkspaceConfig {
 
 /// Series compliance of the F/T sensor and the fingers: the tool-side body that carries the
 /// fingertips and the grasped object hangs on this spring from the arm's nominal tool pose.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_compliance")]
 pub struct ComplianceConfig {
     /// Stiffness across the tool axis (tool x, y), N/m.
     pub lateral_stiffness: f64,
@@ -81,8 +97,9 @@ pub struct ComplianceConfig {
 }
 
 /// The penalty contact model.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_contact")]
 pub struct ContactConfig {
     /// Normal stiffness of one contact probe, N/m.
     pub stiffness: f64,
@@ -101,8 +118,9 @@ pub struct ContactConfig {
 }
 
 /// The Robotiq 2F-85 as simulated.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_gripper")]
 pub struct GripperConfig {
     /// Finger-pad width across the closing direction (tool y), m.
     pub pad_width: f64,
@@ -129,8 +147,9 @@ pub struct GripperConfig {
 }
 
 /// The ATI Gamma SI-32-2.5 as simulated (range and resolution are the device constants).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_ft")]
 pub struct FtConfig {
     /// Sensor origin along the flange z axis, m.
     pub sensor_offset: f64,
@@ -149,8 +168,9 @@ pub struct FtConfig {
 }
 
 /// The motion-capture system.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_tracker")]
 pub struct TrackerConfig {
     /// Sample rate, Hz (sample-and-hold between samples).
     pub rate_hz: f64,
@@ -165,8 +185,9 @@ pub struct TrackerConfig {
 }
 
 /// The table: a box whose top face is the plane z = `top_z` (world).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_table")]
 pub struct TableConfig {
     pub top_z: f64,
     /// x, y extent of the top, m: `[xmin, xmax, ymin, ymax]`.
@@ -175,8 +196,9 @@ pub struct TableConfig {
 
 /// The pin: a cylinder with a rounded edge at both ends. Its frame has its origin at the centre
 /// of one end face and z along the axis into the pin.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_pin")]
 pub struct PinConfig {
     pub radius: f64,
     pub length: f64,
@@ -184,6 +206,7 @@ pub struct PinConfig {
     pub edge_radius: f64,
     pub mass: f64,
     /// Initial pose of the pin frame in the world.
+    #[schemars(with = "SimPose")]
     pub pose: PoseConfig,
 }
 
@@ -197,13 +220,16 @@ pub struct HoleConfig {
 
 /// The wooden stick: a box with blind vertical holes in its top (+z) face. Its frame is at the
 /// box centre.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "paper_stick")]
 pub struct StickConfig {
     /// Full size (x, y, z), m.
     pub size: [f64; 3],
     pub mass: f64,
+    #[schemars(with = "SimPose")]
     pub pose: PoseConfig,
+    /// The holes, replaced whole by a list (each hole needs both `x` and `y`).
     pub holes: Vec<HoleConfig>,
     pub hole_diameter: f64,
     pub hole_depth: f64,
@@ -211,9 +237,186 @@ pub struct StickConfig {
     pub hole_edge_radius: f64,
 }
 
-/// Everything the simulated cell needs. [`SimConfig::paper`] is the paper's cell.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+/// ± bounds on the holes of the true scene, m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(default = "TolerancesConfig::none_holes")]
+pub struct HoleTolerances {
+    /// Along the stick (stick x), each hole independently.
+    pub along: f64,
+    /// Across the stick (stick y), each hole independently.
+    pub across: f64,
+    /// On the diameter: one draw for all holes (one drill bit).
+    pub diameter: f64,
+}
+
+/// ± bounds on the pin of the true scene.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[schemars(default = "TolerancesConfig::none_pin")]
+pub struct PinTolerances {
+    /// On the radius, m.
+    pub radius: f64,
+    /// On the length, m.
+    pub length: f64,
+    /// On where it lies on the table, in world x and y each, m.
+    pub placement_position: f64,
+    /// On its yaw on the table, about the vertical through its centre, rad.
+    pub placement_yaw: f64,
+    /// On its turn in the gripper about the approach axis (tool z), once grasped, rad.
+    pub grasp_yaw: f64,
+    /// On its turn in the gripper about the closing axis (tool x): its axis tilts in the pads'
+    /// plane, rad.
+    pub grasp_tilt: f64,
+}
+
+/// ± bounds on the stick of the true scene.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[schemars(default = "TolerancesConfig::none_stick")]
+pub struct StickTolerances {
+    /// On each of its three sizes, independently, m.
+    pub size: f64,
+    /// On where it lies on the table, in world x and y each, m.
+    pub placement_position: f64,
+    /// On its yaw on the table, about the vertical through its centre, rad.
+    pub placement_yaw: f64,
+    /// On its turn in the gripper about the approach axis (tool z), once grasped, rad.
+    pub grasp_yaw: f64,
+    /// On its turn in the gripper about the closing axis (tool x): its long axis pitches, rad.
+    pub grasp_pitch: f64,
+}
+
+/// How far the true scene of a trial may deviate from the configured one. Each figure is the
+/// bound of a uniform draw in ±bound, made once per seed when the cell is built (see
+/// [`Scene`](crate::Scene)); 0 keeps that quantity exact. Left out, a figure is 0.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[schemars(default = "TolerancesConfig::none")]
+pub struct TolerancesConfig {
+    pub holes: HoleTolerances,
+    pub pin: PinTolerances,
+    pub stick: StickTolerances,
+}
+
+impl TolerancesConfig {
+    /// No variation: the configured scene exactly, in every trial.
+    pub const fn none() -> Self {
+        Self {
+            holes: Self::none_holes(),
+            pin: Self::none_pin(),
+            stick: Self::none_stick(),
+        }
+    }
+
+    const fn none_holes() -> HoleTolerances {
+        HoleTolerances {
+            along: 0.0,
+            across: 0.0,
+            diameter: 0.0,
+        }
+    }
+
+    const fn none_pin() -> PinTolerances {
+        PinTolerances {
+            radius: 0.0,
+            length: 0.0,
+            placement_position: 0.0,
+            placement_yaw: 0.0,
+            grasp_yaw: 0.0,
+            grasp_tilt: 0.0,
+        }
+    }
+
+    const fn none_stick() -> StickTolerances {
+        StickTolerances {
+            size: 0.0,
+            placement_position: 0.0,
+            placement_yaw: 0.0,
+            grasp_yaw: 0.0,
+            grasp_pitch: 0.0,
+        }
+    }
+
+    /// The paper cell's tolerances as estimated (the paper states none; where each figure
+    /// comes from: `docs/simulation.md`, "The randomised scene"). Holes ±0.5 mm along and
+    /// across; every dimension ±0.05 mm as a drawing states it (the pin's and the holes'
+    /// diameters, so the pin's radius ±0.025 mm); grasps ±0.05 rad about both axes; placement
+    /// on the table ±3 mm and ±0.02 rad.
+    pub const fn paper() -> Self {
+        Self {
+            holes: HoleTolerances {
+                along: 0.0005,
+                across: 0.0005,
+                diameter: 0.00005,
+            },
+            pin: PinTolerances {
+                radius: 0.000025,
+                length: 0.00005,
+                placement_position: 0.003,
+                placement_yaw: 0.02,
+                grasp_yaw: 0.05,
+                grasp_tilt: 0.05,
+            },
+            stick: StickTolerances {
+                size: 0.00005,
+                placement_position: 0.003,
+                placement_yaw: 0.02,
+                grasp_yaw: 0.05,
+                grasp_pitch: 0.05,
+            },
+        }
+    }
+
+    /// Every bound with its field path and the largest value that still makes sense.
+    fn bounds(&self) -> [(&'static str, f64, f64, &'static str); 14] {
+        // Angles: beyond 0.5 rad the grasp and placement models mean nothing. Positions: 0.1 m
+        // keeps the objects in reach. Holes: 1 cm. Dimensions: 1 mm (more is a unit typo).
+        let (h, p, s) = (&self.holes, &self.pin, &self.stick);
+        [
+            ("tolerances.holes.along", h.along, 0.01, "m"),
+            ("tolerances.holes.across", h.across, 0.01, "m"),
+            ("tolerances.holes.diameter", h.diameter, 0.001, "m"),
+            ("tolerances.pin.radius", p.radius, 0.001, "m"),
+            ("tolerances.pin.length", p.length, 0.001, "m"),
+            (
+                "tolerances.pin.placement_position",
+                p.placement_position,
+                0.1,
+                "m",
+            ),
+            ("tolerances.pin.placement_yaw", p.placement_yaw, 0.5, "rad"),
+            ("tolerances.pin.grasp_yaw", p.grasp_yaw, 0.5, "rad"),
+            ("tolerances.pin.grasp_tilt", p.grasp_tilt, 0.5, "rad"),
+            ("tolerances.stick.size", s.size, 0.001, "m"),
+            (
+                "tolerances.stick.placement_position",
+                s.placement_position,
+                0.1,
+                "m",
+            ),
+            (
+                "tolerances.stick.placement_yaw",
+                s.placement_yaw,
+                0.5,
+                "rad",
+            ),
+            ("tolerances.stick.grasp_yaw", s.grasp_yaw, 0.5, "rad"),
+            ("tolerances.stick.grasp_pitch", s.grasp_pitch, 0.5, "rad"),
+        ]
+    }
+}
+
+impl Default for TolerancesConfig {
+    fn default() -> Self {
+        Self::none()
+    }
+}
+
+/// Everything the simulated cell needs. [`SimConfig::paper`] is the paper's cell.
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[schemars(default = "SimConfig::paper")]
 pub struct SimConfig {
     /// Control (and sensor) period, s. Physics substeps subdivide it.
     pub control_period: f64,
@@ -221,6 +424,7 @@ pub struct SimConfig {
     pub right: ArmConfig,
     pub workspace: WorkspaceConfig,
     /// Flange → tool point (the closed fingertips' centre).
+    #[schemars(with = "SimToolStack")]
     pub tool: ToolStack,
     pub compliance: ComplianceConfig,
     pub contact: ContactConfig,
@@ -230,6 +434,9 @@ pub struct SimConfig {
     pub table: TableConfig,
     pub pin: PinConfig,
     pub stick: StickConfig,
+    /// How far the true scene of a trial may deviate from this one: ± bounds of uniform draws
+    /// made once per seed. All 0 ([`SimConfig::paper`]): the perfect scene.
+    pub tolerances: TolerancesConfig,
 }
 
 /// Distance between the two arm bases (paper, Section III), m.
@@ -332,6 +539,16 @@ impl SimConfig {
                 hole_depth: 0.015,
                 hole_edge_radius: 0.0002,
             },
+            tolerances: TolerancesConfig::none(),
+        }
+    }
+
+    /// The paper's cell with its tolerances ([`TolerancesConfig::paper`]): a different true
+    /// scene for every seed (`trees/cells/paper_varied.yaml`).
+    pub fn paper_varied() -> Self {
+        Self {
+            tolerances: TolerancesConfig::paper(),
+            ..Self::paper()
         }
     }
 
@@ -547,8 +764,223 @@ impl SimConfig {
         }
         pose("pin.pose", &p.pose)?;
         pose("stick.pose", &s.pose)?;
+        self.validate_tolerances()
+    }
+
+    /// Each bound is finite, non-negative and plausible, and the worst case they allow is
+    /// still a valid scene, so that no seed draws one that is not: the widest pin fits the
+    /// narrowest hole, and every hole stays inside the smallest stick and clear of the others.
+    fn validate_tolerances(&self) -> Result<(), ConfigError> {
+        let t = &self.tolerances;
+        for (field, v, max, unit) in t.bounds() {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ConfigError::Negative { field, value: v });
+            }
+            if v > max {
+                return Err(ConfigError::Invalid {
+                    field,
+                    reason: format!("±{v} is more than the simulator's ±{max} {unit}"),
+                });
+            }
+        }
+        let (p, s) = (&self.pin, &self.stick);
+        let widest_pin = 2.0 * (p.radius + t.pin.radius);
+        let narrowest_hole = s.hole_diameter - t.holes.diameter;
+        // 1 nm of slack: the worst case may be a zero-clearance fit (rounding aside).
+        if narrowest_hole < widest_pin - 1e-9 {
+            return Err(ConfigError::Invalid {
+                field: "tolerances.holes.diameter",
+                reason: format!(
+                    "with tolerances.pin.radius, a seed could draw a pin ⌀{:.4} mm wider than its hole ⌀{:.4} mm",
+                    widest_pin * 1e3,
+                    narrowest_hole * 1e3
+                ),
+            });
+        }
+        let thinnest = (p.radius - t.pin.radius).min((p.length - t.pin.length) / 2.0);
+        if 2.0 * p.edge_radius >= thinnest {
+            return Err(ConfigError::Invalid {
+                field: "tolerances.pin.radius",
+                reason: "the smallest pin a seed could draw is too small for its edge round".into(),
+            });
+        }
+        let smallest = s.size.map(|v| v - t.stick.size);
+        if s.hole_depth >= smallest[2] {
+            return Err(ConfigError::Invalid {
+                field: "tolerances.stick.size",
+                reason: format!(
+                    "a seed could draw a stick {} m thick, not more than the holes' depth {} m",
+                    smallest[2], s.hole_depth
+                ),
+            });
+        }
+        let rh = (s.hole_diameter + t.holes.diameter) / 2.0 + s.hole_edge_radius;
+        for (i, h) in s.holes.iter().enumerate() {
+            if h.x.abs() + t.holes.along + rh >= smallest[0] / 2.0 {
+                return Err(ConfigError::Invalid {
+                    field: "tolerances.holes.along",
+                    reason: format!("a seed could draw hole {i} (0-based) off the stick's end"),
+                });
+            }
+            if h.y.abs() + t.holes.across + rh >= smallest[1] / 2.0 {
+                return Err(ConfigError::Invalid {
+                    field: "tolerances.holes.across",
+                    reason: format!("a seed could draw hole {i} (0-based) off the stick's side"),
+                });
+            }
+            for (j, o) in s.holes.iter().enumerate().skip(i + 1) {
+                let apart = (h.x - o.x).hypot(h.y - o.y);
+                if apart - 2.0 * t.holes.along.hypot(t.holes.across) < 2.0 * rh {
+                    return Err(ConfigError::Invalid {
+                        field: "tolerances.holes.along",
+                        reason: format!("a seed could draw holes {i} and {j} overlapping"),
+                    });
+                }
+            }
+        }
         Ok(())
     }
+}
+
+// ---------------------------------------------------------------- reading over the paper's
+
+overlay_by_replacing!(
+    f64,
+    u32,
+    bool,
+    [f64; 3],
+    [f64; 4],
+    Vec<HoleConfig>,
+    Vec<ToolSegment>
+);
+overlay_struct!(PoseConfig, "a pose" { xyz, rpy });
+overlay_struct!(ArmConfig, "an arm" { base, home_tool, servo_lag, lab_wrist_limits });
+overlay_struct!(WorkspaceConfig, "the workspace box" { min, max });
+overlay_struct!(ToolStack, "the tool stack" { segments });
+overlay_struct!(ComplianceConfig, "the compliance" {
+    lateral_stiffness, axial_stiffness, damping_ratio, mass, max_deflection
+});
+overlay_struct!(ContactConfig, "the contact model" {
+    stiffness, damping_ratio, friction, pad_friction, regularization_velocity, omega_h,
+    max_substeps
+});
+overlay_struct!(GripperConfig, "the gripper" {
+    pad_width, pad_length, tip_probe_radius, grasp_friction, min_grasp_depth,
+    min_grasp_overlap, slip_stiffness, initial_width, advance_peak, advance_peak_width
+});
+overlay_struct!(FtConfig, "the F/T sensor" {
+    sensor_offset, end_effector_mass, end_effector_com, noise_force, noise_torque,
+    offset_force_max, offset_torque_max
+});
+overlay_struct!(TrackerConfig, "the tracker" {
+    rate_hz, position_error_max, orientation_error_max, position_jitter, orientation_jitter
+});
+overlay_struct!(TableConfig, "the table" { top_z, extent });
+overlay_struct!(PinConfig, "the pin" { radius, length, edge_radius, mass, pose });
+overlay_struct!(StickConfig, "the stick" {
+    size, mass, pose, holes, hole_diameter, hole_depth, hole_edge_radius
+});
+overlay_struct!(HoleTolerances, "the holes' tolerances" { along, across, diameter });
+overlay_struct!(PinTolerances, "the pin's tolerances" {
+    radius, length, placement_position, placement_yaw, grasp_yaw, grasp_tilt
+});
+overlay_struct!(StickTolerances, "the stick's tolerances" {
+    size, placement_position, placement_yaw, grasp_yaw, grasp_pitch
+});
+overlay_struct!(TolerancesConfig, "the tolerances" { holes, pin, stick });
+overlay_struct!(SimConfig, "the simulated scene" {
+    control_period, left, right, workspace, tool, compliance, contact, gripper, ft, tracker,
+    table, pin, stick, tolerances
+});
+
+/// A document is read over [`SimConfig::paper`]: what it leaves out is the paper's.
+impl<'de> Deserialize<'de> for SimConfig {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        crate::overlay::over(SimConfig::paper(), d)
+    }
+}
+
+// The schema's view of the same rules: nothing required, the paper's value as each default.
+
+/// A pose in the `sim` section: a part left out keeps the paper's (not 0).
+#[derive(schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)] // schema only
+struct SimPose {
+    /// Position, m.
+    #[schemars(default = "zero3", skip_serializing_if = "no_schema_default")]
+    xyz: [f64; 3],
+    /// Fixed-axis roll, pitch, yaw, rad.
+    #[schemars(default = "zero3", skip_serializing_if = "no_schema_default")]
+    rpy: [f64; 3],
+}
+
+/// The tool stack in the `sim` section: the segments are replaced whole.
+#[derive(schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)] // schema only
+struct SimToolStack {
+    /// Segments from the flange outwards.
+    #[schemars(default = "paper_tool_segments")]
+    segments: Vec<ToolSegment>,
+}
+
+fn zero3() -> [f64; 3] {
+    [0.0; 3]
+}
+
+/// Optional in the schema, without a default: the default depends on where the type is used
+/// (the property that holds it carries it).
+fn no_schema_default<T>(_: &T) -> bool {
+    true
+}
+
+fn paper_tool_segments() -> Vec<ToolSegment> {
+    ToolStack::lab_default().segments
+}
+
+fn paper_arm() -> ArmConfig {
+    SimConfig::paper().left
+}
+
+fn paper_arm_base() -> PoseConfig {
+    SimConfig::paper().left.base
+}
+
+fn paper_workspace() -> WorkspaceConfig {
+    SimConfig::paper().workspace
+}
+
+fn paper_compliance() -> ComplianceConfig {
+    SimConfig::paper().compliance
+}
+
+fn paper_contact() -> ContactConfig {
+    SimConfig::paper().contact
+}
+
+fn paper_gripper() -> GripperConfig {
+    SimConfig::paper().gripper
+}
+
+fn paper_ft() -> FtConfig {
+    SimConfig::paper().ft
+}
+
+fn paper_tracker() -> TrackerConfig {
+    SimConfig::paper().tracker
+}
+
+fn paper_table() -> TableConfig {
+    SimConfig::paper().table
+}
+
+fn paper_pin() -> PinConfig {
+    SimConfig::paper().pin
+}
+
+fn paper_stick() -> StickConfig {
+    SimConfig::paper().stick
 }
 
 impl ConfigError {
