@@ -107,7 +107,7 @@ fn saturated_sensor_fails() {
     fails_with(
         &mut h,
         NodeDef::new("Extract"),
-        "F/T sensor saturated on tz",
+        "protective stop on `left`: F/T sensor `left` saturated on tz",
     );
     assert!(force_released(&h));
 }

@@ -109,7 +109,11 @@ fn saturated_sensor_fails() {
         Trigger::At(Duration::from_millis(200)),
         SensorFault::Saturated(AxisMask::FX),
     );
-    fails_with(&mut h, NodeDef::new("Insert"), "F/T sensor saturated on fx");
+    fails_with(
+        &mut h,
+        NodeDef::new("Insert"),
+        "protective stop on `left`: F/T sensor `left` saturated on fx",
+    );
     assert!(force_released(&h));
 }
 
