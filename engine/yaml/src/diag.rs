@@ -23,6 +23,8 @@ pub struct Diagnostic {
     pub help: Option<String>,
     /// The text of the offending line, for the excerpt.
     pub source_line: Option<String>,
+    /// How many characters the caret underlines; 0: the word that starts at the column.
+    pub len: usize,
 }
 
 impl Diagnostic {
@@ -36,6 +38,7 @@ impl Diagnostic {
             node_path: None,
             help: None,
             source_line: None,
+            len: 0,
         }
     }
 
@@ -43,6 +46,17 @@ impl Diagnostic {
         self.line = line;
         self.col = col;
         self.source_line = text.lines().nth(line.saturating_sub(1)).map(str::to_string);
+        self
+    }
+
+    /// Underlines `len` characters from the column (instead of the word there).
+    pub fn span(mut self, len: usize) -> Self {
+        self.len = len;
+        self
+    }
+
+    pub fn warning(mut self) -> Self {
+        self.severity = Severity::Warning;
         self
     }
 
@@ -94,10 +108,15 @@ impl fmt::Display for Diagnostic {
             // Underline the word that starts at the column.
             let start = self.col.saturating_sub(1);
             let rest: String = src.chars().skip(start).collect();
-            let len = rest
-                .find(|c: char| c.is_whitespace() || c == ':' || c == ',' || c == '}')
-                .unwrap_or(rest.len())
-                .max(1);
+            let word = || {
+                rest.find(|c: char| c.is_whitespace() || c == ':' || c == ',' || c == '}')
+                    .unwrap_or(rest.len())
+            };
+            let len = match self.len {
+                0 => word(),
+                n => n.min(rest.chars().count()),
+            }
+            .max(1);
             writeln!(f, "{pad} | {}{}", " ".repeat(start), "^".repeat(len))?;
         }
         if let Some(p) = &self.node_path {
@@ -125,4 +144,33 @@ pub fn render(diags: &[Diagnostic]) -> String {
         ));
     }
     out
+}
+
+/// Keeps the first [`bt_core::build::MAX_ERRORS`] errors, then one "N more" located at the
+/// first left out (the build caps its own errors the same way).
+pub fn cap(mut diags: Vec<Diagnostic>) -> Vec<Diagnostic> {
+    let max = bt_core::build::MAX_ERRORS;
+    let Some(cut) = diags
+        .iter()
+        .enumerate()
+        .filter(|(_, d)| d.is_error())
+        .nth(max)
+        .map(|(i, _)| i)
+    else {
+        return diags;
+    };
+    let rest = diags.split_off(cut);
+    let more = rest.iter().filter(|d| d.is_error()).count();
+    let first = &rest[0];
+    let mut d = first.clone();
+    d.message = format!(
+        "{more} more error{} not shown (the first {max} are listed; the next one is here)",
+        if more == 1 { "" } else { "s" }
+    );
+    d.help = Some(format!(
+        "fix these and load again; the first left out was: {}",
+        first.message
+    ));
+    diags.push(d);
+    diags
 }

@@ -10,10 +10,13 @@ pub mod load;
 mod locate;
 pub mod schema;
 mod text;
+pub mod write;
 
-pub use diag::{Diagnostic, Severity, render};
+pub use diag::{Diagnostic, Severity, cap, render};
 pub use load::{
     Loaded, SourceFile, SourceMap, literal, literal_from_str, load_file, load_file_with_main,
-    load_str, parse_library, validate_file,
+    load_str, parse_library, read_library, validate_file,
 };
 pub use locate::{Seg, locate};
+pub use text::{MAX_TREE_DEPTH, ReadError, read_text};
+pub use write::library_to_yaml;

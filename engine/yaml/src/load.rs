@@ -1,7 +1,7 @@
 //! Loading tree files: parse, follow includes, turn nodes into definitions, build, and locate
 //! every error.
 
-use crate::diag::{Diagnostic, Severity};
+use crate::diag::{Diagnostic, Severity, cap};
 use crate::format::{PortDecl, TreeFile};
 use crate::locate::{PosIndex, Seg};
 pub use crate::text::{MAX_TREE_DEPTH, MAX_YAML_DEPTH};
@@ -238,6 +238,33 @@ pub fn parse_library(
         return Err(cap(l.diags));
     }
     Ok((l.library, l.sources))
+}
+
+/// Reads a tree file and its includes into definitions, without building, to convert them:
+/// the library's main tree is the file's `main:`, or its only tree, or none (empty) for a file
+/// of several trees without `main:`.
+pub fn read_library(path: &Path, registry: &Registry) -> Result<TreeLibrary, Vec<Diagnostic>> {
+    let mut l = Loader::new(registry);
+    l.main_override = Some(String::new());
+    l.load_root_file(path);
+    l.check_include_cycles();
+    if l.diags.iter().any(Diagnostic::is_error) {
+        return Err(cap(l.diags));
+    }
+    let file0 = l.sources.files.first().map(|f| f.path.clone());
+    let own: Vec<&str> = l
+        .library
+        .trees
+        .iter()
+        .filter(|t| l.sources.file_of(t.source) == file0)
+        .map(|t| t.name.as_str())
+        .collect();
+    l.library.main = match (&l.declared_main, own.as_slice()) {
+        (Some(m), _) => m.clone(),
+        (None, [only]) => only.to_string(),
+        (None, _) => String::new(),
+    };
+    Ok(l.library)
 }
 
 struct Loader<'r> {
@@ -960,35 +987,6 @@ pub fn literal_from_str(text: &str) -> Result<Literal, String> {
     let v: Y =
         serde_yaml_ng::from_str(text).map_err(|e| format!("`{text}` is not a valid value: {e}"))?;
     literal(&v)
-}
-
-/// Keeps the first [`bt_core::build::MAX_ERRORS`] errors, then one "N more" located at the
-/// first left out (the build caps its own errors the same way).
-fn cap(mut diags: Vec<Diagnostic>) -> Vec<Diagnostic> {
-    let max = bt_core::build::MAX_ERRORS;
-    let Some(cut) = diags
-        .iter()
-        .enumerate()
-        .filter(|(_, d)| d.is_error())
-        .nth(max)
-        .map(|(i, _)| i)
-    else {
-        return diags;
-    };
-    let rest = diags.split_off(cut);
-    let more = rest.iter().filter(|d| d.is_error()).count();
-    let first = &rest[0];
-    let mut d = first.clone();
-    d.message = format!(
-        "{more} more error{} not shown (the first {max} are listed; the next one is here)",
-        if more == 1 { "" } else { "s" }
-    );
-    d.help = Some(format!(
-        "fix these and load again; the first left out was: {}",
-        first.message
-    ));
-    diags.push(d);
-    diags
 }
 
 /// Makes serde's messages read as tree-file messages.

@@ -10,14 +10,16 @@ pub const MAX_YAML_DEPTH: usize = 128;
 /// the `Kind:` mapping, its fields' mapping).
 pub const MAX_TREE_DEPTH: usize = MAX_YAML_DEPTH / 3;
 
-pub(crate) enum ReadError {
+/// Why a tree file could not be read.
+#[derive(Debug)]
+pub enum ReadError {
     Io(std::io::Error),
     /// Not UTF-8: a located diagnostic (its file is filled in by the caller).
     Text(Box<Diagnostic>),
 }
 
 /// Reads a tree file; text that is not UTF-8 is refused at its line and column.
-pub(crate) fn read_text(path: &Path) -> Result<String, ReadError> {
+pub fn read_text(path: &Path) -> Result<String, ReadError> {
     let bytes = std::fs::read(path).map_err(ReadError::Io)?;
     String::from_utf8(bytes).map_err(|e| {
         let bytes = e.as_bytes();
