@@ -1,0 +1,297 @@
+//! Writing a tree library as BehaviorTree.CPP v4 XML (`bt-run --export xml`): one
+//! `<BehaviorTree>` per tree, and a `<TreeNodesModel>` describing every kind BT.CPP does not
+//! have built in (our primitives, `Check`, `Scripted`, `Switch`) and every tree's declared
+//! ports, so that BT.CPP can load it with those kinds registered and Groot2 can draw it.
+//!
+//! A small writer rather than an XML crate: the output is elements and attributes only, and
+//! escaping is the one thing to get right (`escape`).
+
+use crate::btcpp;
+use crate::typing::{self, Interfaces};
+use bt_core::expr::RawOperand;
+use bt_core::{NodeCategory, NodeDef, PortDefault, PortSpec, Registry, TreeLibrary, Value};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+/// The library as an XML document, or why it cannot be one (a name XML cannot hold).
+pub fn library_to_xml(
+    lib: &TreeLibrary,
+    registry: &Registry,
+    comment: &str,
+) -> Result<String, String> {
+    let interfaces = typing::interfaces(lib);
+    let mut w = Writer {
+        out: String::new(),
+        registry,
+        interfaces: &interfaces,
+        used: BTreeMap::new(),
+    };
+    w.out
+        .push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    if !comment.is_empty() {
+        // `--` may not appear inside a comment.
+        let _ = writeln!(w.out, "<!-- {} -->", comment.replace("--", "- -"));
+    }
+    w.out.push_str("<root BTCPP_format=\"4\"");
+    if !lib.main.is_empty() {
+        let _ = write!(
+            w.out,
+            " main_tree_to_execute=\"{}\"",
+            escape(&lib.main, true)?
+        );
+    }
+    w.out.push_str(">\n");
+    for t in &lib.trees {
+        let _ = writeln!(w.out, "  <BehaviorTree ID=\"{}\">", escape(&t.name, true)?);
+        w.node(&t.root, 2)?;
+        w.out.push_str("  </BehaviorTree>\n");
+    }
+    w.out.push_str("  <TreeNodesModel>\n");
+    for t in &lib.trees {
+        if let Some(ports) = &t.ports {
+            w.model("SubTree", &t.name, ports)?;
+        }
+    }
+    let used: Vec<String> = w.used.keys().cloned().collect();
+    for kind in used {
+        let Some(k) = registry.get(&kind) else {
+            continue;
+        };
+        let element = match k.category {
+            NodeCategory::Action => "Action",
+            NodeCategory::Condition => "Condition",
+            NodeCategory::Control => "Control",
+            NodeCategory::Decorator => "Decorator",
+            NodeCategory::SubTree => continue,
+        };
+        w.model(element, &k.name, &k.ports)?;
+    }
+    w.out.push_str("  </TreeNodesModel>\n</root>\n");
+    Ok(w.out)
+}
+
+struct Writer<'a> {
+    out: String,
+    registry: &'a Registry,
+    interfaces: &'a Interfaces,
+    /// The kinds used that BT.CPP does not have built in: their models are written.
+    used: BTreeMap<String, ()>,
+}
+
+impl Writer<'_> {
+    fn node(&mut self, def: &NodeDef, depth: usize) -> Result<(), String> {
+        let pad = "  ".repeat(depth);
+        let subtree = def.kind == "SubTree";
+        if !is_xml_name(&def.kind) {
+            return Err(format!(
+                "node kind `{}` cannot be an XML element name",
+                def.kind
+            ));
+        }
+        if !btcpp::BUILTIN_IDS.contains(&def.kind.as_str()) {
+            self.used.insert(def.kind.clone(), ());
+        }
+        let _ = write!(self.out, "{pad}<{}", def.kind);
+        if let Some(n) = &def.name {
+            let _ = write!(self.out, " name=\"{}\"", escape(n, true)?);
+        }
+        // The SubTree's own fields stay where they were written among its ports, so that the
+        // ports read back in the same order.
+        let types = typing::port_types(def, self.registry, self.interfaces);
+        for ((name, value), ty) in def.ports.iter().zip(types) {
+            let attribute = match name.as_str() {
+                "tree" if subtree => "ID",
+                "autoremap" if subtree => "_autoremap",
+                other => {
+                    if !is_xml_name(other) || other.starts_with('_') || other == "ID" {
+                        return Err(format!(
+                            "port `{other}` of `{}` cannot be an XML attribute (BT.CPP reserves `ID` and names starting with `_`)",
+                            def.kind
+                        ));
+                    }
+                    other
+                }
+            };
+            let text = match (def.kind.as_str(), name.as_str(), value) {
+                // BT.CPP reads SetBlackboard's `output_key` as the entry's bare name.
+                ("SetBlackboard", "output_key", bt_core::Literal::Str(s))
+                    if bt_core::ports::parse_key_ref(s).is_some_and(|k| k != "=") =>
+                {
+                    bt_core::ports::parse_key_ref(s)
+                        .unwrap_or_default()
+                        .to_string()
+                }
+                _ => typing::text_from_literal(value, ty),
+            };
+            let _ = write!(self.out, " {attribute}=\"{}\"", escape(&text, true)?);
+        }
+        for (g, text) in &def.guards {
+            let _ = write!(
+                self.out,
+                " {}=\"{}\"",
+                btcpp::guard_attribute(*g),
+                escape(&quote_bare_words(text), true)?
+            );
+        }
+        if let Some(d) = &def.description {
+            let _ = write!(self.out, " _description=\"{}\"", escape(d, true)?);
+        }
+        if let Some(t) = &def.taxonomy {
+            let nums: Vec<String> = t.iter().map(u32::to_string).collect();
+            let _ = write!(self.out, " _taxonomy=\"{}\"", nums.join(","));
+        }
+        if def.children.is_empty() {
+            self.out.push_str("/>\n");
+            return Ok(());
+        }
+        self.out.push_str(">\n");
+        for c in &def.children {
+            self.node(c, depth + 1)?;
+        }
+        let _ = writeln!(self.out, "{pad}</{}>", def.kind);
+        Ok(())
+    }
+
+    /// One model of `<TreeNodesModel>`: `<Action ID="...">` and its ports.
+    fn model(&mut self, element: &str, id: &str, ports: &[PortSpec]) -> Result<(), String> {
+        let _ = write!(self.out, "    <{element} ID=\"{}\"", escape(id, true)?);
+        if ports.is_empty() {
+            self.out.push_str("/>\n");
+            return Ok(());
+        }
+        self.out.push_str(">\n");
+        for p in ports {
+            let element = match p.direction {
+                bt_core::PortDirection::Input => "input_port",
+                bt_core::PortDirection::Output => "output_port",
+                bt_core::PortDirection::InOut => "inout_port",
+            };
+            let _ = write!(
+                self.out,
+                "      <{element} name=\"{}\" type=\"{}\"",
+                escape(&p.name, true)?,
+                escape(&p.ty.name(), true)?
+            );
+            match &p.default {
+                PortDefault::Literal(l) => {
+                    let text = typing::text_from_literal(l, Some(p.ty));
+                    let _ = write!(self.out, " default=\"{}\"", escape(&text, true)?);
+                }
+                PortDefault::Key(k) => {
+                    let _ = write!(self.out, " default=\"{{{}}}\"", escape(k, true)?);
+                }
+                PortDefault::Required | PortDefault::Optional => {}
+            }
+            let accepts = p.constraints.describe();
+            let doc = match (p.doc.is_empty(), accepts.is_empty()) {
+                (_, true) => p.doc.clone(),
+                (true, false) => format!("[{accepts}]"),
+                (false, false) => format!("{} [{accepts}]", p.doc),
+            };
+            if doc.is_empty() {
+                self.out.push_str("/>\n");
+            } else {
+                let _ = writeln!(self.out, ">{}</{element}>", escape(&doc, false)?);
+            }
+        }
+        let _ = writeln!(self.out, "    </{element}>");
+        Ok(())
+    }
+}
+
+/// Quotes the bare words of a condition (`{mode} == insert` → `{mode} == 'insert'`): the XML
+/// reader refuses bare words, which BT.CPP would read as entry names.
+fn quote_bare_words(text: &str) -> String {
+    let Ok(c) = bt_core::expr::parse(text) else {
+        return text.to_string();
+    };
+    let bare = |o: &RawOperand| {
+        matches!(o, RawOperand::Const(Value::String(s))
+            if !text.contains(&format!("'{s}'")) && !text.contains(&format!("\"{s}\"")))
+    };
+    if !bare(&c.lhs) && !c.rhs.as_ref().is_some_and(|(_, r)| bare(r)) {
+        return text.to_string();
+    }
+    let operand = |o: &RawOperand| match o {
+        RawOperand::Key(k) => format!("{{{k}}}"),
+        RawOperand::Const(Value::String(s)) if s.contains('\'') => format!("\"{s}\""),
+        RawOperand::Const(Value::String(s)) => format!("'{s}'"),
+        RawOperand::Const(Value::Float(x)) => typing::float_text(*x),
+        RawOperand::Const(v) => v.to_string(),
+    };
+    let mut out = String::new();
+    if c.negate {
+        out.push('!');
+    }
+    out.push_str(&operand(&c.lhs));
+    if let Some((op, rhs)) = &c.rhs {
+        let op = match op {
+            bt_core::expr::CmpOp::Eq => "==",
+            bt_core::expr::CmpOp::Ne => "!=",
+            bt_core::expr::CmpOp::Lt => "<",
+            bt_core::expr::CmpOp::Le => "<=",
+            bt_core::expr::CmpOp::Gt => ">",
+            bt_core::expr::CmpOp::Ge => ">=",
+        };
+        let _ = write!(out, " {op} {}", operand(rhs));
+    }
+    out
+}
+
+/// Whether `s` can be an element or attribute name (ASCII subset: what our kinds and ports use).
+fn is_xml_name(s: &str) -> bool {
+    let mut chars = s.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
+        && !s.to_ascii_lowercase().starts_with("xml")
+}
+
+/// Escapes text for an attribute value (`attribute`) or element content. Line breaks and tabs
+/// in attributes become character references: a parser turns literal ones into spaces.
+fn escape(s: &str, attribute: bool) -> Result<String, String> {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' if attribute => out.push_str("&quot;"),
+            '\n' if attribute => out.push_str("&#10;"),
+            '\t' if attribute => out.push_str("&#9;"),
+            '\r' => out.push_str("&#13;"),
+            c if (c < ' ' && c != '\n' && c != '\t') || c == '\u{fffe}' || c == '\u{ffff}' => {
+                return Err(format!(
+                    "the text {s:?} holds the character U+{:04X}, which XML 1.0 cannot hold",
+                    c as u32
+                ));
+            }
+            c => out.push(c),
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn escapes_what_xml_needs_and_refuses_what_it_cannot_hold() {
+        assert_eq!(
+            escape("a<b & \"c\"\n", true).unwrap(),
+            "a&lt;b &amp; &quot;c&quot;&#10;"
+        );
+        assert_eq!(escape("x > 1\n", false).unwrap(), "x &gt; 1\n");
+        assert!(escape("bell\u{7}", true).is_err());
+    }
+
+    #[test]
+    fn bare_words_in_conditions_are_quoted() {
+        assert_eq!(quote_bare_words("{mode} == insert"), "{mode} == 'insert'");
+        assert_eq!(quote_bare_words("{mode} == 'insert'"), "{mode} == 'insert'");
+        assert_eq!(quote_bare_words("{f} >= 5.0"), "{f} >= 5.0");
+        assert_eq!(quote_bare_words("!{done}"), "!{done}");
+    }
+}
