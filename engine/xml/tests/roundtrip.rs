@@ -1,5 +1,5 @@
-//! YAML → XML → YAML gives the same tree definitions, on every conformance case (the trees
-//! of `trees/`, which need the standard primitives, are checked by bt-run's tests).
+//! YAML → XML → YAML gives the same tree definitions: on every tree of `trees/` (with the
+//! standard primitives registered, as bt-run does) and on every conformance case.
 
 mod common;
 
@@ -88,4 +88,98 @@ fn every_conformance_case_survives_yaml_to_xml_to_yaml() {
         files.len(),
         failures.join("\n\n")
     );
+}
+
+/// The built-ins and the standard primitives, as `bt-run` registers them.
+fn standard_registry() -> Registry {
+    let mut set = bt_host::PluginSearch::only(&[])
+        .load()
+        .expect("empty plugin set");
+    for (table, name) in primitives_standard::tables() {
+        set.add_static(table, name)
+            .expect("add a standard primitive");
+    }
+    let mut registry = Registry::with_builtins();
+    set.register_into(&mut registry, None).expect("register");
+    registry
+}
+
+fn tree_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).expect("trees dir") {
+        let p = e.expect("entry").path();
+        if p.is_dir() {
+            // Cell files are not trees.
+            if p.file_name().is_some_and(|n| n != "cells") {
+                tree_files(&p, out);
+            }
+        } else if p.extension().is_some_and(|x| x == "yaml") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn every_tree_survives_yaml_to_xml_to_yaml_with_a_model_of_each_primitive() {
+    let registry = standard_registry();
+    let mut files = Vec::new();
+    tree_files(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../trees"),
+        &mut files,
+    );
+    files.sort();
+    assert!(
+        files
+            .iter()
+            .any(|f| f.ends_with("trees/pin_insertion.yaml")),
+        "{files:?}"
+    );
+    assert!(files.len() >= 10, "{files:?}");
+    let scratch = std::env::temp_dir().join(format!("bt-xml-trees-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch).expect("scratch dir");
+    for f in &files {
+        let name = f.display().to_string();
+        let yaml = bt_yaml::read_library(f, &registry)
+            .unwrap_or_else(|d| panic!("{}", bt_yaml::render(&d)));
+        let xml =
+            bt_xml::library_to_xml(&yaml, &registry, "").unwrap_or_else(|e| panic!("{name}: {e}"));
+        let xml_path = scratch.join("t.xml");
+        std::fs::write(&xml_path, &xml).expect("write xml");
+        let from_xml = bt_xml::read_library(&xml_path, &registry)
+            .unwrap_or_else(|d| panic!("{name}:\n{}\n{xml}", bt_yaml::render(&d)));
+        assert_eq!(comparable(&from_xml), comparable(&yaml), "{name}:\n{xml}");
+        // A library file (no main tree) validates in XML as in YAML, tree by tree.
+        bt_xml::validate_file(&xml_path, &registry)
+            .unwrap_or_else(|d| panic!("{name}:\n{}", bt_yaml::render(&d)));
+        let back = bt_yaml::library_to_yaml(&from_xml, &registry, "");
+        let yaml_path = scratch.join("t.yaml");
+        std::fs::write(&yaml_path, &back).expect("write yaml");
+        let again = bt_yaml::read_library(&yaml_path, &registry)
+            .unwrap_or_else(|d| panic!("{name}:\n{}\n{back}", bt_yaml::render(&d)));
+        assert_eq!(comparable(&again), comparable(&yaml), "{name}:\n{back}");
+        // Every primitive used is described, with every port, for Groot2 and BT.CPP.
+        for k in registry.kinds().filter(|k| k.meta.provider != "builtin") {
+            if !xml.contains(&format!("<{} ", k.name)) {
+                continue;
+            }
+            let model = format!("<Action ID=\"{}\"", k.name);
+            let model = xml
+                .find(&model)
+                .or_else(|| xml.find(&format!("<Condition ID=\"{}\"", k.name)));
+            let at = model.unwrap_or_else(|| panic!("{name}: no model of `{}`:\n{xml}", k.name));
+            let body = &xml[at..at
+                + xml[at..]
+                    .find("</Action>")
+                    .or(xml[at..].find("</Condition>"))
+                    .unwrap_or(0)];
+            for p in k.ports.iter() {
+                assert!(
+                    body.contains(&format!("name=\"{}\" type=\"{}\"", p.name, p.ty.name())),
+                    "{name}: `{}` port `{}`:\n{body}",
+                    k.name,
+                    p.name
+                );
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&scratch);
 }
