@@ -1,4 +1,4 @@
-//! `bt-run`: load, validate and run a YAML behaviour tree.
+//! `bt-run`: load, validate and run a behaviour tree (YAML, or BehaviorTree.CPP v4 XML).
 //!
 //! Exit codes: see [`EXIT_CODES`].
 
@@ -26,6 +26,7 @@ macro_rules! outp {
     }};
 }
 
+mod formats;
 mod plugins;
 mod run;
 mod signals;
@@ -60,7 +61,7 @@ pub enum Baseline {
 #[command(
     name = "bt-run",
     version,
-    about = "Load, validate and run a YAML behaviour tree",
+    about = "Load, validate and run a behaviour tree (YAML, or BehaviorTree.CPP v4 XML)",
     after_help = EXIT_CODES,
     args_conflicts_with_subcommands = true,
     subcommand_negates_reqs = true,
@@ -69,7 +70,7 @@ pub enum Baseline {
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
-    /// The tree file to run.
+    /// The tree file to run: YAML, or BehaviorTree.CPP v4 XML when it ends in `.xml`.
     #[arg(required_unless_present_any = ["list_kinds", "schema", "list_primitives", "cell_schema"])]
     pub tree: Option<PathBuf>,
     /// Run (or validate) this tree of the file instead of its `main:`.
@@ -79,6 +80,13 @@ pub struct Cli {
     /// defines is checked (and its main tree, which may come from an include).
     #[arg(long)]
     pub validate: bool,
+    /// Convert the tree file to FORMAT, write it to -o FILE, and exit. XML is BehaviorTree.CPP
+    /// v4 with a TreeNodesModel for our kinds; includes are inlined.
+    #[arg(long, value_enum, value_name = "FORMAT", requires = "output")]
+    pub export: Option<formats::Format>,
+    /// Where --export writes (`-` for stdout).
+    #[arg(long, short = 'o', value_name = "FILE", requires = "export")]
+    pub output: Option<PathBuf>,
     /// Write the tree as Graphviz DOT to FILE (`-` for stdout) and exit.
     #[arg(long, value_name = "FILE")]
     pub dot: Option<PathBuf>,
@@ -218,6 +226,7 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
     // so `--validate` works away from the cell; trials build a fresh cell per trial.
     let connects = !(cli.validate
         || cli.dot.is_some()
+        || cli.export.is_some()
         || cli.list_primitives
         || cli.list_kinds
         || cli.schema
@@ -248,6 +257,9 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     let path = cli.tree.as_ref().context("no tree file given")?;
+    if let Some(to) = cli.export {
+        return formats::export(cli, path, to, &registry);
+    }
     run::check_rate(cli.rate)?;
     if let Some(n) = cli.trials
         && cli.seed.checked_add(n.saturating_sub(1)).is_none()
@@ -278,7 +290,7 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
         }
     }
     if cli.validate && cli.main.is_none() && cli.dot.is_none() {
-        return Ok(match bt_yaml::validate_file(path, &registry) {
+        return Ok(match formats::validate(path, &registry) {
             Ok(trees) => {
                 let list: Vec<String> = trees
                     .iter()
@@ -293,7 +305,7 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
             }
         });
     }
-    let mut loaded = match bt_yaml::load_file_with_main(path, &registry, cli.main.as_deref()) {
+    let mut loaded = match formats::load(path, &registry, cli.main.as_deref()) {
         Ok(l) => l,
         Err(diags) => {
             eprint!("{}", bt_yaml::render(&diags));

@@ -1,5 +1,6 @@
 //! The run loop and the end-of-run summary.
 
+use crate::formats::Loaded;
 use crate::sinks::{
     jsonl::JsonlSink, live::LiveView, stats::StatsSink, timeline::TimelineSink, trace::TraceSink,
 };
@@ -8,7 +9,6 @@ use crate::{Cli, ClockKind, signals};
 use anyhow::{Context, bail};
 use bt_core::event::Fanout;
 use bt_core::{EventSink, Registry, Status, TreeLibrary, Value, did_you_mean};
-use bt_yaml::Loaded;
 use std::fs::File;
 use std::io::BufWriter;
 use std::process::ExitCode;
