@@ -10,7 +10,9 @@ use bt_core::{
     Literal, NodeDef, PortDefault, PortDirection, PortSpec, Registry, SourceRef, Tree, TreeDef,
     TreeLibrary, Value, ValueType, did_you_mean,
 };
-use bt_yaml::{Diagnostic, MAX_TREE_DEPTH, ReadError, Severity, cap, read_text};
+use bt_yaml::{
+    Diagnostic, MAX_TREE_DEPTH, ReadError, Severity, build_each, build_located, cap, read_text,
+};
 use roxmltree::{Document, Node, ParsingOptions};
 use std::collections::{HashMap, HashSet};
 use std::ops::Range;
@@ -78,27 +80,9 @@ pub fn validate_file(
             names.push(t.name.clone());
         }
     }
-    let mut built = Vec::new();
-    let mut diags = Vec::new();
-    for name in names {
-        let lib = TreeLibrary {
-            main: name.clone(),
-            ..r.library.clone()
-        };
-        match bt_core::build(registry, &lib) {
-            Ok(out) => built.push((name, out.tree.len())),
-            Err(errors) => diags.extend(
-                errors
-                    .iter()
-                    .map(|e| r.sources.build_diagnostic(e, Severity::Error)),
-            ),
-        }
-    }
-    if diags.is_empty() {
-        Ok(built)
-    } else {
-        Err(diags)
-    }
+    build_each(registry, &r.library, names, |e| {
+        r.sources.build_diagnostic(e, Severity::Error)
+    })
 }
 
 /// Reads an XML file and its includes into definitions without building, to convert them: the
@@ -861,35 +845,16 @@ impl<'r> Reader<'r> {
     }
 
     fn build(self) -> Result<Loaded, Vec<Diagnostic>> {
-        if self.has_errors() {
-            return Err(cap(self.diags));
-        }
-        match bt_core::build(self.registry, &self.library) {
-            Ok(out) => {
-                let mut warnings = self.diags;
-                warnings.extend(
-                    out.warnings
-                        .iter()
-                        .map(|w| self.sources.build_diagnostic(w, Severity::Warning)),
-                );
-                Ok(Loaded {
-                    tree: out.tree,
-                    library: self.library,
-                    sources: self.sources,
-                    warnings,
-                })
-            }
-            Err(errors) => {
-                let mut diags = self.diags;
-                diags.extend(
-                    errors
-                        .iter()
-                        .map(|e| self.sources.build_diagnostic(e, Severity::Error)),
-                );
-                // The build caps its own errors; the front end's warnings come first.
-                Err(diags)
-            }
-        }
+        let sources = self.sources;
+        let (tree, warnings) = build_located(self.registry, &self.library, self.diags, |e, s| {
+            sources.build_diagnostic(e, s)
+        })?;
+        Ok(Loaded {
+            tree,
+            library: self.library,
+            sources,
+            warnings,
+        })
     }
 }
 

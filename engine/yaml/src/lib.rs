@@ -14,8 +14,8 @@ pub mod write;
 
 pub use diag::{Diagnostic, Severity, cap, render};
 pub use load::{
-    Loaded, SourceFile, SourceMap, literal, literal_from_str, load_file, load_file_with_main,
-    load_str, parse_library, read_library, validate_file,
+    Loaded, SourceFile, SourceMap, build_each, build_located, literal, literal_from_str, load_file,
+    load_file_with_main, load_str, parse_library, read_library, validate_file,
 };
 pub use locate::{Seg, locate};
 pub use text::{MAX_TREE_DEPTH, ReadError, read_text};

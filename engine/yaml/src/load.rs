@@ -197,6 +197,19 @@ pub fn validate_file(
     if cycles || l2.diags.iter().any(Diagnostic::is_error) {
         return Err(cap(l2.diags));
     }
+    build_each(registry, &library, names, |e| {
+        sources.build_diagnostic(e, Severity::Error)
+    })
+}
+
+/// Builds each of the library's trees `names` as the main tree (checking a file of several
+/// trees), locating every error with `locate`. Returns each tree with its node count.
+pub fn build_each(
+    registry: &Registry,
+    library: &TreeLibrary,
+    names: Vec<String>,
+    locate: impl Fn(&BuildError) -> Diagnostic,
+) -> Result<Vec<(String, usize)>, Vec<Diagnostic>> {
     let mut built = Vec::new();
     let mut diags = Vec::new();
     for name in names {
@@ -206,11 +219,7 @@ pub fn validate_file(
         };
         match bt_core::build(registry, &lib) {
             Ok(out) => built.push((name, out.tree.len())),
-            Err(errors) => diags.extend(
-                errors
-                    .iter()
-                    .map(|e| sources.build_diagnostic(e, Severity::Error)),
-            ),
+            Err(errors) => diags.extend(errors.iter().map(&locate)),
         }
     }
     if diags.is_empty() {
@@ -828,31 +837,16 @@ impl<'r> Loader<'r> {
         if cycles || self.diags.iter().any(Diagnostic::is_error) {
             return Err(cap(self.diags));
         }
-        match bt_core::build(self.registry, &self.library) {
-            Ok(out) => {
-                let mut warnings = self.diags;
-                warnings.extend(
-                    out.warnings
-                        .iter()
-                        .map(|w| self.sources.build_diagnostic(w, Severity::Warning)),
-                );
-                Ok(Loaded {
-                    tree: out.tree,
-                    library: self.library,
-                    sources: self.sources,
-                    warnings,
-                })
-            }
-            Err(errors) => {
-                let mut diags = self.diags;
-                diags.extend(
-                    errors
-                        .iter()
-                        .map(|e| self.sources.build_diagnostic(e, Severity::Error)),
-                );
-                Err(diags)
-            }
-        }
+        let sources = self.sources;
+        let (tree, warnings) = build_located(self.registry, &self.library, self.diags, |e, s| {
+            sources.build_diagnostic(e, s)
+        })?;
+        Ok(Loaded {
+            tree,
+            library: self.library,
+            sources,
+            warnings,
+        })
     }
 
     fn check_include_cycles(&mut self) {
@@ -928,6 +922,33 @@ impl<'r> Loader<'r> {
             )));
         }
         found
+    }
+}
+
+/// Builds a library's main tree once its front end is done: `diags` are the front end's
+/// diagnostics (any error among them stops here, capped), and `locate` turns each build error
+/// or warning into a located diagnostic. Returns the tree and every warning, the front end's
+/// first. Shared by every front end (YAML, XML).
+pub fn build_located(
+    registry: &Registry,
+    library: &TreeLibrary,
+    diags: Vec<Diagnostic>,
+    locate: impl Fn(&BuildError, Severity) -> Diagnostic,
+) -> Result<(Tree, Vec<Diagnostic>), Vec<Diagnostic>> {
+    if diags.iter().any(Diagnostic::is_error) {
+        return Err(cap(diags));
+    }
+    let mut out = diags;
+    match bt_core::build(registry, library) {
+        Ok(built) => {
+            out.extend(built.warnings.iter().map(|w| locate(w, Severity::Warning)));
+            Ok((built.tree, out))
+        }
+        Err(errors) => {
+            // The build caps its own errors.
+            out.extend(errors.iter().map(|e| locate(e, Severity::Error)));
+            Err(out)
+        }
     }
 }
 
