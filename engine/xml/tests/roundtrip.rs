@@ -183,3 +183,21 @@ fn every_tree_survives_yaml_to_xml_to_yaml_with_a_model_of_each_primitive() {
     }
     let _ = std::fs::remove_dir_all(&scratch);
 }
+
+#[test]
+fn a_guard_with_a_bare_word_is_written_quoted_and_reads_back_as_the_same_condition() {
+    let registry = Registry::with_builtins();
+    let yaml = "trees:\n  Main:\n    root: {AlwaysSuccess: {skip_if: \"{mode} == insert\", while: \"!{stop}\"}}\n";
+    let lib = bt_yaml::load_str(yaml, "t.yaml", &registry)
+        .expect("loads")
+        .library;
+    let xml = bt_xml::library_to_xml(&lib, &registry, "").expect("writes");
+    assert!(
+        xml.contains("_skipIf=\"{mode} == 'insert'\" _while=\"!{stop}\""),
+        "{xml}"
+    );
+    let back = bt_xml::load_str(&xml, "t.xml", &registry)
+        .unwrap_or_else(|d| panic!("{}\n{xml}", bt_yaml::render(&d)))
+        .library;
+    assert_eq!(comparable(&back), comparable(&lib));
+}
