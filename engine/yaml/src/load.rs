@@ -1,7 +1,7 @@
 //! Loading tree files: parse, follow includes, turn nodes into definitions, build, and locate
 //! every error.
 
-use crate::diag::{Diagnostic, Severity};
+use crate::diag::{Diagnostic, Severity, cap};
 use crate::format::{PortDecl, TreeFile};
 use crate::locate::{PosIndex, Seg};
 pub use crate::text::{MAX_TREE_DEPTH, MAX_YAML_DEPTH};
@@ -197,6 +197,19 @@ pub fn validate_file(
     if cycles || l2.diags.iter().any(Diagnostic::is_error) {
         return Err(cap(l2.diags));
     }
+    build_each(registry, &library, names, |e| {
+        sources.build_diagnostic(e, Severity::Error)
+    })
+}
+
+/// Builds each of the library's trees `names` as the main tree (checking a file of several
+/// trees), locating every error with `locate`. Returns each tree with its node count.
+pub fn build_each(
+    registry: &Registry,
+    library: &TreeLibrary,
+    names: Vec<String>,
+    locate: impl Fn(&BuildError) -> Diagnostic,
+) -> Result<Vec<(String, usize)>, Vec<Diagnostic>> {
     let mut built = Vec::new();
     let mut diags = Vec::new();
     for name in names {
@@ -206,11 +219,7 @@ pub fn validate_file(
         };
         match bt_core::build(registry, &lib) {
             Ok(out) => built.push((name, out.tree.len())),
-            Err(errors) => diags.extend(
-                errors
-                    .iter()
-                    .map(|e| sources.build_diagnostic(e, Severity::Error)),
-            ),
+            Err(errors) => diags.extend(errors.iter().map(&locate)),
         }
     }
     if diags.is_empty() {
@@ -238,6 +247,33 @@ pub fn parse_library(
         return Err(cap(l.diags));
     }
     Ok((l.library, l.sources))
+}
+
+/// Reads a tree file and its includes into definitions, without building, to convert them:
+/// the library's main tree is the file's `main:`, or its only tree, or none (empty) for a file
+/// of several trees without `main:`.
+pub fn read_library(path: &Path, registry: &Registry) -> Result<TreeLibrary, Vec<Diagnostic>> {
+    let mut l = Loader::new(registry);
+    l.main_override = Some(String::new());
+    l.load_root_file(path);
+    l.check_include_cycles();
+    if l.diags.iter().any(Diagnostic::is_error) {
+        return Err(cap(l.diags));
+    }
+    let file0 = l.sources.files.first().map(|f| f.path.clone());
+    let own: Vec<&str> = l
+        .library
+        .trees
+        .iter()
+        .filter(|t| l.sources.file_of(t.source) == file0)
+        .map(|t| t.name.as_str())
+        .collect();
+    l.library.main = match (&l.declared_main, own.as_slice()) {
+        (Some(m), _) => m.clone(),
+        (None, [only]) => only.to_string(),
+        (None, _) => String::new(),
+    };
+    Ok(l.library)
 }
 
 struct Loader<'r> {
@@ -801,31 +837,16 @@ impl<'r> Loader<'r> {
         if cycles || self.diags.iter().any(Diagnostic::is_error) {
             return Err(cap(self.diags));
         }
-        match bt_core::build(self.registry, &self.library) {
-            Ok(out) => {
-                let mut warnings = self.diags;
-                warnings.extend(
-                    out.warnings
-                        .iter()
-                        .map(|w| self.sources.build_diagnostic(w, Severity::Warning)),
-                );
-                Ok(Loaded {
-                    tree: out.tree,
-                    library: self.library,
-                    sources: self.sources,
-                    warnings,
-                })
-            }
-            Err(errors) => {
-                let mut diags = self.diags;
-                diags.extend(
-                    errors
-                        .iter()
-                        .map(|e| self.sources.build_diagnostic(e, Severity::Error)),
-                );
-                Err(diags)
-            }
-        }
+        let sources = self.sources;
+        let (tree, warnings) = build_located(self.registry, &self.library, self.diags, |e, s| {
+            sources.build_diagnostic(e, s)
+        })?;
+        Ok(Loaded {
+            tree,
+            library: self.library,
+            sources,
+            warnings,
+        })
     }
 
     fn check_include_cycles(&mut self) {
@@ -904,6 +925,72 @@ impl<'r> Loader<'r> {
     }
 }
 
+/// Builds a library's main tree once its front end is done: `diags` are the front end's
+/// diagnostics (any error among them stops here, capped), and `locate` turns each build error
+/// or warning into a located diagnostic. Returns the tree and every warning, the front end's
+/// first. Shared by every front end (YAML, XML).
+pub fn build_located(
+    registry: &Registry,
+    library: &TreeLibrary,
+    diags: Vec<Diagnostic>,
+    locate: impl Fn(&BuildError, Severity) -> Diagnostic,
+) -> Result<(Tree, Vec<Diagnostic>), Vec<Diagnostic>> {
+    if diags.iter().any(Diagnostic::is_error) {
+        return Err(cap(diags));
+    }
+    let mut out = diags;
+    match bt_core::build(registry, library) {
+        Ok(built) => {
+            out.extend(built.warnings.iter().map(|w| locate(w, Severity::Warning)));
+            // A tree the main tree never instantiates is checked too, as BT.CPP checks every
+            // tree of a file: a misspelt port there is an error now, not when it is first used.
+            let unreachable = unreachable_trees(library);
+            let mut errors = Vec::new();
+            for name in unreachable {
+                let lib = TreeLibrary {
+                    main: name,
+                    ..library.clone()
+                };
+                if let Err(e) = bt_core::build(registry, &lib) {
+                    errors.extend(e.iter().map(|e| locate(e, Severity::Error)));
+                }
+            }
+            if !errors.is_empty() {
+                out.extend(errors);
+                return Err(cap(out));
+            }
+            Ok((built.tree, out))
+        }
+        Err(errors) => {
+            // The build caps its own errors.
+            out.extend(errors.iter().map(|e| locate(e, Severity::Error)));
+            Err(out)
+        }
+    }
+}
+
+/// The trees of `library` that its main tree does not reach through SubTree nodes.
+fn unreachable_trees(library: &TreeLibrary) -> Vec<String> {
+    let mut reached = std::collections::BTreeSet::new();
+    let mut todo = vec![library.main.clone()];
+    while let Some(name) = todo.pop() {
+        if !reached.insert(name.clone()) {
+            continue;
+        }
+        if let Some(t) = library.get(&name) {
+            let mut refs = Vec::new();
+            subtree_refs(&t.root, &mut refs);
+            todo.extend(refs.into_iter().map(|(n, _)| n));
+        }
+    }
+    library
+        .trees
+        .iter()
+        .map(|t| t.name.clone())
+        .filter(|n| !reached.contains(n))
+        .collect()
+}
+
 fn subtree_refs(n: &NodeDef, out: &mut Vec<(String, SourceRef)>) {
     if n.kind == "SubTree"
         && let Some((_, Literal::Str(t))) = n.ports.iter().find(|(k, _)| k == "tree")
@@ -960,35 +1047,6 @@ pub fn literal_from_str(text: &str) -> Result<Literal, String> {
     let v: Y =
         serde_yaml_ng::from_str(text).map_err(|e| format!("`{text}` is not a valid value: {e}"))?;
     literal(&v)
-}
-
-/// Keeps the first [`bt_core::build::MAX_ERRORS`] errors, then one "N more" located at the
-/// first left out (the build caps its own errors the same way).
-fn cap(mut diags: Vec<Diagnostic>) -> Vec<Diagnostic> {
-    let max = bt_core::build::MAX_ERRORS;
-    let Some(cut) = diags
-        .iter()
-        .enumerate()
-        .filter(|(_, d)| d.is_error())
-        .nth(max)
-        .map(|(i, _)| i)
-    else {
-        return diags;
-    };
-    let rest = diags.split_off(cut);
-    let more = rest.iter().filter(|d| d.is_error()).count();
-    let first = &rest[0];
-    let mut d = first.clone();
-    d.message = format!(
-        "{more} more error{} not shown (the first {max} are listed; the next one is here)",
-        if more == 1 { "" } else { "s" }
-    );
-    d.help = Some(format!(
-        "fix these and load again; the first left out was: {}",
-        first.message
-    ));
-    diags.push(d);
-    diags
 }
 
 /// Makes serde's messages read as tree-file messages.

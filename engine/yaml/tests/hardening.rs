@@ -269,3 +269,15 @@ fn deep_flow_nesting_is_refused_in_linear_time() {
         );
     }
 }
+
+/// A tree the main tree never uses is still checked, as BT.CPP checks every tree of a file: a
+/// misspelt port in it is a located error at load, not a surprise when it is first used.
+#[test]
+fn a_tree_the_main_tree_never_uses_is_checked_too() {
+    let d = errors(
+        "main: Main\ntrees:\n  Main:\n    root: AlwaysSuccess\n  Spare:\n    root:\n      SetBlackboard: {output_key: \"{k}\", valuee: 1}\n",
+    );
+    assert_eq!(d.len(), 1, "{}", bt_yaml::render(&d));
+    assert!(d[0].message.contains("has no port `valuee`"), "{}", d[0]);
+    assert_eq!(d[0].line, 7, "{}", d[0]);
+}
