@@ -4,23 +4,27 @@
 use bt_core::{NullSink, Status, Tree};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 use workspace_tests::{build, wide_reactive, wide_sequence};
 
 struct Counting;
 
-static ALLOCS: AtomicU64 = AtomicU64::new(0);
+/// This thread's count: the tests run in parallel, and one test's allocations must not show in
+/// another's window.
+fn allocs() -> u64 {
+    COUNT.with(Cell::get)
+}
 
 thread_local! {
     static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<u64> = const { Cell::new(0) };
 }
 
 // SAFETY: forwards to the system allocator; only counts.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         if COUNTING.with(Cell::get) {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
+            COUNT.with(|c| c.set(c.get() + 1));
         }
         // SAFETY: same contract as ours.
         unsafe { System.alloc(layout) }
@@ -31,7 +35,7 @@ unsafe impl GlobalAlloc for Counting {
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         if COUNTING.with(Cell::get) {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
+            COUNT.with(|c| c.set(c.get() + 1));
         }
         // SAFETY: same contract as ours.
         unsafe { System.realloc(ptr, layout, new_size) }
@@ -47,14 +51,14 @@ fn allocs_per_tick(tree: &mut Tree, ticks: u64, expect: Status) -> f64 {
     for t in 0..2 {
         assert_eq!(tree.tick(Duration::from_millis(t), &mut sink), expect);
     }
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = allocs();
     COUNTING.with(|c| c.set(true));
     for t in 2..2 + ticks {
         let st = tree.tick(Duration::from_millis(t), &mut sink);
         assert_eq!(st, expect);
     }
     COUNTING.with(|c| c.set(false));
-    (ALLOCS.load(Ordering::Relaxed) - before) as f64 / ticks as f64
+    (allocs() - before) as f64 / ticks as f64
 }
 
 #[test]
@@ -63,7 +67,7 @@ fn counting_allocator_counts() {
     let v: Vec<u64> = std::hint::black_box(Vec::with_capacity(4));
     COUNTING.with(|c| c.set(false));
     drop(v);
-    assert!(ALLOCS.load(Ordering::Relaxed) >= 1);
+    assert!(allocs() >= 1);
 }
 
 #[test]
@@ -83,14 +87,14 @@ fn halting_and_restarting_does_not_allocate() {
     let mut tree = build(wide_reactive(100));
     let mut sink = NullSink;
     tree.tick(Duration::ZERO, &mut sink);
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = allocs();
     COUNTING.with(|c| c.set(true));
     for t in 1..50 {
         tree.halt(Duration::from_millis(t), &mut sink);
         tree.tick(Duration::from_millis(t), &mut sink);
     }
     COUNTING.with(|c| c.set(false));
-    assert_eq!(ALLOCS.load(Ordering::Relaxed) - before, 0);
+    assert_eq!(allocs() - before, 0);
 }
 
 /// Notes whether a tick changed any node's status or logged: a tick that did neither is
@@ -152,11 +156,11 @@ fn the_pin_insertions_steady_ticks_and_force_steps_do_not_allocate() {
         let now = World::now(&world);
         let mut sink = Steady::default();
         let commands = lock_cell(&shared).commands_issued();
-        let before = ALLOCS.load(Ordering::Relaxed);
+        let before = allocs();
         COUNTING.with(|c| c.set(true));
         status = tree.tick(now, &mut sink);
         COUNTING.with(|c| c.set(false));
-        let in_tick = ALLOCS.load(Ordering::Relaxed) - before;
+        let in_tick = allocs() - before;
         let mut n = in_tick;
         if status != Status::Running {
             break;
@@ -164,11 +168,11 @@ fn the_pin_insertions_steady_ticks_and_force_steps_do_not_allocate() {
         for _ in 0..10 {
             World::advance(&mut world, Duration::from_millis(1));
             let t = World::now(&world);
-            let before = ALLOCS.load(Ordering::Relaxed);
+            let before = allocs();
             COUNTING.with(|c| c.set(true));
             lock_cell(&shared).step(t);
             COUNTING.with(|c| c.set(false));
-            n += ALLOCS.load(Ordering::Relaxed) - before;
+            n += allocs() - before;
         }
         // A tick that issued a device command is an event too (a primitive's next phase).
         let commanded = lock_cell(&shared).commands_issued() != commands;
