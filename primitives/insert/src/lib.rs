@@ -4,8 +4,8 @@
 //! explicit force control, the paper's `f = [0, 0, −f_z]`: `force` along the axis and, with
 //! `lateral_compliance`, zero force across it so the hole can centre the peg; with
 //! `angular_compliance`, zero torque about the two axes across it too, so the walls can turn a
-//! peg held tilted into line with the hole (the tool turns about the task frame's origin, the
-//! tool point). Succeeds when the
+//! peg held tilted into line with the hole (the tool turns about the tool point), under fixed
+//! gains `kp_translation` and `kp_rotation`. Succeeds when the
 //! measured tool displacement along the axis reaches `depth`, and reports the depth reached.
 //!
 //! Fails with "jammed at X mm" when the force rises past `force_limit` before the depth, or when
@@ -66,6 +66,8 @@ impl StatefulAction for Insert {
         let approach_speed = ctx.input_f64("approach_speed").map_err(e)?;
         let lateral = ctx.input_bool("lateral_compliance").map_err(e)?;
         let angular = ctx.input_bool("angular_compliance").map_err(e)?;
+        let kp_translation = ctx.input_f64("kp_translation").map_err(e)?;
+        let kp_rotation = ctx.input_f64("kp_rotation").map_err(e)?;
         let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
         if force_limit <= force {
             return Err(format!(
@@ -81,6 +83,22 @@ impl StatefulAction for Insert {
         }
         if angular {
             task = task.force(3, 0.0).force(4, 0.0);
+            // Fixed gains: the stiffness-scheduled default estimates a wedged peg's torsional
+            // stiffness as high and then turns the tool too slowly to free it (measured in the
+            // simulated cell: 0.007 rad in 3 s against a 0.016 rad tilt).
+            task.gains = bt_plugin_api::abi::BtForceGains {
+                kind: bt_plugin_api::abi::BtGainsKind::FIXED,
+                kp: [
+                    kp_translation,
+                    kp_translation,
+                    kp_translation,
+                    kp_rotation,
+                    kp_rotation,
+                    kp_rotation,
+                ],
+                kv: [0.0; 6],
+                ..Default::default()
+            };
         }
         task.limits = limits(approach_speed, depth);
         ctx.force(&arm)
@@ -180,7 +198,9 @@ impl Primitive for Insert {
             .port(PortDecl::input("stall_ms", PortType::Int).default(1000i64).positive().doc("jammed if the depth grows less than 0.1 mm in this long, ms"))
             .port(PortDecl::input("approach_speed", PortType::Float).default(0.002).positive().max(0.01).doc("speed while not in contact, m/s, at most 0.01"))
             .port(PortDecl::input("lateral_compliance", PortType::Bool).default(true).doc("zero-force control across the axis, so the hole centres the peg"))
-            .port(PortDecl::input("angular_compliance", PortType::Bool).default(false).doc("zero-torque control about the two axes across the insertion axis, so the walls turn a tilted peg into line"))
+            .port(PortDecl::input("angular_compliance", PortType::Bool).default(false).doc("zero-torque control about the two axes across the insertion axis, so the walls turn a tilted peg into line (with the fixed gains below)"))
+            .port(PortDecl::input("kp_translation", PortType::Float).default(4e-4).positive().max(0.01).doc("with angular_compliance: the force law's gain on the three translations, (m/s)/N (the loop bandwidth is kp times the contact stiffness)"))
+            .port(PortDecl::input("kp_rotation", PortType::Float).default(0.3).positive().max(10.0).doc("with angular_compliance: the gain on the rotations, (rad/s)/(N m)"))
             .port(PortDecl::input("timeout_ms", PortType::Int).default(15_000i64).non_negative().doc("fail if the depth is not reached after this long, ms"))
             .port(PortDecl::output("depth_reached", PortType::Float).doc("depth reached along the axis, m (also on failure)"))
             .port(PortDecl::output("pose", PortType::Pose).doc("tool pose at the end of the insertion (base frame)"))
