@@ -30,10 +30,8 @@ mod formats;
 mod plugins;
 mod run;
 mod signals;
-mod sinks;
 mod sweep;
 mod trials;
-mod truth;
 
 use anyhow::Context;
 use clap::{Parser, ValueEnum};

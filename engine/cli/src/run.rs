@@ -1,14 +1,14 @@
 //! The run loop and the end-of-run summary.
 
 use crate::formats::Loaded;
-use crate::sinks::{
-    jsonl::JsonlSink, live::LiveView, stats::StatsSink, timeline::TimelineSink, trace::TraceSink,
-};
-use crate::truth::Truth;
 use crate::{Cli, ClockKind, signals};
 use anyhow::{Context, bail};
 use bt_core::event::Fanout;
 use bt_core::{EventSink, Registry, Status, TreeLibrary, Value, did_you_mean};
+use bt_observe::truth::Truth;
+use bt_observe::{
+    jsonl::JsonlSink, live::LiveView, stats::StatsSink, timeline::TimelineSink, trace::TraceSink,
+};
 use std::fs::File;
 use std::io::BufWriter;
 use std::process::ExitCode;
@@ -285,7 +285,7 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
     }
 
     let tree = &mut loaded.tree;
-    let mut live = LiveView::new(tree, cli.quiet, cli.verbose);
+    let mut live = LiveView::new(tree, cli.quiet, cli.verbose, crate::stderr_colour());
     let mut stats = StatsSink::new(tree);
     let mut trace = cli.trace.as_ref().map(|_| TraceSink::new(tree));
     let mut timeline = TimelineSink::new(tree);

@@ -4,9 +4,9 @@
 
 use crate::Cli;
 use crate::trials::{Tally, TrialResult};
-use crate::truth::Truth;
 use anyhow::{Context, bail};
 use bt_core::Status;
+use bt_observe::truth::Truth;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt;

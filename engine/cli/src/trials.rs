@@ -3,9 +3,9 @@
 
 use crate::run::{Cell, apply_sets_to, run_guarded};
 use crate::sweep::{Shard, TrialsOut};
-use crate::truth::Truth;
 use crate::{Cli, plugins, signals};
 use bt_core::{Event, EventKind, EventMask, EventSink, Level, Status, TreeLibrary};
+use bt_observe::truth::Truth;
 use std::collections::BTreeMap;
 use std::process::ExitCode;
 use std::sync::Mutex;

@@ -29,7 +29,8 @@ pub struct LiveView {
 }
 
 impl LiveView {
-    pub fn new(tree: &Tree, quiet: bool, verbose: bool) -> Self {
+    /// `colour`: dim the status line (the caller decides: a terminal without `NO_COLOR`).
+    pub fn new(tree: &Tree, quiet: bool, verbose: bool, colour: bool) -> Self {
         let describe = tree
             .nodes()
             .map(|(_, i)| {
@@ -55,7 +56,7 @@ impl LiveView {
             repeating: Vec::new(),
             describe,
             tty: std::io::stderr().is_terminal(),
-            colour: crate::stderr_colour(),
+            colour,
             quiet,
             verbose,
             wall_start: Instant::now(),
