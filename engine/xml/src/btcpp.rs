@@ -84,10 +84,6 @@ pub fn missing_node(id: &str) -> Option<Missing> {
             "`SequenceWithMemory` (yields after each child, but resumes at a failed child) or `Sequence`",
         ),
         "AsyncFallback" => (NODES, "`Fallback` (it does not yield between children)"),
-        "Switch2" | "Switch3" | "Switch4" | "Switch5" | "Switch6" => (
-            NODES,
-            "`Switch` with a list of cases: `<Switch variable=\"{mode}\" cases=\"[a, b]\">` and one child per case, then the default",
-        ),
         "LoopInt" | "LoopBool" | "LoopDouble" | "LoopString" => (
             NODES,
             "`Repeat` (`num_cycles`) around the child; there is no queue to pop from",
@@ -179,6 +175,11 @@ mod tests {
     fn every_missing_node_is_a_btcpp_name_we_do_not_register() {
         let ours = bt_core::Registry::with_builtins();
         for id in BUILTIN_IDS {
+            // SwitchN is read as our Switch (`read.rs`), not registered under its own name.
+            if id.starts_with("Switch") {
+                assert!(missing_node(id).is_none(), "`{id}` is read as Switch");
+                continue;
+            }
             match (ours.get(id), missing_node(id)) {
                 (Some(_), None) | (None, Some(_)) => {}
                 (Some(_), Some(_)) => panic!("`{id}` is ours and listed as missing"),

@@ -458,6 +458,17 @@ impl<'r> Reader<'r> {
         } else {
             (tag.to_string(), range.clone())
         };
+        // BT.CPP's SwitchN (N = 2..6, cases `case_1`..`case_N`) is our Switch with a list of
+        // cases.
+        let switch_cases = kind
+            .strip_prefix("Switch")
+            .and_then(|n| n.parse::<usize>().ok())
+            .filter(|n| (2..=6).contains(n));
+        let kind = if switch_cases.is_some() {
+            "Switch".to_string()
+        } else {
+            kind
+        };
         if let Some(m) = btcpp::missing_node(&kind) {
             self.error(
                 file,
@@ -590,6 +601,55 @@ impl<'r> Reader<'r> {
                     }
                 }
             }
+        }
+        if let Some(n) = switch_cases {
+            let mut cases: Vec<Option<String>> = vec![None; n];
+            def.ports.retain(|(name, value)| {
+                match name
+                    .strip_prefix("case_")
+                    .and_then(|k| k.parse::<usize>().ok())
+                {
+                    Some(k) if (1..=n).contains(&k) => {
+                        if let Literal::Str(text) = value {
+                            cases[k - 1] = Some(text.clone());
+                        }
+                        false
+                    }
+                    _ => true,
+                }
+            });
+            if let Some(k) = cases.iter().position(Option::is_none) {
+                self.error(
+                    file,
+                    range.clone(),
+                    format!("<{tag}> needs `case_1` to `case_{n}`; `case_{}` is missing", k + 1),
+                    Some(format!(
+                        "<{tag} variable=\"{{mode}}\" case_1=\"a\" ...>, with {} children: one per case, then the default",
+                        n + 1
+                    )),
+                );
+            }
+            // Typed as written when they agree (`1`, `2`: ints), else all strings: our Switch
+            // takes cases of one type, and BT.CPP compares them as text anyway.
+            let texts: Vec<String> = cases.into_iter().flatten().collect();
+            let typed: Vec<Literal> = texts
+                .iter()
+                .map(|t| typing::literal_from_text(t, None))
+                .collect();
+            let one_type = typed
+                .windows(2)
+                .all(|w| std::mem::discriminant(&w[0]) == std::mem::discriminant(&w[1]));
+            let list = if one_type {
+                typed
+            } else {
+                texts.into_iter().map(Literal::Str).collect()
+            };
+            fields.push(Field {
+                name: "cases".into(),
+                key: range.clone(),
+                value: range.clone(),
+            });
+            def.ports.push(("cases".into(), Literal::List(list)));
         }
         self.text_inside(file, el);
         for c in el.children().filter(Node::is_element) {

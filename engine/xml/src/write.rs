@@ -88,10 +88,23 @@ impl Writer<'_> {
                 def.kind
             ));
         }
-        if !btcpp::BUILTIN_IDS.contains(&def.kind.as_str()) {
+        // Our Switch with 2 to 6 cases is BT.CPP's SwitchN with `case_1`..`case_N`.
+        let switch_cases = match def.ports.iter().find(|(k, _)| k == "cases") {
+            Some((_, bt_core::Literal::List(items)))
+                if def.kind == "Switch" && (2..=6).contains(&items.len()) =>
+            {
+                Some(items)
+            }
+            _ => None,
+        };
+        let element = match switch_cases {
+            Some(items) => format!("Switch{}", items.len()),
+            None => def.kind.clone(),
+        };
+        if !btcpp::BUILTIN_IDS.contains(&element.as_str()) {
             self.used.insert(def.kind.clone(), ());
         }
-        let _ = write!(self.out, "{pad}<{}", def.kind);
+        let _ = write!(self.out, "{pad}<{element}");
         if let Some(n) = &def.name {
             let _ = write!(self.out, " name=\"{}\"", escape(n, true)?);
         }
@@ -99,6 +112,9 @@ impl Writer<'_> {
         // ports read back in the same order.
         let types = typing::port_types(def, self.registry, self.interfaces);
         for ((name, value), ty) in def.ports.iter().zip(types) {
+            if switch_cases.is_some() && name == "cases" {
+                continue;
+            }
             let attribute = match name.as_str() {
                 "tree" if subtree => "ID",
                 "autoremap" if subtree => "_autoremap",
@@ -125,6 +141,14 @@ impl Writer<'_> {
             };
             let _ = write!(self.out, " {attribute}=\"{}\"", escape(&text, true)?);
         }
+        for (k, case) in switch_cases.into_iter().flatten().enumerate() {
+            // BT.CPP compares a case as text: a string goes as it is, unquoted.
+            let text = match case {
+                bt_core::Literal::Str(s) => s.clone(),
+                other => typing::text_from_literal(other, None),
+            };
+            let _ = write!(self.out, " case_{}=\"{}\"", k + 1, escape(&text, true)?);
+        }
         for (g, text) in &def.guards {
             let _ = write!(
                 self.out,
@@ -148,7 +172,7 @@ impl Writer<'_> {
         for c in &def.children {
             self.node(c, depth + 1)?;
         }
-        let _ = writeln!(self.out, "{pad}</{}>", def.kind);
+        let _ = writeln!(self.out, "{pad}</{element}>");
         Ok(())
     }
 

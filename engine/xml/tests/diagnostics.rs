@@ -69,11 +69,6 @@ fn btcpp_nodes_we_lack_name_the_section_and_the_nearest_equivalent() {
             "SequenceWithMemory",
         ),
         (
-            "<Switch2 variable=\"{m}\" case_1=\"a\"><AlwaysSuccess/><AlwaysSuccess/></Switch2>",
-            "§4",
-            "Switch",
-        ),
-        (
             "<LoopInt queue=\"1;2\"><AlwaysSuccess/></LoopInt>",
             "§4",
             "Repeat",

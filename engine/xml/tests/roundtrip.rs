@@ -201,3 +201,51 @@ fn a_guard_with_a_bare_word_is_written_quoted_and_reads_back_as_the_same_conditi
         .library;
     assert_eq!(comparable(&back), comparable(&lib));
 }
+
+/// BT.CPP's Switch2..Switch6 read as our Switch (cases `case_1`..`case_N` become the list), a
+/// missing case is a located error, and our Switch of 2..6 cases is written back as SwitchN.
+#[test]
+fn switch_n_reads_as_switch_and_writes_back() {
+    let registry = bt_core::Registry::with_builtins();
+    let xml = r#"<root BTCPP_format="4" main_tree_to_execute="Main">
+  <BehaviorTree ID="Main">
+    <Switch3 variable="{mode}" case_1="a" case_2="2" case_3="c">
+      <AlwaysSuccess/><AlwaysFailure/><AlwaysSuccess/><AlwaysFailure/>
+    </Switch3>
+  </BehaviorTree>
+</root>"#;
+    let loaded = bt_xml::load_str(xml, "s.xml", &registry)
+        .unwrap_or_else(|d| panic!("{}", bt_yaml::render(&d)));
+    let root = &loaded.library.get("Main").unwrap().root;
+    assert_eq!(root.kind, "Switch");
+    let cases = root
+        .ports
+        .iter()
+        .find(|(k, _)| k == "cases")
+        .map(|(_, v)| v.clone());
+    // Mixed texts are all strings (our Switch takes cases of one type).
+    assert_eq!(
+        cases,
+        Some(bt_core::Literal::List(vec![
+            bt_core::Literal::Str("a".into()),
+            bt_core::Literal::Str("2".into()),
+            bt_core::Literal::Str("c".into()),
+        ]))
+    );
+    let back = bt_xml::library_to_xml(&loaded.library, &registry, "").expect("writes");
+    assert!(
+        back.contains(r#"<Switch3 variable="{mode}" case_1="a" case_2="2" case_3="c">"#),
+        "{back}"
+    );
+    assert!(back.contains("</Switch3>"), "{back}");
+    let bad = xml.replace(r#" case_2="2""#, "");
+    let d = match bt_xml::load_str(&bad, "s.xml", &registry) {
+        Ok(_) => panic!("a missing case loads"),
+        Err(d) => d,
+    };
+    let text = bt_yaml::render(&d);
+    assert!(
+        text.contains("`case_2` is missing") && text.contains("s.xml:3:"),
+        "{text}"
+    );
+}
