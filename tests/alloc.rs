@@ -129,7 +129,7 @@ impl bt_core::EventSink for Steady {
 /// The simulator's own step (the world) is not counted: on a real cell it is the hardware.
 #[test]
 fn the_pin_insertions_steady_ticks_and_force_steps_do_not_allocate() {
-    use bt_host::{PluginSet, SafetyLimits, SharedCell, World, lock_cell};
+    use bt_host::{SafetyLimits, SharedCell, World, lock_cell};
     use std::sync::{Arc, Mutex};
     let sim = driver_sim::SimCell::paper(1);
     let mut cell = cell_assembly::cell_from_sim(&sim);
@@ -138,13 +138,7 @@ fn the_pin_insertions_steady_ticks_and_force_steps_do_not_allocate() {
         max_torque: 2.0,
     });
     let shared: SharedCell = Arc::new(Mutex::new(cell));
-    let mut set = PluginSet::default();
-    for (table, name) in primitives_standard::tables() {
-        set.add_static(table, name).expect("add");
-    }
-    let mut registry = bt_core::Registry::with_builtins();
-    set.register_into(&mut registry, Some(shared.clone()))
-        .expect("register");
+    let registry = workspace_tests::standard_registry(&shared);
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../trees/pin_insertion.yaml");
     let mut tree = bt_yaml::load_file(&path, &registry)
         .unwrap_or_else(|d| panic!("{}", bt_yaml::render(&d)))

@@ -6,7 +6,7 @@
 //! Every run here takes real time (the task is ~30 s), so the tests take turns.
 
 use bt_core::{Event, EventKind, EventSink, Recorder, Registry, Status};
-use bt_host::{PluginSet, RunConfig, RunOutcome, lock_cell};
+use bt_host::{RunConfig, RunOutcome, SharedCell, lock_cell};
 use cell_assembly::CellFile;
 use driver_api::{Arm, JointVector};
 use driver_sim::{Side, SimCell};
@@ -21,16 +21,8 @@ fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
     ONE.lock().unwrap_or_else(|p| p.into_inner())
 }
 
-fn registry(cell: &bt_host::SharedCell) -> Registry {
-    let mut set = PluginSet::default();
-    for (table, name) in primitives_standard::tables() {
-        set.add_static(table, name)
-            .expect("add a standard primitive");
-    }
-    let mut registry = Registry::with_builtins();
-    set.register_into(&mut registry, Some(cell.clone()))
-        .expect("register the standard primitives");
-    registry
+fn registry(cell: &SharedCell) -> Registry {
+    workspace_tests::standard_registry(cell)
 }
 
 /// Records every event; when a node whose path ends in `at` is first entered, injects `fault`.

@@ -12,7 +12,7 @@
 //! Every device is on loopback; every wait is bounded; the emulators stop when dropped.
 
 use bt_core::{Recorder, Registry, Status, Value};
-use bt_host::{Cell, PluginSet, RunConfig, SharedCell, Workspace, lock_cell};
+use bt_host::{Cell, RunConfig, SharedCell, Workspace, lock_cell};
 use cell_assembly::{CellFile, FtBackend, WallWorld};
 use driver_api::{SharedClock, WallClock, World, Wrench, WrenchReading};
 use driver_mock::{MockCell, Side};
@@ -38,15 +38,7 @@ fn wall_clock_test() -> std::sync::MutexGuard<'static, ()> {
 }
 
 fn registry(cell: &SharedCell) -> Registry {
-    let mut set = PluginSet::default();
-    for (table, name) in primitives_standard::tables() {
-        set.add_static(table, name)
-            .expect("add a standard primitive");
-    }
-    let mut registry = Registry::with_builtins();
-    set.register_into(&mut registry, Some(cell.clone()))
-        .expect("register the standard primitives");
-    registry
+    workspace_tests::standard_registry(cell)
 }
 
 /// A wall-clock run, bounded: 10 s of world time at most. These tests are about devices, not

@@ -65,3 +65,17 @@ pub fn wide_reactive(n: usize) -> NodeDef {
         .children((0..n - 1).map(|i| NodeDef::new("AlwaysSuccess").named(&format!("s{i}"))))
         .child(scripted("run", &["running"]))
 }
+
+/// The built-in kinds and the standard primitives (in-process, through the C ABI tables), bound
+/// to `cell`: what `bt-run` registers.
+pub fn standard_registry(cell: &bt_host::SharedCell) -> Registry {
+    let mut set = bt_host::PluginSet::default();
+    for (table, name) in primitives_standard::tables() {
+        set.add_static(table, name)
+            .expect("add a standard primitive");
+    }
+    let mut registry = Registry::with_builtins();
+    set.register_into(&mut registry, Some(cell.clone()))
+        .expect("register the standard primitives");
+    registry
+}

@@ -209,6 +209,14 @@ impl SimCell {
         lock(&self.world).arms[side.index()].base
     }
 
+    /// The simulator's workspace box (world frame) as the axis-aligned box around its corners in
+    /// `side`'s base frame: (min, max). A host cell and a cell file for the emulated cell state
+    /// this box for the arm.
+    pub fn workspace_in_base(&self, side: Side) -> (Vector3<f64>, Vector3<f64>) {
+        let ws = self.config().workspace;
+        box_in_frame(&self.base_pose(side), ws.min, ws.max)
+    }
+
     /// True world pose of an object (the tracker adds its error to this).
     pub fn object_pose(&self, id: ObjectId) -> Pose {
         to_iso(&lock(&self.world).object_pose(id))
@@ -350,4 +358,22 @@ impl SimCell {
     pub fn substeps(&self) -> u64 {
         lock(&self.world).substeps
     }
+}
+
+/// The world-frame box `[min, max]` as the axis-aligned box around its eight corners in `frame`
+/// (exact when `frame` is not rotated): (min, max).
+pub fn box_in_frame(frame: &Pose, min: [f64; 3], max: [f64; 3]) -> (Vector3<f64>, Vector3<f64>) {
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for i in 0..8 {
+        let c = nalgebra::Point3::new(
+            if i & 1 == 0 { min[0] } else { max[0] },
+            if i & 2 == 0 { min[1] } else { max[1] },
+            if i & 4 == 0 { min[2] } else { max[2] },
+        );
+        let p = frame.inverse_transform_point(&c).coords;
+        lo = lo.inf(&p);
+        hi = hi.sup(&p);
+    }
+    (lo, hi)
 }

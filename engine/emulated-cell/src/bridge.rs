@@ -384,22 +384,7 @@ impl EmulatedCell {
                 "    base: {{xyz: [{}, {}, {}], rpy: [{}, {}, {}]}}",
                 b.x, b.y, b.z, r.0, r.1, r.2
             );
-            // The simulator's world box as the axis-aligned box around its corners in this
-            // arm's base frame (exact for the paper cell, whose bases are not rotated).
-            let ws = &cfg.workspace;
-            let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-            for i in 0..8 {
-                let corner = nalgebra::Point3::new(
-                    if i & 1 == 0 { ws.min[0] } else { ws.max[0] },
-                    if i & 2 == 0 { ws.min[1] } else { ws.max[1] },
-                    if i & 4 == 0 { ws.min[2] } else { ws.max[2] },
-                );
-                let p = base.inverse_transform_point(&corner);
-                for k in 0..3 {
-                    lo[k] = lo[k].min(p[k]);
-                    hi[k] = hi[k].max(p[k]);
-                }
-            }
+            let (lo, hi) = self.sim.workspace_in_base(side);
             let _ = writeln!(
                 out,
                 "    workspace: {{min: [{}, {}, {}], max: [{}, {}, {}]}}",

@@ -4,23 +4,12 @@ use bt_host::{Cell, Workspace};
 use driver_api::Pose;
 use driver_sim::{Side, SimCell};
 use force_control::Payload;
-use nalgebra::{Point3, Vector3};
+use nalgebra::Vector3;
 
 /// The world-frame box of the simulator as an axis-aligned box in an arm's base frame.
 pub(crate) fn workspace_in_base(base: &Pose, min: [f64; 3], max: [f64; 3]) -> Workspace {
-    let mut lo = Vector3::repeat(f64::INFINITY);
-    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
-    for i in 0..8 {
-        let c = Point3::new(
-            if i & 1 == 0 { min[0] } else { max[0] },
-            if i & 2 == 0 { min[1] } else { max[1] },
-            if i & 4 == 0 { min[2] } else { max[2] },
-        );
-        let p = base.inverse_transform_point(&c).coords;
-        lo = lo.inf(&p);
-        hi = hi.sup(&p);
-    }
-    Workspace { min: lo, max: hi }
+    let (min, max) = driver_sim::box_in_frame(base, min, max);
+    Workspace { min, max }
 }
 
 /// The paper's bimanual cell on a [`SimCell`]: roles `left` and `right`, the tracker, the
