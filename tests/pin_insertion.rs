@@ -55,6 +55,28 @@ impl World for Probe {
             && now.as_secs_f64() >= self.from
             && (now.as_millis() as u64).is_multiple_of(ms)
         {
+            {
+                let pin = self.sim.object_pose(ObjectId::Pin);
+                let stick = self.sim.object_pose(ObjectId::Stick);
+                let a = pin.rotation * nalgebra::Vector3::z();
+                let h = stick.rotation * nalgebra::Vector3::z();
+                let tool = self.sim.actual_tool_pose(Side::Left).rotation;
+                let (r, p, y) = tool.euler_angles();
+                println!(
+                    "   pin axis {:.4} {:.4} {:.4} hole axis {:.4} {:.4} {:.4} angle {:.4} tool rpy {:.4} {:.4} {:.4} tip {:?}",
+                    a.x,
+                    a.y,
+                    a.z,
+                    h.x,
+                    h.y,
+                    h.z,
+                    a.angle(&h).min(std::f64::consts::PI - a.angle(&h)),
+                    r,
+                    p,
+                    y,
+                    self.sim.pin_tip()
+                );
+            }
             for side in [Side::Left, Side::Right] {
                 let w = self.sim.true_wrench(side);
                 let p = self.sim.actual_tool_pose(side).translation.vector;
@@ -293,4 +315,51 @@ fn probe() {
     println!("{:?} at {:?}", t.status, t.time);
     println!("pin tip {:?}", t.sim.pin_tip());
     println!("hole {:?}", t.sim.hole_position(1));
+}
+
+/// The paper cell with one group of tolerances at its `paper_varied` bound, the rest 0.
+fn paper_with(set: impl Fn(&mut driver_sim::TolerancesConfig)) -> SimConfig {
+    let mut c = SimConfig::paper();
+    set(&mut c.tolerances);
+    c
+}
+
+/// A pin held tilted and yawed by up to 0.05 rad: the insertion's couple about the tip turns
+/// it into line (issue 9). The seeds are checked to draw a tilt the old tree jammed on.
+#[test]
+fn a_pin_held_tilted_is_inserted() {
+    let config = paper_with(|t| {
+        t.pin.grasp_tilt = 0.05;
+        t.pin.grasp_yaw = 0.05;
+    });
+    for seed in [2, 3] {
+        let scene = SimCell::new(config.clone(), seed).expect("cell").scene();
+        let tilt = scene.pin_grasp.tilt.abs().max(scene.pin_grasp.yaw.abs());
+        assert!(tilt > 0.02, "seed {seed} draws only {tilt} rad");
+        let t = run_with(
+            &trees().join("pin_insertion.yaml"),
+            config.clone(),
+            seed,
+            &[],
+        );
+        assert_eq!(t.status, Status::Success, "seed {seed}: {:?}", t.errors);
+        assert_inserted(&t, false);
+    }
+}
+
+/// The middle hole drilled 0.5 mm off the stick's midline: the band search finds it.
+#[test]
+fn a_hole_off_the_midline_is_inserted() {
+    let mut config = SimConfig::paper();
+    config.stick.holes[1].y = 0.0005;
+    for seed in [1, 2] {
+        let t = run_with(
+            &trees().join("pin_insertion.yaml"),
+            config.clone(),
+            seed,
+            &[],
+        );
+        assert_eq!(t.status, Status::Success, "seed {seed}: {:?}", t.errors);
+        assert_inserted(&t, false);
+    }
 }

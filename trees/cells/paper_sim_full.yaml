@@ -57,6 +57,7 @@ sim:
     min_grasp_depth: 0.002       # m: less pad overlap along the approach axis and it squeezes out
     min_grasp_overlap: 0.003     # m: ... or across the pad width
     slip_stiffness: 20000.0      # N/m: in-hand slip per period = excess load / this
+    pivot_stiffness: 200.0       # N m/rad: an object pivots about the closing axis when the contact torque passes the pads' friction; it turns by the excess / this per period
     initial_width: 0.085         # m: open at the start
     advance_peak: 0.0002         # m: the fingertips' four-bar overshoot ...
     advance_peak_width: 0.025    # m: ... at this width

@@ -209,7 +209,11 @@ trees:
                         lateral_compliance: true
                         lanes: 5
                         lane_spacing: 0.0005
-                    # f = [0, 0, -5 N], zero force across: 12 mm more (13 of the 15 mm).
+                    # f = [0, 0, -5 N], zero force across and zero torque about the two axes
+                    # across, turning about the pin's tip (28 mm below the tool point and 4 mm
+                    # behind it along tool z): a pin held tilted, or a stick held pitched, wedges
+                    # at a few mm, and the walls' couple then turns the pin into line. 12 mm more
+                    # (13 of the 15 mm).
                     - Insert:
                         name: insert
                         taxonomy: 14
@@ -219,6 +223,10 @@ trees:
                         depth: 0.012
                         approach_speed: 0.01
                         lateral_compliance: true
+                        angular_compliance: true
+                        stall_ms: 3000
+                        kp_rotation: 3.0
+                        compliance_centre: [0.0, -0.028, -0.004]
 
   DirectInsert:
     description: "Baseline: move the pin over the perceived hole and push it in, with no exploration."

@@ -29,13 +29,16 @@ trees:
               object_orientation: false
               offset: [-0.07, 0.0, -0.004, 3.14159265358979, 0.0, 1.5707963267949]
               speed: 0.2
+          # 100 N: the stick is held 70 mm from its middle and pivots in the pads when the
+          # torque about the closing axis passes their friction, 2 x 0.4 x F x 8 mm; pressing
+          # 5 N on the middle hole plus its weight is 0.46 N m, which 40 N (0.25 N m) lets turn.
           - Grasp:
               name: grasp_stick
               taxonomy: 9
               description: "right: grasp the stick"
               arm: right
               speed: 0.1
-              force: 40.0
+              force: 100.0
               min_width: 0.045
           # Up first, then over (a straight line from the table would drag the stick on it).
           - Approach:

@@ -137,6 +137,13 @@ pub struct GripperConfig {
     pub min_grasp_overlap: f64,
     /// Stiffness of the in-hand slip (object shifts by excess/k per period), N/m.
     pub slip_stiffness: f64,
+    /// A held object pivots about the closing axis (tool x) when the contact torque about it
+    /// exceeds the pads' friction torque 2·μ·force·r, r the mean radius of the pads' contact
+    /// with the object's shape (a quarter of a line contact's length on a cylinder,
+    /// 0.38·√((a²+b²)/2) on an a×b face); it turns by the excess / this per period
+    /// (N·m/rad). Above half the contacts' rotational stiffness (4e5 N/m at a 20 mm lever,
+    /// 160 N·m/rad) the turn converges without ringing.
+    pub pivot_stiffness: f64,
     /// Width at start, m.
     pub initial_width: f64,
     /// Fingertip position along the approach axis at the width where it peaks, relative to
@@ -495,6 +502,7 @@ impl SimConfig {
                 min_grasp_depth: 0.002,
                 min_grasp_overlap: 0.003,
                 slip_stiffness: 2.0e4,
+                pivot_stiffness: 200.0,
                 initial_width: 0.085,
                 advance_peak: 0.0002,
                 advance_peak_width: 0.025,
@@ -674,6 +682,7 @@ impl SimConfig {
         nonneg("gripper.min_grasp_depth", g.min_grasp_depth)?;
         nonneg("gripper.min_grasp_overlap", g.min_grasp_overlap)?;
         pos("gripper.slip_stiffness", g.slip_stiffness)?;
+        pos("gripper.pivot_stiffness", g.pivot_stiffness)?;
         nonneg("gripper.initial_width", g.initial_width)?;
         if g.initial_width > 0.085 {
             return Err(ConfigError::Invalid {
@@ -866,7 +875,8 @@ overlay_struct!(ContactConfig, "the contact model" {
 });
 overlay_struct!(GripperConfig, "the gripper" {
     pad_width, pad_length, tip_probe_radius, grasp_friction, min_grasp_depth,
-    min_grasp_overlap, slip_stiffness, initial_width, advance_peak, advance_peak_width
+    min_grasp_overlap, slip_stiffness, pivot_stiffness, initial_width,
+    advance_peak, advance_peak_width
 });
 overlay_struct!(FtConfig, "the F/T sensor" {
     sensor_offset, end_effector_mass, end_effector_com, noise_force, noise_torque,

@@ -334,6 +334,7 @@ impl SimCell {
         g.held = Some(id);
         g.force = force;
         g.object = driver_api::ObjectDetection::ContactWhileClosing;
+        w.pad_contact[id.index()] = w.pad_contact_at(id, &in_body, s);
     }
 
     /// Moves a free object to `pose` (world). Ignored for a held object.

@@ -72,12 +72,14 @@ pub(crate) struct Body {
     pub vn: V3,
     /// Kinematic: rigidly at the nominal pose (no contact near, spring relaxed).
     pub free: bool,
-    /// Period averages: contact force on the body, force-weighted contact point, force on the
-    /// held object's probes.
+    /// Period averages: contact force on the body, the contacts' torque about `x` (a couple
+    /// shows here, where a net force at a mean point would lose it), force on the held
+    /// object's probes.
     pub f_contact: V3,
-    pub f_point: V3,
-    pub f_weight: f64,
+    pub t_contact: V3,
     pub f_object: V3,
+    /// Period average: torque of the contact forces on the held object about `x`.
+    pub t_object: V3,
 }
 
 impl Body {
@@ -177,6 +179,8 @@ pub(crate) struct World {
     /// Per object: the turn (tool frame) waiting for the held object to be clear of every
     /// support before it settles in the pads.
     pub pending_grasp_turn: [Option<GPose>; 2],
+    /// Per object: where the pads hold it (meaningful while it is held).
+    pub pad_contact: [PadContact; 2],
     pub clock: SimClock,
     period_ns: u64,
     pub periods: u64,
@@ -233,9 +237,43 @@ impl Normal {
 fn grasp_turn(offset: &GraspOffset, pivot: V3) -> GPose {
     let turn =
         glamx::DQuat::from_rotation_z(offset.yaw) * glamx::DQuat::from_rotation_x(offset.tilt);
+    turn_about(pivot, turn)
+}
+
+/// The rigid motion that turns by `turn` about the point `pivot`.
+fn turn_about(pivot: V3, turn: glamx::DQuat) -> GPose {
     GPose::translation(pivot.x, pivot.y, pivot.z)
         * GPose::from_parts(V3::ZERO, turn)
         * GPose::translation(-pivot.x, -pivot.y, -pivot.z)
+}
+
+/// The largest in-hand pivot per control period (rad): a bound on a step the quasi-static
+/// pivot model takes when many contacts stiffen it at once.
+const MAX_PIVOT_STEP: f64 = 0.002;
+
+/// Where the pads hold an object: the middle of their contact with it (tool frame), about
+/// which it pivots, and the mean radius of that contact, which sets the friction torque.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PadContact {
+    pub pivot: V3,
+    pub radius: f64,
+}
+
+impl PadContact {
+    /// The pads' contact with an object spanning `along_width` of the pad width and
+    /// `along_length` of its length: a line along the axis of a cylinder (mean radius a
+    /// quarter of its length), a patch on a flat face (mean radius of a rectangle about its
+    /// centre, ≈ 0.38·√((a²+b²)/2)).
+    fn new(id: ObjectId, pivot: V3, along_width: f64, along_length: f64) -> Self {
+        let radius = match id {
+            ObjectId::Pin => along_width / 4.0,
+            ObjectId::Stick => 0.3826 * ((along_width.powi(2) + along_length.powi(2)) / 2.0).sqrt(),
+        };
+        Self {
+            pivot,
+            radius: radius.max(1e-4),
+        }
+    }
 }
 
 fn uniform(rng: &mut ChaCha8Rng, max: f64) -> f64 {
@@ -277,9 +315,9 @@ impl World {
                 vn: V3::ZERO,
                 free: true,
                 f_contact: V3::ZERO,
-                f_point: V3::ZERO,
-                f_weight: 0.0,
+                t_contact: V3::ZERO,
                 f_object: V3::ZERO,
+                t_object: V3::ZERO,
             }
         });
         let limits = GripperLimits::robotiq_2f85();
@@ -396,6 +434,10 @@ impl World {
             truth,
             grasp_offset_applied: [false; 2],
             pending_grasp_turn: [None; 2],
+            pad_contact: [PadContact {
+                pivot: V3::ZERO,
+                radius: 1e-4,
+            }; 2],
         };
         w.sample_tracker();
         w.sample_sensors();
@@ -458,6 +500,7 @@ impl World {
         self.physics(dt);
         self.settle_grasps();
         self.check_slip();
+        self.pivot_grasps();
         self.periods += 1;
         self.clock.advance_to(self.now());
         self.sample_sensors();
@@ -550,7 +593,6 @@ impl World {
                 if oy <= 0.0 || oz <= 0.0 {
                     continue;
                 }
-                let wc = bb.maxs.x - bb.mins.x;
                 // The first pad touches the object when the half-opening reaches its far side
                 // from the tool axis (an off-centre object is touched before the fingers are
                 // at its width). Waiting for `wc` would press the pad into the static free
@@ -564,27 +606,33 @@ impl World {
                     self.grippers[side].rejected[id.index()] = true;
                     continue;
                 }
+                // The pads turn the object square to them about the middle of their contact
+                // with it, unless its support holds it; then the width is its true width.
+                let middle = self.pad_contact_at(id, &in_tool, side).pivot;
+                let squared = self.squared_in_pads(id, &in_tool, middle, oy, side);
+                let (in_tool, bb) = match squared {
+                    Some(sq) => (sq, self.object_shape_aabb(id, &sq)),
+                    None => (in_tool, bb),
+                };
                 // The first pad pushes the object to the middle; then both hold it.
+                let wc = bb.maxs.x - bb.mins.x;
                 let shift = -(bb.maxs.x + bb.mins.x) / 2.0;
-                let pose = self.objects[id.index()].pose;
-                let dx = body.rotation * V3::new(shift, 0.0, 0.0);
-                let moved = GPose::from_parts(pose.translation + dx, pose.rotation);
+                let moved_in_tool = GPose::from_parts(
+                    in_tool.translation + V3::new(shift, 0.0, 0.0),
+                    in_tool.rotation,
+                );
+                self.pad_contact[id.index()] = self.pad_contact_at(id, &moved_in_tool, side);
                 let offset = match id {
                     ObjectId::Pin => self.scene.pin_grasp,
                     ObjectId::Stick => self.scene.stick_grasp,
                 };
                 // No turn at all for a zero offset, so the perfect scene stays bit for bit.
                 if !self.grasp_offset_applied[id.index()] && !offset.is_zero() {
-                    // The pivot: the middle of the pads' overlap with the object, on the
-                    // closing midplane.
-                    let y = (bb.mins.y.max(-gc.pad_width / 2.0)
-                        + bb.maxs.y.min(gc.pad_width / 2.0))
-                        / 2.0;
-                    let z = (bb.mins.z.max(tip - gc.pad_length) + bb.maxs.z.min(tip)) / 2.0;
+                    // About the middle of the pads' overlap with the object.
                     self.pending_grasp_turn[id.index()] =
-                        Some(grasp_turn(&offset, V3::new(0.0, y, z)));
+                        Some(grasp_turn(&offset, self.pad_contact[id.index()].pivot));
                 }
-                let in_body = inv * moved;
+                let in_body = moved_in_tool;
                 self.objects[id.index()].holder = Holder::Held { side, in_body };
                 let gr = &mut self.grippers[side];
                 gr.width = wc;
@@ -604,6 +652,88 @@ impl World {
         } else {
             gr.object = ObjectDetection::Moving;
         }
+    }
+
+    /// The pads' contact with object `id` at `in_tool` (tool frame) in `side`'s gripper: the
+    /// middle of the overlap of its box with the pads' area (on the closing midplane) and
+    /// that overlap's spans, or `None` if they do not overlap.
+    fn pad_overlap(&self, id: ObjectId, in_tool: &GPose, side: usize) -> Option<(V3, f64, f64)> {
+        let gc = self.cfg.gripper;
+        let tip = self.fingertip_z(side);
+        let bb = self.object_shape_aabb(id, in_tool);
+        let (y0, y1) = (
+            bb.mins.y.max(-gc.pad_width / 2.0),
+            bb.maxs.y.min(gc.pad_width / 2.0),
+        );
+        let (z0, z1) = (bb.mins.z.max(tip - gc.pad_length), bb.maxs.z.min(tip));
+        (y1 > y0 && z1 > z0).then(|| {
+            (
+                V3::new(0.0, (y0 + y1) / 2.0, (z0 + z1) / 2.0),
+                y1 - y0,
+                z1 - z0,
+            )
+        })
+    }
+
+    /// The pads' contact with an object at `in_body`: where they overlap it, or about its
+    /// centre if they do not (a set-up shortcut may put it anywhere).
+    pub(crate) fn pad_contact_at(&self, id: ObjectId, in_body: &GPose, side: usize) -> PadContact {
+        match self.pad_overlap(id, in_body, side) {
+            Some((middle, along_width, along_length)) => {
+                PadContact::new(id, middle, along_width, along_length)
+            }
+            None => {
+                let c = in_body.translation;
+                PadContact::new(id, V3::new(0.0, c.y, c.z), 1e-3, 1e-3)
+            }
+        }
+    }
+
+    /// `in_tool` turned square to the pads about `middle` (tool frame), or `None` when it is
+    /// square already or its support holds it. A cylinder's axis turns into the pads' plane
+    /// (normal tool x); a box turns its face nearest the pads parallel to them. The pads win
+    /// when their squaring torque (the grip force at half the contact's span) beats the
+    /// support's friction torque (the weight at half the object's length).
+    fn squared_in_pads(
+        &self,
+        id: ObjectId,
+        in_tool: &GPose,
+        middle: V3,
+        span: f64,
+        side: usize,
+    ) -> Option<GPose> {
+        let x = V3::X;
+        let (from, to) = match id {
+            ObjectId::Pin => {
+                let a = in_tool.rotation * V3::Z;
+                let p = a - x * a.dot(x);
+                if p.length() < 1e-9 {
+                    return None;
+                }
+                (a, p.normalize())
+            }
+            ObjectId::Stick => {
+                let axes = [V3::X, V3::Y, V3::Z].map(|e| in_tool.rotation * e);
+                let e = axes
+                    .into_iter()
+                    .max_by(|a, b| a.dot(x).abs().total_cmp(&b.dot(x).abs()))?;
+                (e, x * e.dot(x).signum())
+            }
+        };
+        if from.dot(to) > 1.0 - 1e-15 {
+            return None;
+        }
+        let o = &self.objects[id.index()];
+        let half_length = match id {
+            ObjectId::Pin => self.pin.length / 2.0,
+            ObjectId::Stick => self.stick.cuboid.half_extents.max_element(),
+        };
+        let resist = self.cfg.contact.friction * o.mass * GRAVITY * half_length;
+        if self.grippers[side].force * span / 2.0 <= resist {
+            return None;
+        }
+        let turn = glamx::DQuat::from_rotation_arc(from, to);
+        Some(turn_about(middle, turn) * *in_tool)
     }
 
     pub fn gripper_move(
@@ -808,6 +938,41 @@ impl World {
         }
     }
 
+    /// A held object pivots about the closing axis through the middle of the pads' contact
+    /// when the torque on it about that axis (its contacts and its weight) beats the pads'
+    /// friction torque, 2·μ·force·r: quasi-statically, by the excess over `pivot_stiffness`.
+    /// Rotation about the two other axes would roll it against the flat pads, which hold it.
+    fn pivot_grasps(&mut self) {
+        let gc = self.cfg.gripper;
+        for side in 0..2 {
+            let Some(id) = self.grippers[side].held else {
+                continue;
+            };
+            let Holder::Held { in_body, .. } = self.objects[id.index()].holder else {
+                continue;
+            };
+            let b = &self.bodies[side];
+            let pad = self.pad_contact[id.index()];
+            let body = b.pose();
+            let pivot = body.transform_point(pad.pivot);
+            let o = &self.objects[id.index()];
+            let com = (body * in_body).transform_point(o.com);
+            let torque = b.t_object - (pivot - b.x).cross(b.f_object)
+                + (com - pivot).cross(V3::new(0.0, 0.0, -o.mass * GRAVITY));
+            let t = torque.dot(b.rot * V3::X);
+            let cap = 2.0 * gc.grasp_friction * self.grippers[side].force * pad.radius;
+            if t.abs() <= cap {
+                continue;
+            }
+            let step = ((t.abs() - cap) / gc.pivot_stiffness).min(MAX_PIVOT_STEP) * t.signum();
+            let turned = turn_about(pad.pivot, glamx::DQuat::from_rotation_x(step)) * in_body;
+            self.objects[id.index()].holder = Holder::Held {
+                side,
+                in_body: turned,
+            };
+        }
+    }
+
     // ---------------------------------------------------------------- contact physics
 
     fn obstacle_pose(&self, o: Obstacle) -> (GPose, Option<usize>) {
@@ -949,9 +1114,9 @@ impl World {
         for s in 0..2 {
             let b = &mut self.bodies[s];
             b.f_contact = V3::ZERO;
-            b.f_point = V3::ZERO;
-            b.f_weight = 0.0;
+            b.t_contact = V3::ZERO;
             b.f_object = V3::ZERO;
+            b.t_object = V3::ZERO;
             b.free = !dynamic[s];
             if b.free {
                 b.x = b.xn;
@@ -1048,22 +1213,21 @@ impl World {
                     let d = eye * cf + nn * nn.transpose() * (c_contact - cf);
                     let fspring = nn * (kc.stiffness * lc.depth);
                     let fapplied = lc.normal * fnorm - vt * cf;
-                    let wgt = fapplied.length();
                     {
                         let bm = &mut self.bodies[s];
                         bm.f_contact += fapplied;
-                        bm.f_point += lc.point * wgt;
-                        bm.f_weight += wgt;
+                        bm.t_contact += (lc.point - bm.x).cross(fapplied);
                         if ap.on_object {
                             bm.f_object += fapplied;
+                            bm.t_object += (lc.point - bm.x).cross(fapplied);
                         }
                     }
                     if let Some(o) = other {
                         let bo = &mut self.bodies[o];
                         bo.f_contact -= fapplied;
-                        bo.f_point += lc.point * wgt;
-                        bo.f_weight += wgt;
+                        bo.t_contact -= (lc.point - bo.x).cross(fapplied);
                         bo.f_object -= fapplied;
+                        bo.t_object -= (lc.point - bo.x).cross(fapplied);
                     }
                     if dynamic[s] {
                         dmat[s] += d;
@@ -1129,8 +1293,8 @@ impl World {
             let b = &mut self.bodies[s];
             b.f_contact *= inv;
             b.f_object *= inv;
-            b.f_point *= inv;
-            b.f_weight *= inv;
+            b.t_object *= inv;
+            b.t_contact *= inv;
             let defl = (b.x - b.xn).length();
             if defl > cc.max_deflection && self.arms[s].fault.is_none() {
                 self.arms[s].protective_stop(DeviceError::Fault(format!(
@@ -1169,15 +1333,14 @@ impl World {
         let grav = V3::new(0.0, 0.0, -GRAVITY);
         let f_trans = -self.spring_force_on_body(s);
         let b = &self.bodies[s];
-        let p_contact = if b.f_weight > 1e-12 {
-            b.f_point / b.f_weight
-        } else {
-            b.x
-        };
         let ee = self.cfg.ft.end_effector_mass;
         let com_ee = sp.transform_point(V3::from(self.cfg.ft.end_effector_com));
         let mut force = f_trans + grav * ee;
-        let mut torque = (p_contact - sp.translation).cross(f_trans)
+        // The contacts' load: their net force (through the spring) at the body's point, and
+        // their torque about that point, so a wedged peg's couple reaches the sensor.
+        let t_contact = if b.free { V3::ZERO } else { b.t_contact };
+        let mut torque = (b.x - sp.translation).cross(f_trans)
+            + t_contact
             + (com_ee - sp.translation).cross(grav * ee);
         if let Some(id) = self.grippers[s].held {
             let o = &self.objects[id.index()];

@@ -206,9 +206,11 @@ fn fingerprint(config: &SimConfig, seed: u64) -> u64 {
     fp.0
 }
 
-/// The fingerprints of `SimConfig::paper()` before the scene could vary, at commit 1172384
-/// ("Issue 10 §5: no allocation ..."), on x86_64 Linux. Seeds 1 and 2.
-const BEFORE_TOLERANCES: [(u64, u64); 2] = [(1, 0xb388_fdf8_387e_458e), (2, 0x5c8c_ad79_7883_a995)];
+/// The fingerprints of `SimConfig::paper()` with no tolerances, on x86_64 Linux, seeds 1 and 2.
+/// First pinned at commit 1172384, before the scene could vary; re-pinned when the wrist sensor
+/// began to measure the contacts' couple and held objects began to pivot in the pads (issue
+/// 9 §2), which changes the physics of every contact on purpose.
+const BEFORE_TOLERANCES: [(u64, u64); 2] = [(1, 0xd338_f77c_d0b0_110a), (2, 0x9a6a_8037_48e3_cbed)];
 
 fn without_tolerances() -> SimConfig {
     let mut c = SimConfig::paper_varied();

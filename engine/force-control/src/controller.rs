@@ -136,7 +136,7 @@ struct Running {
     task: ForceTask,
     started: Option<Timestamp>,
     last_now: Option<Timestamp>,
-    start_tcp: Pose,
+    start_centre: Pose,
     perturbation: Vector6<f64>,
     rate: Vector6<f64>,
     contact: ContactDetector,
@@ -201,7 +201,7 @@ impl ForceController {
             task,
             started: None,
             last_now: None,
-            start_tcp: Pose::identity(),
+            start_centre: Pose::identity(),
             perturbation: Vector6::zeros(),
             rate: Vector6::zeros(),
             contact: ContactDetector {
@@ -331,7 +331,12 @@ impl ForceController {
             let commanded = if reason.is_fault() || !pose_is_finite(reference) {
                 self.safe_pose(reference, sensor_pose)
             } else {
-                apply_perturbation(reference, &run.task.frame, &run.perturbation)
+                apply_perturbation_about(
+                    reference,
+                    &run.task.frame,
+                    &run.task.compliance_centre,
+                    &run.perturbation,
+                )
             };
             return ControlOutput {
                 commanded_pose: commanded,
@@ -373,30 +378,39 @@ impl ForceController {
 
         let cfg = &self.config;
         let frame_rot = run.task.frame.rotation;
-        let tcp = sensor_pose * cfg.tcp_in_sensor;
+        // The point displacements are measured at: the centre of compliance.
+        let centre = sensor_pose
+            * cfg.tcp_in_sensor
+            * Pose::from_parts(
+                nalgebra::Translation3::from(run.task.compliance_centre),
+                UnitQuaternion::identity(),
+            );
         let first = run.started.is_none();
         if first {
             run.started = Some(now);
-            run.start_tcp = tcp;
+            run.start_centre = centre;
         }
         let started = run.started.unwrap_or(now);
         let elapsed = now.saturating_sub(started);
 
-        // Compensation chain: raw -> bias -> gravity -> about the TCP -> task frame -> filter.
+        // Compensation chain: raw -> bias -> gravity -> about the centre of compliance (the
+        // TCP unless the task moves it) -> task frame -> filter.
         let external = cfg.compensator.compensate(raw, sensor_pose);
-        let r = cfg.tcp_in_sensor.translation.vector;
-        let torque_tcp = external.torque - r.cross(&external.force);
+        let r = cfg.tcp_in_sensor.translation.vector
+            + cfg.tcp_in_sensor.rotation * run.task.compliance_centre;
+        let torque_centre = external.torque - r.cross(&external.force);
         let to_task = frame_rot.inverse() * sensor_pose.rotation;
         let f_task = to_task * (-external.force);
-        let t_task = to_task * (-torque_tcp);
+        let t_task = to_task * (-torque_centre);
         let applied = Vector6::new(f_task.x, f_task.y, f_task.z, t_task.x, t_task.y, t_task.z);
         let unfiltered_force = f_task.norm();
 
-        // Measured TCP displacement since the start, task frame.
-        let dp = frame_rot
-            .inverse_transform_vector(&(tcp.translation.vector - run.start_tcp.translation.vector));
+        // Measured displacement of the centre since the start, task frame.
+        let dp = frame_rot.inverse_transform_vector(
+            &(centre.translation.vector - run.start_centre.translation.vector),
+        );
         let dr = frame_rot.inverse_transform_vector(
-            &(tcp.rotation * run.start_tcp.rotation.inverse()).scaled_axis(),
+            &(centre.rotation * run.start_centre.rotation.inverse()).scaled_axis(),
         );
         let displacement = Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z);
 
@@ -506,7 +520,12 @@ impl ForceController {
         run.perturbation += step;
         run.rate = rate;
 
-        let commanded = apply_perturbation(reference, &task.frame, &run.perturbation);
+        let commanded = apply_perturbation_about(
+            reference,
+            &task.frame,
+            &task.compliance_centre,
+            &run.perturbation,
+        );
 
         run.state = ControlState {
             phase: if in_contact {
@@ -592,13 +611,29 @@ fn step_fraction(x: &Vector3<f64>, step: &Vector3<f64>, limit: f64) -> f64 {
 /// `x_c = x_r ⊕ x_f`: translate by `R_t x_f[0..3]` and rotate (about the reference position,
 /// base-frame axes) by `R_t x_f[3..6]`.
 pub fn apply_perturbation(reference: &Pose, task_frame: &Pose, xf: &Vector6<f64>) -> Pose {
+    apply_perturbation_about(reference, task_frame, &Vector3::zeros(), xf)
+}
+
+/// [`apply_perturbation`] with the rotation about the point `centre` of the tool (tool frame,
+/// from the TCP) instead of the TCP: the TCP also moves by `(I − R)·R_r·centre`.
+pub fn apply_perturbation_about(
+    reference: &Pose,
+    task_frame: &Pose,
+    centre: &Vector3<f64>,
+    xf: &Vector6<f64>,
+) -> Pose {
     let rt = task_frame.rotation;
     let dt = rt * Vector3::new(xf[0], xf[1], xf[2]);
     let dr = rt * Vector3::new(xf[3], xf[4], xf[5]);
     let mut out = *reference;
     out.translation.vector += dt;
     if dr != Vector3::zeros() {
-        out.rotation = UnitQuaternion::from_scaled_axis(dr) * reference.rotation;
+        let turn = UnitQuaternion::from_scaled_axis(dr);
+        out.rotation = turn * reference.rotation;
+        if *centre != Vector3::zeros() {
+            let arm = reference.rotation * centre;
+            out.translation.vector += arm - turn * arm;
+        }
     }
     out
 }

@@ -7,6 +7,10 @@ use driver_api::Pose;
 use nalgebra::{Vector3, Vector6};
 use std::time::Duration;
 
+/// The farthest the centre of compliance may lie from the TCP (m): a tool is shorter, and a
+/// base-frame position passed by mistake is refused rather than turned about.
+pub const MAX_COMPLIANCE_CENTRE: f64 = 0.5;
+
 /// Axis names, in the order used by every `Vector6` of this crate: translations along the task
 /// frame's x, y, z, then rotations about them.
 pub const AXIS_NAMES: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
@@ -259,8 +263,13 @@ pub struct StopConditions {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ForceTask {
     /// Task frame in the base frame; axis modes, setpoints, limits and displacements are
-    /// expressed in it.
+    /// expressed in its axes (only its rotation is used: the frame rides on the tool).
     pub frame: Pose,
+    /// Centre of compliance, in the tool frame relative to the TCP (m). Torques are controlled
+    /// about this point, rotations turn about it, and displacements are measured at it. Zero
+    /// is the TCP; for a peg, its tip, so a wedged peg turns about the point that is in the
+    /// hole (Whitney's remote centre of compliance) instead of swinging it into the wall.
+    pub compliance_centre: Vector3<f64>,
     /// Mode of each axis `[x, y, z, rx, ry, rz]` of the task frame.
     pub axes: [AxisMode; 6],
     pub gains: ForceGains,
@@ -273,6 +282,7 @@ impl Default for ForceTask {
     fn default() -> Self {
         Self {
             frame: Pose::identity(),
+            compliance_centre: Vector3::zeros(),
             axes: [AxisMode::Position; 6],
             gains: ForceGains::default(),
             limits: Limits::default(),
@@ -293,6 +303,12 @@ impl ForceTask {
 
     pub fn with_frame(mut self, frame: Pose) -> Self {
         self.frame = frame;
+        self
+    }
+
+    /// Sets the centre of compliance (tool frame, from the TCP).
+    pub fn with_compliance_centre(mut self, centre: Vector3<f64>) -> Self {
+        self.compliance_centre = centre;
         self
     }
 
@@ -331,6 +347,14 @@ impl ForceTask {
     pub(crate) fn validated(mut self, dt: f64) -> Result<Self, ConfigError> {
         if !pose_is_finite(&self.frame) {
             return Err(ConfigError::NonFinitePose("task.frame"));
+        }
+        let c = self.compliance_centre;
+        if !(c.iter().all(|v| v.is_finite()) && c.norm() <= MAX_COMPLIANCE_CENTRE) {
+            return Err(ConfigError::OutOfRange {
+                field: "task.compliance_centre",
+                value: c.norm(),
+                valid: "a finite offset within 0.5 m of the TCP",
+            });
         }
         for (i, mode) in self.axes.iter().enumerate() {
             match *mode {

@@ -529,3 +529,67 @@ fn fixed_gains_follow_the_paper_law() {
     assert!((out.state.force_error[2] + 2.0).abs() < 1e-9);
     assert!((out.state.perturbation_rate[2] - kp * -2.0).abs() < 1e-9);
 }
+
+/// A peg's centre of compliance at its tip: a force through the tip is no torque about it (the
+/// TCP would read one), and the tool turns about the tip, which stays put.
+#[test]
+fn the_compliance_centre_moves_the_torque_point_and_the_turn() {
+    let tip = Vector3::new(0.0, 0.0, -0.03);
+    let task = |centre: Vector3<f64>| {
+        ForceTask::default()
+            .with_axis(Axis::Rx, AxisMode::Force { setpoint: 0.0 })
+            .with_axis(Axis::Ry, AxisMode::Force { setpoint: 0.0 })
+            .with_gains(ForceGains::Fixed {
+                kp: Vector6::repeat(1.0),
+                kv: Vector6::zeros(),
+            })
+            .with_compliance_centre(centre)
+    };
+    let r = Pose::identity();
+    // 2 N along x at the tip, as the sensor (= TCP = base frame) reads it.
+    let f = Vector3::new(2.0, 0.0, 0.0);
+    let through_tip = Wrench::new(f, tip.cross(&f));
+    let turn = |centre: Vector3<f64>, w: &Wrench| {
+        let mut c = controller();
+        c.configure(task(centre)).unwrap();
+        let mut out = r;
+        for k in 1..=200 {
+            out = c.update(ms(k), w, &r, &r).commanded_pose;
+        }
+        out
+    };
+    let about_tip = turn(tip, &through_tip);
+    assert!(
+        about_tip.rotation.angle() < 1e-9,
+        "{:?}",
+        about_tip.rotation
+    );
+    let about_tcp = turn(Vector3::zeros(), &through_tip);
+    assert!(
+        about_tcp.rotation.angle() > 1e-3,
+        "{:?}",
+        about_tcp.rotation
+    );
+
+    // A pure couple turns the tool about the tip: the tip's commanded point stays put, the TCP
+    // swings.
+    let couple = Wrench::new(Vector3::zeros(), Vector3::new(0.0, 0.05, 0.0));
+    let out = turn(tip, &couple);
+    assert!(out.rotation.angle() > 1e-3, "{:?}", out.rotation);
+    let tip_now = out.translation.vector + out.rotation * tip;
+    assert!((tip_now - tip).norm() < 1e-12, "tip moved to {tip_now:?}");
+    assert!(
+        out.translation.vector.norm() > 1e-5,
+        "the TCP did not swing"
+    );
+
+    // Beyond 0.5 m from the TCP it is refused with its field.
+    let mut c = controller();
+    assert!(matches!(
+        c.configure(task(Vector3::new(0.0, 0.0, 0.6))),
+        Err(ConfigError::OutOfRange {
+            field: "task.compliance_centre",
+            ..
+        })
+    ));
+}

@@ -408,7 +408,9 @@ typedef struct {
  */
 typedef struct {
   /**
-   * Task frame in the arm's base frame.
+   * Task frame: its orientation gives the axes in the arm's base frame; its `position` is
+   * the centre of compliance, in the tool frame relative to the TCP (zero: the TCP), about
+   * which torques are controlled and rotations turn. The host refuses one over 0.5 m away.
    */
   BtPose frame;
   BtAxisMode axes[6];

@@ -590,6 +590,13 @@ impl BtForceTask {
         }
     }
 
+    /// Moves the centre of compliance to `centre` (tool frame, from the TCP): torques are
+    /// controlled about it and rotations turn about it. For a peg, its tip.
+    pub fn compliance_centre(mut self, centre: Vec3) -> Self {
+        self.frame.position = centre;
+        self
+    }
+
     /// Explicit force control on axis `axis` (0..6 = x y z rx ry rz) to `setpoint`.
     pub fn force(mut self, axis: usize, setpoint: f64) -> Self {
         if let Some(a) = self.axes.get_mut(axis) {

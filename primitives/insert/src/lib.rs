@@ -4,8 +4,10 @@
 //! explicit force control, the paper's `f = [0, 0, −f_z]`: `force` along the axis and, with
 //! `lateral_compliance`, zero force across it so the hole can centre the peg; with
 //! `angular_compliance`, zero torque about the two axes across it too, so the walls can turn a
-//! peg held tilted into line with the hole (the tool turns about the tool point), under fixed
-//! gains `kp_translation` and `kp_rotation`. Succeeds when the
+//! peg held tilted into line with the hole, under fixed gains `kp_translation` and
+//! `kp_rotation`. `compliance_centre` puts the point the tool turns about (and the torques are
+//! controlled about) at the peg's tip: turning about the TCP instead swings the tip into the
+//! wall, which the wall resists, so a wedged peg turns the wrong way. Succeeds when the
 //! measured tool displacement along the axis reaches `depth`, and reports the depth reached.
 //!
 //! Fails with "jammed at X mm" when the force rises past `force_limit` before the depth, or when
@@ -68,6 +70,7 @@ impl StatefulAction for Insert {
         let angular = ctx.input_bool("angular_compliance").map_err(e)?;
         let kp_translation = ctx.input_f64("kp_translation").map_err(e)?;
         let kp_rotation = ctx.input_f64("kp_rotation").map_err(e)?;
+        let centre = ctx.input_vec3("compliance_centre").map_err(e)?;
         let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
         if force_limit <= force {
             return Err(format!(
@@ -77,7 +80,8 @@ impl StatefulAction for Insert {
         let mut task = ForceTask::new(frame_for_axis(axis))
             .force(2, -force)
             .force_limit(force_limit)
-            .stop_on_displacement(Vec3::new(0.0, 0.0, -1.0), depth);
+            .stop_on_displacement(Vec3::new(0.0, 0.0, -1.0), depth)
+            .compliance_centre(centre);
         if lateral {
             task = task.force(0, 0.0).force(1, 0.0);
         }
@@ -201,6 +205,7 @@ impl Primitive for Insert {
             .port(PortDecl::input("angular_compliance", PortType::Bool).default(false).doc("zero-torque control about the two axes across the insertion axis, so the walls turn a tilted peg into line (with the fixed gains below)"))
             .port(PortDecl::input("kp_translation", PortType::Float).default(4e-4).positive().max(0.01).doc("with angular_compliance: the force law's gain on the three translations, (m/s)/N (the loop bandwidth is kp times the contact stiffness)"))
             .port(PortDecl::input("kp_rotation", PortType::Float).default(0.3).positive().max(10.0).doc("with angular_compliance: the gain on the rotations, (rad/s)/(N m)"))
+            .port(PortDecl::input("compliance_centre", PortType::Vec3).default(Vec3::new(0.0, 0.0, 0.0)).doc("the point the tool turns about and the torques are controlled about, tool frame from the TCP, m: the peg's tip (zero: the TCP)"))
             .port(PortDecl::input("timeout_ms", PortType::Int).default(15_000i64).non_negative().doc("fail if the depth is not reached after this long, ms"))
             .port(PortDecl::output("depth_reached", PortType::Float).doc("depth reached along the axis, m (also on failure)"))
             .port(PortDecl::output("pose", PortType::Pose).doc("tool pose at the end of the insertion (base frame)"))

@@ -23,9 +23,14 @@ fn secs(x: f64, what: &str) -> HostResult<Duration> {
 }
 
 pub(crate) fn force_task_from_bt(t: &BtForceTask) -> HostResult<ForceTaskRequest> {
-    let frame =
+    let mut frame =
         pose_from_bt(&t.frame).ok_or_else(|| bad("task frame is not a finite pose".into()))?;
-    let mut task = ForceTask::default().with_frame(frame);
+    // The frame's position is the centre of compliance (tool frame), not a base-frame origin.
+    let centre = frame.translation.vector;
+    frame.translation.vector = nalgebra::Vector3::zeros();
+    let mut task = ForceTask::default()
+        .with_frame(frame)
+        .with_compliance_centre(centre);
     for (i, a) in t.axes.iter().enumerate() {
         let mode = match a.kind {
             BtAxisModeKind::POSITION => AxisMode::Position,
