@@ -575,7 +575,6 @@ impl World {
             let body = self.bodies[side].pose();
             let inv = body.inverse();
             let gc = self.cfg.gripper;
-            let tip = self.fingertip_z(side);
             for id in ObjectId::ALL {
                 if self.grippers[side].rejected[id.index()]
                     || !matches!(self.objects[id.index()].holder, Holder::Free)
@@ -588,11 +587,9 @@ impl World {
                 if bb.mins.x < -half || bb.maxs.x > half {
                     continue; // not between the pads (or under a pad)
                 }
-                let oy = bb.maxs.y.min(gc.pad_width / 2.0) - bb.mins.y.max(-gc.pad_width / 2.0);
-                let oz = bb.maxs.z.min(tip) - bb.mins.z.max(tip - gc.pad_length);
-                if oy <= 0.0 || oz <= 0.0 {
+                let Some((middle, oy, oz)) = self.pad_overlap(id, &in_tool, side) else {
                     continue;
-                }
+                };
                 // The first pad touches the object when the half-opening reaches its far side
                 // from the tool axis (an off-centre object is touched before the fingers are
                 // at its width). Waiting for `wc` would press the pad into the static free
@@ -608,7 +605,6 @@ impl World {
                 }
                 // The pads turn the object square to them about the middle of their contact
                 // with it, unless its support holds it; then the width is its true width.
-                let middle = self.pad_contact_at(id, &in_tool, side).pivot;
                 let squared = self.squared_in_pads(id, &in_tool, middle, oy, side);
                 let (in_tool, bb) = match squared {
                     Some(sq) => (sq, self.object_shape_aabb(id, &sq)),
@@ -632,8 +628,10 @@ impl World {
                     self.pending_grasp_turn[id.index()] =
                         Some(grasp_turn(&offset, self.pad_contact[id.index()].pivot));
                 }
-                let in_body = moved_in_tool;
-                self.objects[id.index()].holder = Holder::Held { side, in_body };
+                self.objects[id.index()].holder = Holder::Held {
+                    side,
+                    in_body: moved_in_tool,
+                };
                 let gr = &mut self.grippers[side];
                 gr.width = wc;
                 gr.moving = false;
@@ -1216,18 +1214,20 @@ impl World {
                     {
                         let bm = &mut self.bodies[s];
                         bm.f_contact += fapplied;
-                        bm.t_contact += (lc.point - bm.x).cross(fapplied);
+                        let torque = (lc.point - bm.x).cross(fapplied);
+                        bm.t_contact += torque;
                         if ap.on_object {
                             bm.f_object += fapplied;
-                            bm.t_object += (lc.point - bm.x).cross(fapplied);
+                            bm.t_object += torque;
                         }
                     }
                     if let Some(o) = other {
                         let bo = &mut self.bodies[o];
                         bo.f_contact -= fapplied;
-                        bo.t_contact -= (lc.point - bo.x).cross(fapplied);
+                        let torque = (lc.point - bo.x).cross(fapplied);
+                        bo.t_contact -= torque;
                         bo.f_object -= fapplied;
-                        bo.t_object -= (lc.point - bo.x).cross(fapplied);
+                        bo.t_object -= torque;
                     }
                     if dynamic[s] {
                         dmat[s] += d;
