@@ -12,12 +12,13 @@
 #   1. contact the top face 6 mm before the perceived centre hole (the true hole is then 3-9 mm
 #      ahead along x), 15 mm to one side of the perceived middle (12-18 mm true: the pin's rim
 #      stays >= 3 mm inside the 25 mm half-width);
-#   2. slide across (+y) at 3 N and 6 mm/s until the pin runs off the first long edge;
+#   2. slide across (+y) at 3 N and 6 mm/s until the whole pin tip is off the first long edge;
 #   3. lift, move back 45 mm, contact, slide the other way (-y) to the second edge;
 #   4. the middle axis is half-way between the two edge poses (EdgeMidline, which also checks
 #      that they are 50 mm + 2 x 3.9 mm overshoot apart);
 #   5. scratch along the axis (+x) at 3 N, compliant across it, in up to 5 lanes 0.5 mm apart,
-#      until the pin drops into the hole, then insert it 12 mm at 5 N with zero lateral force. A
+#      until the pin drops into the hole (or dips in and is caught by its far wall: a pin
+#      tilted against the hole), then insert it 12 mm at 5 N with zero lateral force. A
 #      missed hole or a jam is retried from the axis (3 tries).
 # `strategy: direct` replaces 1-5 by the baseline: go over the *perceived* hole and push.
 trees:
@@ -103,6 +104,12 @@ trees:
               normal_force: 3.0
               speed: 0.006
               event: edge
+              # An edge only once the whole tip is off the face: a pin held tilted across the
+              # slide loses its lowest rim point first and then rides down the edge on the rest,
+              # so "force below half" would fire up to 4 mm early in one direction and bias
+              # the middle axis (the default 0.5 and 0.5 mm did, 66 of 1,000 varied seeds).
+              edge_fraction: 0.1
+              edge_drop: 0.001
               max_distance: 0.04
               event_pose: "{edge_a}"
           - Sequence:
@@ -144,6 +151,8 @@ trees:
               normal_force: 3.0
               speed: 0.006
               event: edge
+              edge_fraction: 0.1
+              edge_drop: 0.001
               max_distance: 0.04
               event_pose: "{edge_b}"
           # Half-way between the edges: the tool pose that centres the pin across the stick.

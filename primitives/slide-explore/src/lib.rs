@@ -9,7 +9,11 @@
 //!   over an edge), or the tool drops along the normal by more than `edge_drop` (a bevel);
 //! - `event: hole`: a drop of at least `hole_depth` while the force stays low. When the force
 //!   drops the slide pauses and the force controller lets the tool sink; if the force comes back
-//!   before the depth (a scratch, not a hole) the slide resumes.
+//!   before the depth (a scratch, not a hole) the slide resumes. A pin that drops in only part
+//!   way (its axis not in line with the hole's: a part held tilted or pitched) is stopped by the
+//!   hole's far wall when the slide resumes: a drop of at least `hole_catch_depth` with the
+//!   force against the slide above `hole_catch_force` is a hole too, reported before the push
+//!   reaches `force_limit`.
 //!
 //! With `lateral_compliance`, the in-plane axis across the slide is force-controlled at 0 N: the
 //! tool follows whatever pushes it sideways, so a pin that passes beside a hole is drawn into
@@ -76,6 +80,8 @@ pub struct Run {
     edge_fraction: f64,
     edge_drop: f64,
     hole_depth: f64,
+    hole_catch_depth: f64,
+    hole_catch_force: f64,
     max_distance: f64,
     timeout_ms: i64,
     deadline: Duration,
@@ -152,6 +158,8 @@ impl StatefulAction for SlideExplore {
         let edge_fraction = ctx.input_f64("edge_fraction").map_err(e)?;
         let edge_drop = ctx.input_f64("edge_drop").map_err(e)?;
         let hole_depth = ctx.input_f64("hole_depth").map_err(e)?;
+        let hole_catch_depth = ctx.input_f64("hole_catch_depth").map_err(e)?;
+        let hole_catch_force = ctx.input_f64("hole_catch_force").map_err(e)?;
         let max_distance = ctx.input_f64("max_distance").map_err(e)?;
         let approach_speed = ctx.input_f64("approach_speed").map_err(e)?;
         let force_limit = ctx.input_f64("force_limit").map_err(e)?;
@@ -213,6 +221,8 @@ impl StatefulAction for SlideExplore {
             edge_fraction,
             edge_drop,
             hole_depth,
+            hole_catch_depth,
+            hole_catch_force,
             max_distance,
             timeout_ms,
             deadline: ctx.now() + Duration::from_millis(timeout_ms.max(0) as u64),
@@ -237,6 +247,8 @@ impl StatefulAction for SlideExplore {
         let normal = -d[2];
         let along = d[0];
         let fn_ = -s.contact_wrench[2];
+        // The contact's push against the slide (sliding friction is about μ·normal_force).
+        let against = r.sign * s.contact_wrench[0];
         let low = fn_ < r.edge_fraction * r.force;
         let timed_out = ctx.now() >= r.deadline;
         match r.phase {
@@ -300,6 +312,17 @@ impl StatefulAction for SlideExplore {
                         }
                     }
                     (Event::Hole, Phase::Sliding { .. }) => {
+                        if drop >= r.hole_catch_depth && against >= r.hole_catch_force {
+                            return Self::report(
+                                ctx,
+                                r,
+                                &format!(
+                                    "hole (caught by its wall at {:.2} mm down, {against:.1} N against the slide)",
+                                    mm(drop)
+                                ),
+                                slid,
+                            );
+                        }
                         if low {
                             ctx.force(&r.arm)
                                 .set_velocity([0.0; 6])
@@ -381,6 +404,8 @@ impl Primitive for SlideExplore {
             .port(PortDecl::input("edge_fraction", PortType::Float).default(0.5).positive().max_exclusive(1.0).doc("edge (and hole: force low) when the normal force drops below this fraction of the setpoint"))
             .port(PortDecl::input("edge_drop", PortType::Float).default(0.0005).positive().doc("edge when the tool drops along the normal by more than this, m"))
             .port(PortDecl::input("hole_depth", PortType::Float).default(0.001).positive().doc("hole when the tool drops at least this much with the force low, m"))
+            .port(PortDecl::input("hole_catch_depth", PortType::Float).default(0.00005).positive().doc("hole also when the tool is at least this far down and the slide is blocked (`hole_catch_force`): a pin caught part way in, m"))
+            .port(PortDecl::input("hole_catch_force", PortType::Float).default(6.0).positive().doc("force against the slide that counts as blocked by a hole's wall, N (above the sliding friction, below `force_limit`)"))
             .port(PortDecl::input("max_distance", PortType::Float).default(0.1).positive().doc("fail after sliding this far without the event, m"))
             .port(PortDecl::input("approach_speed", PortType::Float).default(0.002).positive().max(0.01).doc("speed towards the surface while not in contact, m/s, at most 0.01"))
             .port(PortDecl::input("force_limit", PortType::Float).default(15.0).positive().max(500.0).doc("fail if the force exceeds this, N"))

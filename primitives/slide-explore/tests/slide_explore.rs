@@ -297,6 +297,54 @@ fn pocket_beside_the_line() -> WrenchScript {
     })
 }
 
+/// A pocket 0.1 mm deep from x = 0.366 whose far wall, at x = 0.37, blocks the slide: a pin
+/// tilted against its hole dips in only that far before its leading edge meets the wall. The
+/// surface has sliding friction 0.6 everywhere (1.8 N at 3 N, below the catch force).
+fn pocket_with_a_wall() -> WrenchScript {
+    WrenchScript::Custom(Box::new(|i| {
+        let p = i.tool_pose.expect("coupled");
+        let t = p.translation.vector;
+        let floor = if (0.366..0.37).contains(&t.x) { top() - 0.0001 } else { top() };
+        let pen = floor - t.z;
+        let normal = if pen > 0.0 { 1e4 * pen } else { 0.0 };
+        // Below the rim and past the wall: the wall pushes back along -x.
+        let wall = if t.x > 0.37 && t.z < top() { 1e4 * (t.x - 0.37) } else { 0.0 };
+        Wrench::new(
+            p.rotation.inverse() * Vector3::new(-0.6 * normal - wall, 0.0, normal),
+            Vector3::zeros(),
+        )
+    }))
+}
+
+#[test]
+fn a_pin_caught_by_the_holes_wall_is_a_hole() {
+    let (mock, mut h) = host(pocket_with_a_wall());
+    let (out, ev) = h.run_node(slide().port("event", Literal::Str("hole".into())));
+    assert_eq!(out.status, Status::Success, "{:?}", TestHost::errors(&ev));
+    let x = tool(&mock).x;
+    assert!(x > 0.37 && x < 0.3709, "stopped against the wall: {x}");
+    assert!(
+        ev.events.iter().any(|e| matches!(&e.kind,
+            bt_core::RecordedKind::Log { message, .. } if message.contains("caught by its wall"))),
+        "reported as a catch"
+    );
+    assert!(force_released(&h));
+}
+
+#[test]
+fn without_the_catch_the_wall_is_a_force_limit() {
+    // A catch force above the force limit: the slide pushes on until the limit stops it.
+    let (_mock, mut h) = host(pocket_with_a_wall());
+    fails_with(
+        &mut h,
+        slide()
+            .port("event", Literal::Str("hole".into()))
+            .port("hole_catch_force", Literal::Float(20.0)),
+        "force limit",
+    );
+    assert!(force_released(&h));
+}
+
 fn hole_search(lanes: i64) -> NodeDef {
     slide()
         .port("event", Literal::Str("hole".into()))
