@@ -232,14 +232,28 @@ fn committed_cell_schema_matches_and_cell_files_validate() {
     );
     let schema: serde_json::Value = serde_json::from_str(&generated).expect("schema is JSON");
     let validator = jsonschema::draft7::new(&schema).expect("schema compiles");
-    let dir = root().join("trees/cells");
+    // trees/cells and its folders (variation/: the robustness table's rows).
+    let mut cells = Vec::new();
+    let mut dirs = vec![(
+        root().join("trees/cells"),
+        "../../schemas/cell.schema.json".to_string(),
+    )];
+    while let Some((dir, schema_path)) = dirs.pop() {
+        for e in std::fs::read_dir(&dir).expect("trees/cells exists") {
+            let f = e.expect("entry").path();
+            if f.is_dir() {
+                dirs.push((f, format!("../{schema_path}")));
+            } else {
+                cells.push((f, schema_path.clone()));
+            }
+        }
+    }
     let mut n = 0;
-    for e in std::fs::read_dir(&dir).expect("trees/cells exists") {
-        let f = e.expect("entry").path();
+    for (f, schema_path) in cells {
         let text = std::fs::read_to_string(&f).expect("read cell");
         assert_eq!(
             text.lines().next().unwrap_or(""),
-            "# yaml-language-server: $schema=../../schemas/cell.schema.json",
+            format!("# yaml-language-server: $schema={schema_path}"),
             "{}",
             f.display()
         );
@@ -260,7 +274,7 @@ fn committed_cell_schema_matches_and_cell_files_validate() {
         );
         n += 1;
     }
-    assert!(n >= 2);
+    assert!(n >= 30, "{n} cell files");
     let bad = validator
         .is_valid(&serde_json::json!({"name": "x", "devices": {"left": {"arm": "teleport"}}}));
     assert!(!bad, "an unknown driver must not validate");
