@@ -10,15 +10,18 @@
 # The tracker knows the stick to +-3 mm, which is six times what a plain insertion tolerates
 # (0.5 mm). So the tree measures where the stick really is with the pin itself:
 #   1. contact the top face 6 mm before the perceived centre hole (the true hole is then 3-9 mm
-#      ahead along x), 15 mm to one side of the perceived middle (12-18 mm true: the pin's rim
-#      stays >= 3 mm inside the 25 mm half-width);
+#      ahead along x: the edge slides never pass over it, and the edges are measured close to
+#      it, so a stick yawed in the hand shifts the axis there little), 15 mm to one side of the
+#      perceived middle (12-18 mm true: the pin's rim stays >= 3 mm inside the 25 mm
+#      half-width);
 #   2. slide across (+y) at 3 N and 6 mm/s until the whole pin tip is off the first long edge;
 #   3. lift, move back 45 mm, contact, slide the other way (-y) to the second edge;
 #   4. the middle axis is half-way between the two edge poses (EdgeMidline, which also checks
 #      that they are 50 mm + 2 x 3.9 mm overshoot apart);
 #   5. scratch along the axis (+x) at 3 N, compliant across it, in up to 5 lanes 0.5 mm apart,
 #      until the pin drops into the hole (or dips in and is caught by its far wall: a pin
-#      tilted against the hole), then insert it 12 mm at 5 N with zero lateral force. A
+#      tilted against the hole), then insert it 12 mm at 5 N with zero lateral force (or until
+#      it stops past 8 mm: bottomed out, or the fingers on the stick). A
 #      missed hole or a jam is retried from the axis (3 tries).
 # `strategy: direct` replaces 1-5 by the baseline: go over the *perceived* hole and push.
 trees:
@@ -234,6 +237,7 @@ trees:
                         lateral_compliance: true
                         angular_compliance: true
                         stall_ms: 3000
+                        seated_depth: 0.008
                         kp_rotation: 3.0
                         compliance_centre: [0.0, -0.028, -0.004]
 

@@ -9,6 +9,9 @@
 //! controlled about) at the peg's tip: turning about the TCP instead swings the tip into the
 //! wall, which the wall resists, so a wedged peg turns the wrong way. Succeeds when the
 //! measured tool displacement along the axis reaches `depth`, and reports the depth reached.
+//! With `seated_depth` set, a peg that stops for `seat_ms` after going in at least that far is
+//! seated and succeeds too: the paper pushes "until the pin bottoms out or the gripper touches
+//! the stick", and where the gripper touches depends on where along the pin it was grasped.
 //!
 //! Fails with "jammed at X mm" when the force rises past `force_limit` before the depth, or when
 //! the peg makes no progress (less than 0.1 mm) for `stall_ms` (under force control a jam holds
@@ -39,6 +42,8 @@ pub struct Run {
     depth: f64,
     force_limit: f64,
     stall: Duration,
+    seated_depth: f64,
+    seat: Duration,
     timeout_ms: i64,
     deadline: Duration,
     best: f64,
@@ -65,6 +70,8 @@ impl StatefulAction for Insert {
         let depth = ctx.input_f64("depth").map_err(e)?;
         let force_limit = ctx.input_f64("force_limit").map_err(e)?;
         let stall_ms = ctx.input_i64("stall_ms").map_err(e)?;
+        let seated_depth = ctx.input_f64("seated_depth").map_err(e)?;
+        let seat_ms = ctx.input_i64("seat_ms").map_err(e)?;
         let approach_speed = ctx.input_f64("approach_speed").map_err(e)?;
         let lateral = ctx.input_bool("lateral_compliance").map_err(e)?;
         let angular = ctx.input_bool("angular_compliance").map_err(e)?;
@@ -121,6 +128,8 @@ impl StatefulAction for Insert {
             depth,
             force_limit,
             stall: Duration::from_millis(stall_ms.max(0) as u64),
+            seated_depth,
+            seat: Duration::from_millis(seat_ms.max(0) as u64),
             timeout_ms,
             deadline: now + Duration::from_millis(timeout_ms.max(0) as u64),
             best: 0.0,
@@ -167,6 +176,21 @@ impl StatefulAction for Insert {
         if depth > r.best + PROGRESS {
             r.best = depth;
             r.last_progress = now;
+        } else if r.seated_depth > 0.0
+            && depth >= r.seated_depth
+            && now.saturating_sub(r.last_progress) >= r.seat
+        {
+            if let Ok(p) = ctx.arm(&r.arm).tool_pose() {
+                let _ = ctx.output("pose", p);
+            }
+            ctx.info(&format!(
+                "seated at {:.2} mm (at least {:.1} mm, then no progress for {} ms) at {:.2} N",
+                mm(depth),
+                mm(r.seated_depth),
+                r.seat.as_millis(),
+                s.contact_force
+            ));
+            return Ok(Status::Success);
         } else if now.saturating_sub(r.last_progress) >= r.stall {
             return Err(format!(
                 "jammed at {:.1} mm of {:.1} mm: no progress for {} ms at {:.1} N",
@@ -200,6 +224,8 @@ impl Primitive for Insert {
             .port(PortDecl::input("depth", PortType::Float).default(0.01).positive().doc("success when the tool has moved this far along the axis, m"))
             .port(PortDecl::input("force_limit", PortType::Float).default(15.0).positive().max(500.0).doc("jammed if the force exceeds this before the depth, N"))
             .port(PortDecl::input("stall_ms", PortType::Int).default(1000i64).positive().doc("jammed if the depth grows less than 0.1 mm in this long, ms"))
+            .port(PortDecl::input("seated_depth", PortType::Float).default(0.0).non_negative().doc("also succeed when the peg stops after at least this depth (bottomed out, or the gripper on the part), m; 0: only `depth` succeeds"))
+            .port(PortDecl::input("seat_ms", PortType::Int).default(300i64).positive().doc("with seated_depth: no progress for this long past it is seated, ms"))
             .port(PortDecl::input("approach_speed", PortType::Float).default(0.002).positive().max(0.01).doc("speed while not in contact, m/s, at most 0.01"))
             .port(PortDecl::input("lateral_compliance", PortType::Bool).default(true).doc("zero-force control across the axis, so the hole centres the peg"))
             .port(PortDecl::input("angular_compliance", PortType::Bool).default(false).doc("zero-torque control about the two axes across the insertion axis, so the walls turn a tilted peg into line (with the fixed gains below)"))

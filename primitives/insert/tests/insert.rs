@@ -79,6 +79,41 @@ fn bottoming_out_early_is_a_jam() {
     assert!(force_released(&h));
 }
 
+/// The gripper meets the part at 8 mm (the pin was grasped nearer its tip): past
+/// `seated_depth` that is the paper's "until the gripper touches the stick", a success.
+#[test]
+fn stopping_past_the_seated_depth_is_seated() {
+    let (mock, mut h) = host(hole(0.008, None));
+    let (out, ev) = h.run_node(
+        NodeDef::new("Insert")
+            .port("depth", Literal::Float(0.012))
+            .port("seated_depth", Literal::Float(0.006)),
+    );
+    assert_eq!(out.status, Status::Success, "{:?}", TestHost::errors(&ev));
+    let z = mock.arm(Side::Left).current_pose().translation.z;
+    assert!((z0() - z - 0.008).abs() < 0.0003, "depth {}", z0() - z);
+    assert!(
+        ev.events.iter().any(|e| matches!(&e.kind,
+            bt_core::RecordedKind::Log { message, .. } if message.starts_with("seated at 8."))),
+        "reported as seated"
+    );
+    assert!(force_released(&h));
+}
+
+/// Stopping short of `seated_depth` is still a jam.
+#[test]
+fn stopping_before_the_seated_depth_is_a_jam() {
+    let (_mock, mut h) = host(hole(0.003, None));
+    fails_with(
+        &mut h,
+        NodeDef::new("Insert")
+            .port("depth", Literal::Float(0.012))
+            .port("seated_depth", Literal::Float(0.006)),
+        "jammed at 3.0 mm of 12.0 mm",
+    );
+    assert!(force_released(&h));
+}
+
 #[test]
 fn a_force_spike_before_the_depth_is_a_jam() {
     let (_mock, mut h) = host(hole(0.02, Some(0.004)));
