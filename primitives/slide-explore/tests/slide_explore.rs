@@ -304,11 +304,19 @@ fn pocket_with_a_wall() -> WrenchScript {
     WrenchScript::Custom(Box::new(|i| {
         let p = i.tool_pose.expect("coupled");
         let t = p.translation.vector;
-        let floor = if (0.366..0.37).contains(&t.x) { top() - 0.0001 } else { top() };
+        let floor = if (0.366..0.37).contains(&t.x) {
+            top() - 0.0001
+        } else {
+            top()
+        };
         let pen = floor - t.z;
         let normal = if pen > 0.0 { 1e4 * pen } else { 0.0 };
         // Below the rim and past the wall: the wall pushes back along -x.
-        let wall = if t.x > 0.37 && t.z < top() { 1e4 * (t.x - 0.37) } else { 0.0 };
+        let wall = if t.x > 0.37 && t.z < top() {
+            1e4 * (t.x - 0.37)
+        } else {
+            0.0
+        };
         Wrench::new(
             p.rotation.inverse() * Vector3::new(-0.6 * normal - wall, 0.0, normal),
             Vector3::zeros(),
