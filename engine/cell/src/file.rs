@@ -93,6 +93,12 @@ pub struct CellFile {
     /// Cell-wide safety limits, on top of each device's declared limits.
     #[serde(default)]
     pub limits: Option<LimitsConfig>,
+    /// How well the cell knows where its parts are: the tracker's declared accuracy, which a
+    /// tree sizes its search windows from (a main-tree input `perception_error` is set to
+    /// `position_error`). Without it, a simulated tracker declares its own error bounds and
+    /// other trackers declare nothing.
+    #[serde(default)]
+    pub perception: Option<PerceptionConfig>,
     /// The runtime's rates, deadlines and watchdog timeouts.
     #[serde(default)]
     pub runtime: RuntimeConfig,
@@ -304,6 +310,17 @@ pub enum TrackerBackend {
     Mock,
     /// OptiTrack Motive over NatNet (`driver-natnet`).
     Natnet(NatNetSettings),
+}
+
+/// The perception error a cell declares: a bound on how far a tracked pose may be from the
+/// truth.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PerceptionConfig {
+    /// Per-axis position error bound, m (the paper's OptiTrack: 0.5-3 mm).
+    pub position_error: f64,
+    /// Orientation error bound, rad (the paper's: 0.01-0.05 rad).
+    pub orientation_error: f64,
 }
 
 /// Cell-wide force and torque limits.

@@ -45,6 +45,7 @@ impl CellFile {
             sim: None,
             mock: None,
             limits: None,
+            perception: None,
             runtime: RuntimeConfig::default(),
             path: None,
         }
@@ -268,6 +269,17 @@ impl CellFile {
                 return Err(rt(field, format!("must be in (0, {max}], got {v}")));
             }
         }
+        if let Some(p) = self.perception
+            && !(p.position_error >= 0.0
+                && p.position_error <= 0.1
+                && p.orientation_error >= 0.0
+                && p.orientation_error <= 1.0)
+        {
+            return Err((
+                vec![Seg::Key("perception".into())],
+                "perception: position_error must be in [0, 0.1] m and orientation_error in [0, 1] rad".into(),
+            ));
+        }
         if let Some(l) = self.limits
             && !(l.max_force > 0.0
                 && l.max_force.is_finite()
@@ -280,6 +292,26 @@ impl CellFile {
             ));
         }
         Ok(())
+    }
+
+    /// The perception error the cell declares: its `perception:` section, or else a simulated
+    /// tracker's error bounds (the paper's when the file has no `sim:`); `None` for another
+    /// tracker without the section.
+    pub fn declared_perception(&self) -> Option<PerceptionConfig> {
+        if let Some(p) = self.perception {
+            return Some(p);
+        }
+        if !matches!(self.devices.tracker, crate::file::TrackerBackend::Sim) {
+            return None;
+        }
+        let tracker = match &self.sim {
+            Some(sim) => sim.tracker.clone(),
+            None => driver_sim::SimConfig::paper().tracker,
+        };
+        Some(PerceptionConfig {
+            position_error: tracker.position_error_max,
+            orientation_error: tracker.orientation_error_max,
+        })
     }
 
     /// Whether any device is real hardware: the run is then paced by the wall clock.

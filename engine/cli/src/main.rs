@@ -97,7 +97,9 @@ pub struct Cli {
     /// Which clock the tree runs on.
     #[arg(long, value_enum, default_value_t = ClockKind::Sim)]
     pub clock: ClockKind,
-    /// Set a blackboard entry of the main tree before running (repeatable); VALUE is YAML.
+    /// Set a blackboard entry of the main tree before running (repeatable); VALUE is YAML. A
+    /// main-tree input `perception_error` is otherwise set from the cell's declared perception
+    /// error (its `perception:` section, or a simulated tracker's error bound).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
     /// Write every event as one JSON object per line (format: docs/events.md).
@@ -340,7 +342,10 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
             anyhow::bail!("--trials must be at least 1");
         }
         // Once here, so that a bad --set is reported before any trial starts.
-        if let Err(e) = run::apply_sets_to(cli, &loaded.library, &mut loaded.tree) {
+        let declared = run::cell_file(cli)?
+            .declared_perception()
+            .map(|p| p.position_error);
+        if let Err(e) = run::apply_sets_to(cli, &loaded.library, &mut loaded.tree, declared) {
             eprintln!("error: {e:#}");
             return Ok(ExitCode::from(2));
         }

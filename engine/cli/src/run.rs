@@ -43,8 +43,8 @@ pub fn print_kinds(registry: &Registry) {
 }
 
 /// Applies `--set key=value` to the root blackboard.
-fn apply_sets(cli: &Cli, loaded: &mut Loaded) -> anyhow::Result<()> {
-    apply_sets_to(cli, &loaded.library, &mut loaded.tree)
+fn apply_sets(cli: &Cli, loaded: &mut Loaded, perception_error: Option<f64>) -> anyhow::Result<()> {
+    apply_sets_to(cli, &loaded.library, &mut loaded.tree, perception_error)
 }
 
 /// The keys `--set` may name: the main tree's declared inputs, or, when it declares no ports,
@@ -60,13 +60,31 @@ fn settable_keys<'a>(library: &'a TreeLibrary, tree: &'a bt_core::Tree) -> Vec<&
     }
 }
 
-/// Applies `--set key=value` to a tree's root blackboard. A key that is not an input is an
-/// error, not a warning: a misspelt key would otherwise run the task with the default.
+/// The main-tree input that receives the cell's declared perception error, m.
+pub const PERCEPTION_ERROR_INPUT: &str = "perception_error";
+
+/// Applies the cell's declared perception error (to a main-tree input `perception_error`, when
+/// the tree has one and `--set` does not name it), then `--set key=value`, to a tree's root
+/// blackboard. A key that is not an input is an error, not a warning: a misspelt key would
+/// otherwise run the task with the default.
 pub fn apply_sets_to(
     cli: &Cli,
     library: &TreeLibrary,
     tree: &mut bt_core::Tree,
+    perception_error: Option<f64>,
 ) -> anyhow::Result<()> {
+    let set_by_hand = cli.set.iter().any(|s| {
+        s.split_once('=')
+            .is_some_and(|(k, _)| k.trim() == PERCEPTION_ERROR_INPUT)
+    });
+    if let Some(e) = perception_error
+        && !set_by_hand
+        && settable_keys(library, tree).contains(&PERCEPTION_ERROR_INPUT)
+    {
+        tree.blackboard_mut()
+            .set_root(PERCEPTION_ERROR_INPUT, Value::Float(e))
+            .map_err(|x| anyhow::anyhow!("the cell's perception error: {x}"))?;
+    }
     if let Some(b) = cli.baseline {
         let bb = tree.blackboard_mut();
         if bb.root_slot("strategy").is_none() {
@@ -131,6 +149,8 @@ pub struct Cell {
     pub runtime: cell_assembly::RuntimeConfig,
     /// The simulator, for the ground truth of a simulated run.
     pub sim: Option<driver_sim::SimCell>,
+    /// The perception error the cell file declares (m), for the tree's `perception_error`.
+    pub perception_error: Option<f64>,
 }
 
 impl Cell {
@@ -150,6 +170,7 @@ impl Cell {
             wall_clock: built.wall_clock,
             runtime: built.runtime,
             sim: built.sim,
+            perception_error: file.declared_perception().map(|p| p.position_error),
         })
     }
 
@@ -263,7 +284,7 @@ pub fn run_guarded(
 }
 
 pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<ExitCode> {
-    if let Err(e) = apply_sets(cli, &mut loaded) {
+    if let Err(e) = apply_sets(cli, &mut loaded, cell.perception_error) {
         eprintln!("error: {e:#}");
         return Ok(ExitCode::from(2));
     }

@@ -405,7 +405,7 @@ fn one_trial(cli: &Cli, library: &TreeLibrary, seed: u64) -> anyhow::Result<Opti
     let mut tree = bt_core::build(&registry, library)
         .map_err(|e| anyhow::anyhow!("the tree no longer builds: {}", e[0]))?
         .tree;
-    apply_sets_to(cli, library, &mut tree)?;
+    apply_sets_to(cli, library, &mut tree, cell.perception_error)?;
     let mut sink = ReasonSink {
         leaves: tree.nodes().map(|(_, i)| i.children.is_empty()).collect(),
         ..ReasonSink::default()

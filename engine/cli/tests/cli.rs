@@ -654,3 +654,63 @@ fn xml_mistakes_exit_2_at_file_line_col() {
         "{err}"
     );
 }
+
+/// A main-tree input `perception_error` takes the cell's declared perception error: the
+/// simulated tracker's bound, a `perception:` section, or `--set` over both.
+#[test]
+fn the_cells_perception_error_reaches_the_tree() {
+    let tree = write_tree(
+        "perception.yaml",
+        "main: T\ntrees:\n  T:\n    ports:\n      perception_error: {type: float, default: 0.5}\n    root:\n      AlwaysSuccess: {name: ok}\n",
+    );
+    let cell = tmp("declared.yaml");
+    std::fs::write(
+        &cell,
+        "name: declared\nperception: {position_error: 0.002, orientation_error: 0.01}\n",
+    )
+    .expect("write cell");
+    let tree = tree.to_str().expect("utf-8");
+    for (extra, want) in [
+        (vec![], "perception_error (float) = 0.003"),
+        (
+            vec!["--cell", "trees/cells/variation/perception_08mm.yaml"],
+            "perception_error (float) = 0.008",
+        ),
+        (
+            vec!["--cell", cell.to_str().expect("utf-8")],
+            "perception_error (float) = 0.002",
+        ),
+        (
+            vec![
+                "--cell",
+                "trees/cells/variation/perception_08mm.yaml",
+                "--set",
+                "perception_error=0.1",
+            ],
+            "perception_error (float) = 0.1",
+        ),
+    ] {
+        let mut args = vec![tree, "--blackboard"];
+        args.extend(extra.iter().copied());
+        let out = bt_run(&args);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            stdout.contains(want),
+            "{args:?}: wanted `{want}` in {stdout}{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let bad = tmp("bad_perception.yaml");
+    std::fs::write(
+        &bad,
+        "name: bad\nperception: {position_error: -1, orientation_error: 0}\n",
+    )
+    .expect("write cell");
+    let out = bt_run(&[tree, "--cell", bad.to_str().expect("utf-8")]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("perception: position_error must be in"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
