@@ -29,6 +29,7 @@ pub fn library(root: NodeDef) -> TreeLibrary {
             source: Default::default(),
         }],
         main: "Main".into(),
+        enums: Vec::new(),
     }
 }
 

@@ -81,6 +81,7 @@ impl TestHost {
                 source: Default::default(),
             }],
             main: "main".into(),
+            enums: Vec::new(),
         };
         bt_core::build(&self.registry, &lib).map(|o| o.tree)
     }

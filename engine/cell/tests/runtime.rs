@@ -79,6 +79,7 @@ fn consecutive_missed_deadlines_latch_a_protective_stop_on_every_arm() {
             source: Default::default(),
         }],
         main: "main".into(),
+        enums: Vec::new(),
     };
     let mut tree = bt_core::build(&Registry::with_builtins(), &lib)
         .expect("builds")

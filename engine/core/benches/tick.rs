@@ -47,6 +47,7 @@ fn build(root: NodeDef) -> Tree {
             source: Default::default(),
         }],
         main: "Main".into(),
+        enums: Vec::new(),
     };
     bt_core::build(&Registry::with_builtins(), &lib)
         .unwrap_or_else(|e| panic!("build failed: {e:?}"))

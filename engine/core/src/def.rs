@@ -104,6 +104,8 @@ pub struct TreeDef {
 pub struct TreeLibrary {
     pub trees: Vec<TreeDef>,
     pub main: String,
+    /// Script enums declared by the files (`enums:`), added to the registry's.
+    pub enums: Vec<(String, i64)>,
 }
 
 impl TreeLibrary {

@@ -102,6 +102,8 @@ pub(crate) enum Builtin {
     Sleep,
     SetBlackboard,
     Check,
+    Script,
+    ScriptCondition,
     Scripted,
 }
 
@@ -161,6 +163,12 @@ pub enum RegistryError {
     BadName(String),
     #[error("node kind `{0}`: a leaf must be an action or a condition")]
     BadCategory(String),
+    #[error(
+        "enum name `{0}` is not valid: use letters, digits and `_`, starting with a letter or `_` (and not `true`, `false`, `vec3` or `pose`)"
+    )]
+    BadEnumName(String),
+    #[error("enum `{name}` is already registered as {old}, not {new}")]
+    EnumConflict { name: String, old: i64, new: i64 },
 }
 
 /// Field names every node takes; no port may use them.
@@ -180,6 +188,8 @@ pub const RESERVED_FIELDS: &[&str] = &[
 #[derive(Clone, Default)]
 pub struct Registry {
     kinds: BTreeMap<String, Arc<NodeKind>>,
+    /// Script enums: a name standing for an int (BT.CPP's `registerScriptingEnum`).
+    enums: BTreeMap<String, i64>,
 }
 
 impl std::fmt::Debug for Registry {
@@ -196,6 +206,30 @@ impl Registry {
             r.kinds.insert(k.name.clone(), Arc::new(k));
         }
         r
+    }
+
+    /// Registers a script enum: `name` then stands for `value` in every script, guard and
+    /// `Check` (BT.CPP's `registerScriptingEnum`). The same name twice must have one value.
+    pub fn register_enum(&mut self, name: &str, value: i64) -> Result<(), RegistryError> {
+        if !is_enum_name(name) {
+            return Err(RegistryError::BadEnumName(name.to_string()));
+        }
+        match self.enums.insert(name.to_string(), value) {
+            Some(old) if old != value => {
+                self.enums.insert(name.to_string(), old);
+                Err(RegistryError::EnumConflict {
+                    name: name.to_string(),
+                    old,
+                    new: value,
+                })
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// Every registered script enum.
+    pub fn enums(&self) -> &BTreeMap<String, i64> {
+        &self.enums
     }
 
     pub fn get(&self, name: &str) -> Option<&Arc<NodeKind>> {
@@ -278,6 +312,14 @@ impl Registry {
         );
         Ok(())
     }
+}
+
+/// A name a script can read as a bare identifier, and not one of the language's own words.
+pub fn is_enum_name(name: &str) -> bool {
+    let mut chars = name.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && !matches!(name, "true" | "false" | "vec3" | "pose")
 }
 
 fn int(v: i64) -> Literal {
@@ -375,8 +417,18 @@ fn builtin_kinds() -> Vec<NodeKind> {
         k("Check", B::Check, N::Condition, C::None, vec![
             PortSpec::input("expr", ValueType::STRING)
                 .literal()
-                .doc("a comparison like `{force} >= 5.0`, `{done}` or `!{done}`"),
-          ], "Succeeds when the blackboard comparison holds, fails otherwise."),
+                .doc("a condition in the script language, like `{force} >= 5.0`, `{done}` or `!{done} && {n} < 3`"),
+          ], "Succeeds when the condition holds, fails otherwise (the same as ScriptCondition)."),
+        k("Script", B::Script, N::Action, C::None, vec![
+            PortSpec::input("code", ValueType::STRING)
+                .literal()
+                .doc("statements separated by `;`, like `n := 0; window := 2 * {err} + 0.003`"),
+          ], "Runs the statements (BT.CPP's script language) and succeeds; fails on a runtime error."),
+        k("ScriptCondition", B::ScriptCondition, N::Condition, C::None, vec![
+            PortSpec::input("code", ValueType::STRING)
+                .literal()
+                .doc("an expression that gives a bool, like `{n} >= 3 && !{done}`"),
+          ], "Succeeds when the expression is true, fails otherwise."),
         k("Scripted", B::Scripted, N::Action, C::None, vec![
             PortSpec::input("statuses", ValueType::List(ScalarType::String))
                 .doc("statuses returned on successive ticks (running, success, failure, skipped; `running*N` repeats one); the last repeats"),

@@ -138,6 +138,7 @@ fn run_doubler(
             source: Default::default(),
         }],
         main: "main".into(),
+        enums: Vec::new(),
     };
     let mut tree = bt_core::build(&registry, &lib_def)
         .unwrap_or_else(|e| panic!("build: {e:?}"))
@@ -208,6 +209,7 @@ fn a_c_plugins_constraints_refuse_a_literal_at_load_and_a_blackboard_value_at_ru
             source: Default::default(),
         }],
         main: "main".into(),
+        enums: Vec::new(),
     };
     let errs = bt_core::build(&registry, &lib_def).unwrap_err();
     assert_eq!(errs.len(), 1, "{errs:?}");

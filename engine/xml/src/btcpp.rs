@@ -59,7 +59,6 @@ pub struct Missing {
     pub nearest: &'static str,
 }
 
-const SCRIPTS: &str = "not supported yet: issue 11 §2 (the scripting language)";
 const HOOKS: &str = "not supported yet: issue 11 §3 (pre/post-condition hooks)";
 const NODES: &str = "not supported yet: issue 11 §4 (the remaining built-ins)";
 const V3: &str = "a BT.CPP v3 name, not in v4";
@@ -67,17 +66,9 @@ const V3: &str = "a BT.CPP v3 name, not in v4";
 /// The BT.CPP node `id`, if this engine does not have it.
 pub fn missing_node(id: &str) -> Option<Missing> {
     let (status, nearest) = match id {
-        "Script" => (
-            SCRIPTS,
-            "`SetBlackboard` for one assignment (`<SetBlackboard output_key=\"x\" value=\"0\"/>`)",
-        ),
-        "ScriptCondition" => (
-            SCRIPTS,
-            "`Check` for one comparison (`<Check expr=\"{x} == 0\"/>`)",
-        ),
         "Precondition" => (
             HOOKS,
-            "a guard on the child: `_failureIf`, `_successIf` or `_skipIf` with one comparison (`{x} == 0`)",
+            "a guard on the child: `_failureIf`, `_successIf` or `_skipIf` with the same script (`x == 0`)",
         ),
         "AsyncSequence" => (
             NODES,
@@ -107,7 +98,10 @@ pub fn missing_node(id: &str) -> Option<Missing> {
         "BlackboardCheckInt"
         | "BlackboardCheckDouble"
         | "BlackboardCheckString"
-        | "BlackboardCheckBool" => (V3, "`Check` (`<Check expr=\"{x} == 3\"/>`)"),
+        | "BlackboardCheckBool" => (
+            V3,
+            "`ScriptCondition` (`<ScriptCondition code=\"x == 3\"/>`)",
+        ),
         _ => return None,
     };
     Some(Missing { status, nearest })

@@ -5,7 +5,6 @@
 use crate::btcpp;
 use crate::source::{Field, XmlSources};
 use crate::typing;
-use bt_core::expr::{RawCondition, RawOperand};
 use bt_core::{
     Literal, NodeDef, PortDefault, PortDirection, PortSpec, Registry, SourceRef, Tree, TreeDef,
     TreeLibrary, Value, ValueType, did_you_mean,
@@ -968,69 +967,27 @@ fn yaml_field_in_xml(name: &str) -> Option<String> {
     })
 }
 
-/// A guard as BT.CPP writes it must mean the same here: our comparison syntax, and no bare
-/// word (BT.CPP reads `x` as the entry `x`; our conditions read it as the string "x").
+/// A guard as BT.CPP writes it must mean the same here. Syntax and names are checked by the
+/// build (located); this refuses the one form whose meaning differs: a bare word compared with
+/// a `{key}` (`{mode} == insert`), which this engine's older conditions read as a string and
+/// BT.CPP as an entry.
 fn check_guard(text: &str) -> Result<(), (String, String)> {
-    let scripts = "BT.CPP scripts (`:=`, `&&`, arithmetic, bare entry names) are not supported yet: issue 11 §2";
-    let cond = bt_core::expr::parse(text).map_err(|e| {
-        (
-            e.message.clone(),
-            format!("a guard here compares one entry: `{{x}} >= 5.0`, `{{done}}` or `!{{done}}`; {scripts}"),
-        )
-    })?;
-    let bare = bare_words(text, &cond);
-    if bare.is_empty() {
+    let bare = bt_core::expr::legacy_bare_words(text);
+    let Some((first, _)) = bare.first() else {
         return Ok(());
-    }
+    };
     let mut fixed = text.to_string();
-    for w in &bare {
-        fixed = replace_word(&fixed, w, &format!("{{{w}}}"));
+    let mut spans: Vec<_> = bare.iter().collect();
+    spans.sort_by_key(|(_, s)| std::cmp::Reverse(s.start));
+    for (w, span) in spans {
+        fixed.replace_range(span.range(), &format!("{{{w}}}"));
     }
     Err((
         format!(
-            "`{}` is a bare word: BT.CPP reads it as a blackboard entry, this engine as a string",
-            bare[0]
+            "`{first}` is a bare word compared with a key: BT.CPP reads it as a blackboard entry, this engine's YAML conditions as a string"
         ),
-        format!(
-            "write `{fixed}` for the entry (or quote the word, `'{}'`, for the string); {scripts}",
-            bare[0]
-        ),
+        format!("write `{fixed}` for the entry, or quote the word (`'{first}'`) for the string"),
     ))
-}
-
-/// The string operands of a parsed condition that were written unquoted.
-fn bare_words(text: &str, c: &RawCondition) -> Vec<String> {
-    let mut ops = vec![&c.lhs];
-    if let Some((_, rhs)) = &c.rhs {
-        ops.push(rhs);
-    }
-    ops.into_iter()
-        .filter_map(|o| match o {
-            RawOperand::Const(Value::String(s)) => Some(s.to_string()),
-            _ => None,
-        })
-        .filter(|s| !text.contains(&format!("'{s}'")) && !text.contains(&format!("\"{s}\"")))
-        .collect()
-}
-
-/// `text` with the whole word `word` replaced (not inside longer words).
-fn replace_word(text: &str, word: &str, with: &str) -> String {
-    let is_word = |c: char| c.is_alphanumeric() || c == '_' || c == '.';
-    let mut out = String::new();
-    let mut rest = text;
-    while let Some(i) = rest.find(word) {
-        let before = rest[..i].chars().next_back();
-        let after = rest[i + word.len()..].chars().next();
-        out.push_str(&rest[..i]);
-        if before.is_some_and(is_word) || after.is_some_and(is_word) || before == Some('{') {
-            out.push_str(word);
-        } else {
-            out.push_str(with);
-        }
-        rest = &rest[i + word.len()..];
-    }
-    out.push_str(rest);
-    out
 }
 
 #[cfg(test)]
@@ -1038,20 +995,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn guards_in_our_syntax_pass_and_bare_words_are_refused_with_a_rewrite() {
+    fn guards_in_our_syntax_pass_and_bare_words_against_keys_are_refused_with_a_rewrite() {
         assert!(check_guard("{force} >= 5.0").is_ok());
         assert!(check_guard("!{done}").is_ok());
         assert!(check_guard("{arm} == 'left'").is_ok());
-        let (m, h) = check_guard("battery_ok").unwrap_err();
-        assert!(m.contains("`battery_ok` is a bare word"), "{m}");
-        assert!(
-            h.contains("`{battery_ok}`") && h.contains("issue 11 §2"),
-            "{h}"
-        );
-        let (_, h) = check_guard("x == 0").unwrap_err();
-        assert!(h.contains("`{x} == 0`"), "{h}");
-        let (m, _) = check_guard("x := 0").unwrap_err();
-        assert!(!m.is_empty());
+        // BT.CPP's own form: bare names are entries, resolved by the build.
+        assert!(check_guard("battery_ok && x == 0").is_ok());
+        let (m, h) = check_guard("{mode} == insert").unwrap_err();
+        assert!(m.contains("`insert` is a bare word"), "{m}");
+        assert!(h.contains("`{mode} == {insert}`"), "{h}");
     }
 
     #[test]

@@ -8,8 +8,7 @@
 
 use crate::btcpp;
 use crate::typing::{self, Interfaces};
-use bt_core::expr::RawOperand;
-use bt_core::{NodeCategory, NodeDef, PortDefault, PortSpec, Registry, TreeLibrary, Value};
+use bt_core::{NodeCategory, NodeDef, PortDefault, PortSpec, Registry, TreeLibrary};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
@@ -41,6 +40,19 @@ pub fn library_to_xml(
         );
     }
     w.out.push_str(">\n");
+    if !lib.enums.is_empty() {
+        // BT.CPP has no XML form for enums: they are registered in C++.
+        let list: Vec<String> = lib
+            .enums
+            .iter()
+            .map(|(n, v)| format!("{n} = {v}"))
+            .collect();
+        let _ = writeln!(
+            w.out,
+            "  <!-- script enums (register them with registerScriptingEnum): {} -->",
+            list.join(", ")
+        );
+    }
     for t in &lib.trees {
         let _ = writeln!(w.out, "  <BehaviorTree ID=\"{}\">", escape(&t.name, true)?);
         w.node(&t.root, 2)?;
@@ -223,43 +235,10 @@ impl Writer<'_> {
     }
 }
 
-/// Quotes the bare words of a condition (`{mode} == insert` → `{mode} == 'insert'`): the XML
-/// reader refuses bare words, which BT.CPP would read as entry names.
+/// Quotes the bare words of a condition that this engine reads as strings (`{mode} == insert`
+/// → `{mode} == 'insert'`): the XML reader refuses them, since BT.CPP reads them as entries.
 fn quote_bare_words(text: &str) -> String {
-    let Ok(c) = bt_core::expr::parse(text) else {
-        return text.to_string();
-    };
-    let bare = |o: &RawOperand| {
-        matches!(o, RawOperand::Const(Value::String(s))
-            if !text.contains(&format!("'{s}'")) && !text.contains(&format!("\"{s}\"")))
-    };
-    if !bare(&c.lhs) && !c.rhs.as_ref().is_some_and(|(_, r)| bare(r)) {
-        return text.to_string();
-    }
-    let operand = |o: &RawOperand| match o {
-        RawOperand::Key(k) => format!("{{{k}}}"),
-        RawOperand::Const(Value::String(s)) if s.contains('\'') => format!("\"{s}\""),
-        RawOperand::Const(Value::String(s)) => format!("'{s}'"),
-        RawOperand::Const(Value::Float(x)) => typing::float_text(*x),
-        RawOperand::Const(v) => v.to_string(),
-    };
-    let mut out = String::new();
-    if c.negate {
-        out.push('!');
-    }
-    out.push_str(&operand(&c.lhs));
-    if let Some((op, rhs)) = &c.rhs {
-        let op = match op {
-            bt_core::expr::CmpOp::Eq => "==",
-            bt_core::expr::CmpOp::Ne => "!=",
-            bt_core::expr::CmpOp::Lt => "<",
-            bt_core::expr::CmpOp::Le => "<=",
-            bt_core::expr::CmpOp::Gt => ">",
-            bt_core::expr::CmpOp::Ge => ">=",
-        };
-        let _ = write!(out, " {op} {}", operand(rhs));
-    }
-    out
+    bt_core::expr::quote_legacy_bare_words(text)
 }
 
 /// Whether `s` can be an element or attribute name (ASCII subset: what our kinds and ports use).

@@ -56,8 +56,6 @@ fn a_misspelt_port_is_located_at_the_attribute_name_and_a_bad_value_at_the_value
 #[test]
 fn btcpp_nodes_we_lack_name_the_section_and_the_nearest_equivalent() {
     for (node, section, nearest) in [
-        ("<Script code=\"x := 1\"/>", "§2", "SetBlackboard"),
-        ("<ScriptCondition code=\"x == 1\"/>", "§2", "Check"),
         (
             "<Precondition if=\"x\" else=\"FAILURE\"><AlwaysSuccess/></Precondition>",
             "§3",
@@ -112,7 +110,7 @@ fn post_condition_hooks_are_not_supported_yet_and_say_what_to_do() {
 }
 
 #[test]
-fn guards_map_to_ours_and_a_bare_word_is_refused_with_the_rewrite() {
+fn guards_map_to_ours_and_an_unknown_bare_name_is_refused_with_the_rewrite() {
     let xml = tree(
         "    <Sequence>\n      <AlwaysSuccess name=\"a\" _skipIf=\"{skip}\" _while=\"{go} == true\"/>\n      <AlwaysFailure _successIf=\"{n} &gt;= 2\" _failureIf=\"!{ok}\"/>\n    </Sequence>",
     );
@@ -136,10 +134,27 @@ fn guards_map_to_ours_and_a_bare_word_is_refused_with_the_rewrite() {
     );
     let (d, text) = one(&tree("    <AlwaysSuccess _skipIf=\"door_open == true\"/>"));
     assert_eq!((d.line, d.col), (3, 29), "{text}");
-    assert!(text.contains("`door_open` is a bare word"), "{text}");
+    assert!(
+        text.contains("`door_open` is not a blackboard key of this tree or an enum"),
+        "{text}"
+    );
     assert!(text.contains("write `{door_open} == true`"), "{text}");
+    // BT.CPP's form: a bare name is the entry a Script creates.
+    let xml = tree(
+        "    <Sequence>\n      <Script code=\"door_open := false\"/>\n      <AlwaysFailure _skipIf=\"door_open == false\"/>\n    </Sequence>",
+    );
+    let mut loaded = bt_xml::load_str(&xml, "t.xml", &Registry::with_builtins())
+        .unwrap_or_else(|d| panic!("{}", bt_yaml::render(&d)));
+    let mut rec = bt_core::Recorder::default();
+    assert_eq!(
+        loaded.tree.tick(std::time::Duration::ZERO, &mut rec),
+        bt_core::Status::Success
+    );
     let (_, text) = one(&tree("    <AlwaysSuccess _skipIf=\"x := 1\"/>"));
-    assert!(text.contains("issue 11 §2"), "{text}");
+    assert!(text.contains("a condition cannot assign"), "{text}");
+    // Our YAML's bare string against a key would mean an entry in BT.CPP: refused.
+    let (_, text) = one(&tree("    <AlwaysSuccess _skipIf=\"{mode} == insert\"/>"));
+    assert!(text.contains("write `{mode} == {insert}`"), "{text}");
 }
 
 #[test]

@@ -135,8 +135,16 @@ fn node_with_two_kinds_explains_indentation() {
 #[test]
 fn bad_condition_is_located() {
     let d = one("trees:\n  Main:\n    root:\n      AlwaysSuccess: {skip_if: \"{x} ~ 2\"}\n");
-    assert!(d.message.contains("comparison operator"), "{d}");
-    assert_eq!(d.line, 4);
+    assert!(d.message.contains("unexpected `~`"), "{d}");
+    assert!(
+        d.help
+            .as_deref()
+            .unwrap_or("")
+            .contains("comparison operators"),
+        "{d}"
+    );
+    // The caret is at the `~` inside the string.
+    assert_eq!((d.line, d.col), (4, 37), "{d}");
 }
 
 #[test]

@@ -196,60 +196,116 @@ impl Builder<'_> {
             return;
         }
         let path = self.tree.info[id.index()].path.clone();
-        let mut g = Guards {
+        let g = self.tree.guards.len();
+        for (kind, text) in &def.guards {
+            let field = kind.field();
+            if let Some(prog) = self.program(def, &path, field, text, scope, Mode::Condition) {
+                self.deferred.push(Deferred::Script {
+                    node: id,
+                    field: field.to_string(),
+                    scope,
+                    prog,
+                    site: ScriptSite::Guard(g, *kind),
+                });
+            }
+        }
+        self.tree.nodes[id.index()].guards = Some(g as u32);
+        self.tree.guards.push(Guards {
             failure_if: None,
             success_if: None,
             skip_if: None,
             while_: None,
-        };
-        for (kind, text) in &def.guards {
-            let Some(cond) = self.condition(def, &path, kind.field(), text, scope) else {
-                continue;
-            };
-            self.deferred.push(Deferred::Condition {
-                node: id,
-                field: kind.field().to_string(),
-                cond: cond.clone(),
-            });
-            let slot = match kind {
-                GuardKind::FailureIf => &mut g.failure_if,
-                GuardKind::SuccessIf => &mut g.success_if,
-                GuardKind::SkipIf => &mut g.skip_if,
-                GuardKind::While => &mut g.while_,
-            };
-            *slot = Some(cond);
-        }
-        self.tree.nodes[id.index()].guards = Some(self.tree.guards.len() as u32);
-        self.tree.guards.push(g);
+        });
     }
 
-    pub(super) fn condition(
+    /// Parses a script or condition and binds its `{key}`s; a syntax error is reported at
+    /// the field.
+    pub(super) fn program(
         &mut self,
         def: &NodeDef,
         path: &str,
         field: &str,
         text: &str,
         scope: usize,
-    ) -> Option<Condition> {
-        let raw = match expr::parse(text) {
-            Ok(r) => r,
-            Err(e) => {
-                self.err(def, path, Some(field), e.to_string(), None);
-                return None;
+        mode: Mode,
+    ) -> Option<Program> {
+        match expr::parse(text, mode) {
+            Ok(mut p) => {
+                p.bind_keys(&mut ScopeResolve {
+                    b: self,
+                    scope,
+                    who: String::new(),
+                });
+                Some(p)
             }
-        };
-        let mut resolve = |o: RawOperand| match o {
-            RawOperand::Key(k) => Operand::Entry(self.lookup(scope, &k)),
-            RawOperand::Const(v) => Operand::Const(v),
-        };
-        let lhs = resolve(raw.lhs);
-        let rhs = raw.rhs.map(|(op, o)| (op, resolve(o)));
-        Some(Condition {
-            negate: raw.negate,
-            lhs,
-            rhs,
-            text: text.into(),
-        })
+            Err(e) => {
+                self.push_error(BuildError {
+                    source: def.source,
+                    field: Some(field.to_string()),
+                    at_key: false,
+                    path: path.to_string(),
+                    message: e.located_message(text),
+                    help: e.help.clone(),
+                    text_span: Some(e.span.range()),
+                });
+                None
+            }
+        }
+    }
+
+    /// Resolves a deferred script's bare names, checks its types and puts it in place.
+    fn finish_script(
+        &mut self,
+        node: NodeId,
+        field: &str,
+        scope: usize,
+        mut prog: Program,
+        site: ScriptSite,
+    ) {
+        let who = format!("`{field}` of `{}`", self.tree.info[node.index()].path);
+        let res = prog.resolve(&mut ScopeResolve {
+            b: self,
+            scope,
+            who,
+        });
+        if let Err(errors) = res {
+            let info = &self.tree.info[node.index()];
+            let (source, path) = (info.source, info.path.clone());
+            for e in errors {
+                self.push_error(BuildError {
+                    source,
+                    field: Some(field.to_string()),
+                    at_key: false,
+                    path: path.clone(),
+                    message: e.located_message(prog.text()),
+                    help: e.help,
+                    text_span: Some(e.span.range()),
+                });
+            }
+            return;
+        }
+        match site {
+            ScriptSite::Guard(g, kind) => {
+                let guards = &mut self.tree.guards[g];
+                let slot = match kind {
+                    GuardKind::FailureIf => &mut guards.failure_if,
+                    GuardKind::SuccessIf => &mut guards.success_if,
+                    GuardKind::SkipIf => &mut guards.skip_if,
+                    GuardKind::While => &mut guards.while_,
+                };
+                *slot = Some(prog.into_condition());
+            }
+            ScriptSite::Condition => {
+                self.tree.nodes[node.index()].state = NodeState::Check {
+                    cond: prog.into_condition(),
+                }
+            }
+            ScriptSite::Script => {
+                self.tree.nodes[node.index()].state = NodeState::Script {
+                    script: prog.into_script(),
+                }
+            }
+        }
     }
 
     pub(super) fn literal_port<'d>(&self, def: &'d NodeDef, port: &str) -> Option<&'d Literal> {
@@ -257,7 +313,12 @@ impl Builder<'_> {
     }
 
     pub(super) fn check_deferred(&mut self) {
-        for d in std::mem::take(&mut self.deferred) {
+        // Scripts first, in tree order: their assignments type the entries they create,
+        // which the literal and case conversions below then see.
+        let (scripts, rest): (Vec<_>, Vec<_>) = std::mem::take(&mut self.deferred)
+            .into_iter()
+            .partition(|d| matches!(d, Deferred::Script { .. }));
+        for d in scripts.into_iter().chain(rest) {
             match d {
                 Deferred::Literal {
                     node,
@@ -308,34 +369,51 @@ impl Builder<'_> {
                         *c = Arc::from(cases);
                     }
                 }
-                Deferred::Condition { node, field, cond } => {
-                    if let Some(m) = self.condition_type_error(&cond) {
-                        self.node_err(node, Some(&field), m, None);
-                    }
-                }
+                Deferred::Script {
+                    node,
+                    field,
+                    scope,
+                    prog,
+                    site,
+                } => self.finish_script(node, &field, scope, prog, site),
             }
         }
     }
+}
 
-    /// A comparison whose sides can never be compared, given the entries' final types.
-    pub(super) fn condition_type_error(&self, c: &Condition) -> Option<String> {
-        let ty = |o: &Operand| match o {
-            Operand::Entry(s) => self.tree.blackboard.entry_type(*s),
-            Operand::Const(v) => v.value_type(),
-        };
-        let numeric = |t: ValueType| t == ValueType::INT || t == ValueType::FLOAT;
-        let l = ty(&c.lhs);
-        match &c.rhs {
-            None => (l != ValueType::Any && l != ValueType::BOOL)
-                .then(|| format!("`{}` is used as a bool, but the entry holds {l}", c.text)),
-            Some((_, r)) => {
-                let r = ty(r);
-                let ok = l == ValueType::Any
-                    || r == ValueType::Any
-                    || l == r
-                    || (numeric(l) && numeric(r));
-                (!ok).then(|| format!("`{}` compares {l} with {r}", c.text))
-            }
-        }
+/// The builder seen from one node's scope, for the script language's name resolution.
+struct ScopeResolve<'b, 'a> {
+    b: &'b mut Builder<'a>,
+    scope: usize,
+    /// Who types an entry by assigning it, for conflict messages.
+    who: String,
+}
+
+impl expr::Resolve for ScopeResolve<'_, '_> {
+    fn enum_value(&self, name: &str) -> Option<i64> {
+        self.b.enums.get(name).copied()
+    }
+    fn known(&mut self, key: &str) -> Option<SlotId> {
+        self.b.known(self.scope, key)
+    }
+    fn key(&mut self, key: &str) -> SlotId {
+        self.b.lookup(self.scope, key)
+    }
+    fn root_key(&mut self, key: &str) -> SlotId {
+        self.b.lookup(0, key)
+    }
+    fn candidates(&self) -> Vec<String> {
+        let mut c = self.b.visible_keys(self.scope);
+        c.extend(self.b.enums.keys().cloned());
+        c
+    }
+    fn slot_type(&self, slot: SlotId) -> ValueType {
+        self.b.tree.blackboard.entry_type(slot)
+    }
+    fn slot_name(&self, slot: SlotId) -> String {
+        self.b.tree.blackboard.entry_name(slot).to_string()
+    }
+    fn assign_type(&mut self, slot: SlotId, ty: ValueType) -> Result<(), String> {
+        self.b.unify(slot, ty, self.who.clone())
     }
 }

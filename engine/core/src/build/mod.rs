@@ -9,7 +9,7 @@ mod subtree;
 
 use crate::blackboard::{Blackboard, SlotId};
 use crate::def::{GuardKind, NodeDef, SourceRef, TreeDef, TreeLibrary};
-use crate::expr::{self, Condition, Operand, RawOperand};
+use crate::expr::{self, Mode, Program};
 use crate::leaf::LeafConfig;
 use crate::ports::{
     PortBinding, PortDefault, PortDirection, PortSpec, is_valid_key, parse_key_ref,
@@ -18,7 +18,7 @@ use crate::registry::{Builtin, KindImpl, NodeCategory, NodeKind, RESERVED_FIELDS
 use crate::status::Status;
 use crate::tree::{Guards, Node, NodeId, NodeInfo, NodeState, Tree};
 use crate::value::{Literal, Value, ValueType};
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -47,6 +47,8 @@ pub struct BuildError {
     pub message: String,
     /// What would be valid, or "did you mean".
     pub help: Option<String>,
+    /// The bytes of the field's text (a script) the error is about, for a precise caret.
+    pub text_span: Option<std::ops::Range<usize>>,
 }
 
 impl std::fmt::Display for BuildError {
@@ -121,6 +123,7 @@ pub fn build(registry: &Registry, lib: &TreeLibrary) -> Result<BuildOutput, Vec<
         slot_types: Vec::new(),
         stack: Vec::new(),
         deferred: Vec::new(),
+        enums: registry.enums().clone(),
         too_many_nodes: false,
         more_errors: (0, None),
         more_warnings: (0, None),
@@ -138,6 +141,7 @@ pub fn build(registry: &Registry, lib: &TreeLibrary) -> Result<BuildOutput, Vec<
                     "the other definition is at {:?}; rename one",
                     first.source
                 )),
+                text_span: None,
             });
         }
     }
@@ -152,8 +156,10 @@ pub fn build(registry: &Registry, lib: &TreeLibrary) -> Result<BuildOutput, Vec<
             path: String::new(),
             message: format!("there is no tree named `{}` to run", lib.main),
             help,
+            text_span: None,
         }]);
     };
+    b.merge_enums();
     b.stack.push(main.name.clone());
     b.main_tree_ports(main);
     let root_seg = segment(&main.root);
@@ -226,11 +232,24 @@ enum Deferred {
         slot: SlotId,
         raw: Vec<Literal>,
     },
-    Condition {
+    /// A guard, `Check`, `ScriptCondition` or `Script`: bare names are resolved and types
+    /// checked once every key of the tree is bound, then the result is put in place.
+    Script {
         node: NodeId,
         field: String,
-        cond: Condition,
+        scope: usize,
+        prog: Program,
+        site: ScriptSite,
     },
+}
+
+/// Where a resolved script goes.
+#[derive(Clone, Copy)]
+enum ScriptSite {
+    Guard(usize, GuardKind),
+    /// `Check` and `ScriptCondition`.
+    Condition,
+    Script,
 }
 
 struct Builder<'a> {
@@ -244,6 +263,8 @@ struct Builder<'a> {
     slot_types: Vec<Option<(ValueType, String)>>,
     stack: Vec<String>,
     deferred: Vec<Deferred>,
+    /// The script enums: the registry's and the library's.
+    enums: BTreeMap<String, i64>,
     /// Set once [`MAX_NODES`] is reached (reported once).
     too_many_nodes: bool,
     /// Errors and warnings past [`MAX_ERRORS`]: how many, and the first of them.
@@ -267,6 +288,7 @@ impl Builder<'_> {
             path: path.to_string(),
             message,
             help,
+            text_span: None,
         });
     }
 
@@ -279,6 +301,7 @@ impl Builder<'_> {
             path: path.to_string(),
             message,
             help: Some(help),
+            text_span: None,
         });
     }
 
@@ -330,6 +353,7 @@ impl Builder<'_> {
                         if n == 1 { "" } else { "s" }
                     ),
                     help: Some(format!("fix these and load again; the first left out was: {}", first.message)),
+                    text_span: None,
                 });
             }
         }
@@ -344,6 +368,7 @@ impl Builder<'_> {
             path: info.path.clone(),
             message,
             help,
+            text_span: None,
         };
         self.push_error(e);
     }
@@ -375,6 +400,51 @@ impl Builder<'_> {
             return id;
         }
         self.new_slot(scope, key, ValueType::Any)
+    }
+
+    /// The slot of a key this scope already uses (or, with autoremap, its parent does).
+    fn known(&mut self, scope: usize, key: &str) -> Option<SlotId> {
+        if let Some(&id) = self.scopes[scope].map.get(key) {
+            return Some(id);
+        }
+        let s = &self.scopes[scope];
+        if s.autoremap
+            && let Some(p) = s.parent
+            && let Some(id) = self.known(p, key)
+        {
+            self.scopes[scope].map.insert(key.to_string(), id);
+            return Some(id);
+        }
+        None
+    }
+
+    /// The keys a scope can see by name, for "did you mean".
+    fn visible_keys(&self, scope: usize) -> Vec<String> {
+        let mut out: Vec<String> = self.scopes[scope].map.keys().cloned().collect();
+        if self.scopes[scope].autoremap
+            && let Some(p) = self.scopes[scope].parent
+        {
+            out.extend(self.visible_keys(p));
+        }
+        out
+    }
+
+    /// The library's `enums:` join the registry's; one name with two values is an error.
+    fn merge_enums(&mut self) {
+        for (name, v) in &self.lib.enums {
+            match self.enums.insert(name.clone(), *v) {
+                Some(old) if old != *v => self.push_error(BuildError {
+                    source: SourceRef::default(),
+                    field: None,
+                    at_key: false,
+                    path: String::new(),
+                    message: format!("enum `{name}` is {old} and {v}"),
+                    help: Some("give each enum name one value".into()),
+                    text_span: None,
+                }),
+                _ => {}
+            }
+        }
     }
 
     /// Fixes a slot's type, or reports who fixed it differently.
@@ -545,7 +615,9 @@ impl Builder<'_> {
                     Builtin::AlwaysSuccess
                     | Builtin::AlwaysFailure
                     | Builtin::SetBlackboard
-                    | Builtin::Check => false,
+                    | Builtin::Check
+                    | Builtin::Script
+                    | Builtin::ScriptCondition => false,
                     Builtin::Sleep
                     | Builtin::Repeat
                     | Builtin::RetryUntilSuccessful
@@ -665,6 +737,7 @@ impl Builder<'_> {
                  guard it with `success_if`/`skip_if`, or use Sequence"
                     .into(),
             ),
+            text_span: None,
         });
     }
 
@@ -743,6 +816,7 @@ mod tests {
                 source: SourceRef::default(),
             }],
             main: "Main".into(),
+            enums: Vec::new(),
         }
     }
 

@@ -117,28 +117,36 @@ impl Builder<'_> {
                     );
                 }
             }
-            Builtin::Check => match binding(self, 0) {
-                Some(PortBinding::Literal(Value::String(text))) => {
-                    if let Some(cond) = self.condition(def, &path, "expr", &text, scope) {
-                        self.deferred.push(Deferred::Condition {
-                            node: id,
-                            field: "expr".into(),
-                            cond: cond.clone(),
-                        });
-                        state = NodeState::Check { cond };
+            Builtin::Check | Builtin::ScriptCondition | Builtin::Script => {
+                let (field, mode, site) = match b {
+                    Builtin::Check => ("expr", Mode::Condition, ScriptSite::Condition),
+                    Builtin::ScriptCondition => ("code", Mode::Condition, ScriptSite::Condition),
+                    _ => ("code", Mode::Script, ScriptSite::Script),
+                };
+                match binding(self, 0) {
+                    Some(PortBinding::Literal(Value::String(text))) => {
+                        if let Some(prog) = self.program(def, &path, field, &text, scope, mode) {
+                            self.deferred.push(Deferred::Script {
+                                node: id,
+                                field: field.into(),
+                                scope,
+                                prog,
+                                site,
+                            });
+                        }
                     }
+                    Some(PortBinding::Entry(_)) => {
+                        self.err(
+                            def,
+                            &path,
+                            Some(field),
+                            "the script must be written in the file, not read from a key".into(),
+                            None,
+                        );
+                    }
+                    _ => {}
                 }
-                Some(PortBinding::Entry(_)) => {
-                    self.err(
-                        def,
-                        &path,
-                        Some("expr"),
-                        "the condition must be written in the file, not read from a key".into(),
-                        None,
-                    );
-                }
-                _ => {}
-            },
+            }
             Builtin::Switch => {
                 let raw = self.literal_port(def, "cases").cloned();
                 match raw {

@@ -9,7 +9,7 @@ mod decorators;
 use crate::blackboard::Blackboard;
 use crate::def::SourceRef;
 use crate::event::{Event, EventKind, EventMask, EventSink, Level};
-use crate::expr::Condition;
+use crate::expr::{Condition, Script};
 use crate::leaf::{Leaf, LeafContext};
 use crate::ports::{PortBinding, PortSpec};
 use crate::registry::{Builtin, NodeCategory};
@@ -124,8 +124,12 @@ pub(crate) enum NodeState {
         started: Option<Duration>,
     },
     SetBlackboard,
+    /// `Check` and `ScriptCondition`.
     Check {
         cond: Condition,
+    },
+    Script {
+        script: Script,
     },
     Scripted {
         statuses: Arc<[Status]>,
@@ -175,13 +179,11 @@ impl NodeState {
             B::AlwaysFailure => NodeState::AlwaysFailure,
             B::Sleep => NodeState::Sleep { started: None },
             B::SetBlackboard => NodeState::SetBlackboard,
-            B::Check => NodeState::Check {
-                cond: Condition {
-                    negate: false,
-                    lhs: crate::expr::Operand::Const(Value::Bool(true)),
-                    rhs: None,
-                    text: "true".into(),
-                },
+            B::Check | B::ScriptCondition => NodeState::Check {
+                cond: Condition::always_true(),
+            },
+            B::Script => NodeState::Script {
+                script: Script::empty(),
             },
             B::Scripted => NodeState::Scripted {
                 statuses: Arc::from(vec![Status::Success]),
@@ -622,6 +624,10 @@ impl Exec<'_> {
             NodeState::Check { cond } => match cond.evaluate(self.bb) {
                 Ok(true) => Status::Success,
                 Ok(false) => Status::Failure,
+                Err(e) => self.fail(id, &e),
+            },
+            NodeState::Script { script } => match script.run(self.bb) {
+                Ok(()) => Status::Success,
                 Err(e) => self.fail(id, &e),
             },
             NodeState::Scripted { statuses, next } => {

@@ -9,9 +9,7 @@ pub fn comparable(lib: &TreeLibrary) -> TreeLibrary {
     fn node(n: &mut NodeDef) {
         n.source = SourceRef::default();
         for (_, text) in &mut n.guards {
-            if let Ok(c) = bt_core::expr::parse(text) {
-                *text = format!("{c:?}");
-            }
+            *text = bt_core::expr::quote_legacy_bare_words(text);
         }
         n.children.iter_mut().for_each(node);
     }
