@@ -20,6 +20,11 @@ pub struct TreeFile {
     #[serde(default)]
     #[schemars(with = "BTreeMap<String, TreeEntry>")]
     pub trees: Entries<TreeEntry>,
+    /// Script enums: names that stand for ints in scripts, guards and `Check` (BT.CPP's
+    /// `registerScriptingEnum`), for every tree of the build.
+    #[serde(default)]
+    #[schemars(with = "BTreeMap<String, i64>")]
+    pub enums: Entries<i64>,
 }
 
 /// A named tree.

@@ -142,8 +142,38 @@ impl SourceMap {
             .help(e.help.clone())
             .node(&e.path);
         d.severity = severity;
+        if let Some(span) = &e.text_span {
+            point_inside_value(&mut d, span.clone());
+        }
         d
     }
+}
+
+/// Moves the caret from the start of a one-line string value to the part of its text (a
+/// script) a diagnostic is about. Block scalars and values with escapes before the part keep
+/// the value's position (the message quotes the part either way).
+fn point_inside_value(d: &mut Diagnostic, span: std::ops::Range<usize>) {
+    let Some(line) = &d.source_line else {
+        return;
+    };
+    let Some((start, _)) = line.char_indices().nth(d.col.saturating_sub(1)) else {
+        return;
+    };
+    let rest = &line[start..];
+    let (quote, body) = match rest.chars().next() {
+        Some(q @ ('"' | '\'')) => (Some(q), &rest[1..]),
+        Some('|' | '>') => return,
+        _ => (None, rest),
+    };
+    let Some(before) = body.get(..span.start) else {
+        return;
+    };
+    if before.contains('\\') || quote.is_some_and(|q| before.contains(q)) {
+        return;
+    }
+    let inside = body.get(span.clone()).map_or(0, |s| s.chars().count());
+    d.col += before.chars().count() + usize::from(quote.is_some());
+    d.len = inside;
 }
 
 /// A loaded, built tree with everything needed to report on it.
@@ -459,6 +489,31 @@ impl<'r> Loader<'r> {
                 root,
                 source: tsrc,
             });
+        }
+
+        for (name, v) in &parsed.enums.0 {
+            let epath = vec![Seg::Key("enums".into()), Seg::Key(name.clone())];
+            let esrc = self.sources_ref(file, epath);
+            let problem = if !bt_core::registry::is_enum_name(name) {
+                Some((
+                    format!("`{name}` cannot be an enum name"),
+                    "use letters, digits and `_`, starting with a letter".to_string(),
+                ))
+            } else {
+                match self.library.enums.iter().find(|(n, _)| n == name) {
+                    Some((_, old)) if old != v => Some((
+                        format!("enum `{name}` is declared as {old} and as {v}"),
+                        "give each enum name one value".to_string(),
+                    )),
+                    _ => None,
+                }
+            };
+            match problem {
+                Some((m, h)) => self
+                    .diags
+                    .push(self.sources.diagnostic(esrc, None, m).help(Some(h))),
+                None => self.library.enums.push((name.clone(), *v)),
+            }
         }
 
         for (i, inc) in parsed.include.iter().enumerate() {

@@ -30,6 +30,13 @@ pub fn library_to_yaml(lib: &TreeLibrary, registry: &Registry, header: &str) -> 
         trees.insert(t.name.clone().into(), Y::Mapping(entry));
     }
     file.insert("trees".into(), Y::Mapping(trees));
+    if !lib.enums.is_empty() {
+        let mut enums = Mapping::new();
+        for (name, v) in &lib.enums {
+            enums.insert(name.clone().into(), (*v).into());
+        }
+        file.insert("enums".into(), Y::Mapping(enums));
+    }
     let body = serde_yaml_ng::to_string(&Y::Mapping(file))
         .unwrap_or_else(|e| format!("# could not write the trees: {e}\n"));
     let mut out = String::new();
