@@ -105,6 +105,8 @@ pub struct Program {
     pub(crate) stmts: Vec<Stmt>,
     pub(crate) text: Arc<str>,
     pub mode: Mode,
+    /// The spans of the legacy bare words (found before the keys are bound).
+    pub(crate) legacy: Vec<Span>,
 }
 
 /// Parses a condition or a script. Syntax errors only; names and types come later.
@@ -129,6 +131,7 @@ pub fn parse(text: &str, mode: Mode) -> Result<Program, ScriptError> {
         stmts,
         text: text.into(),
         mode,
+        legacy: Vec::new(),
     })
 }
 
@@ -225,7 +228,7 @@ impl fmt::Display for Script {
 }
 
 /// The bare words of `text` that this engine reads as strings for compatibility with its older
-/// conditions (`{mode} == insert`): a bare name compared with a `{key}` or a quoted string. The
+/// conditions (`{mode} == insert`): a bare name compared with a `{key}`. The
 /// build reads them as strings only when no key or enum has that name. Syntactic: no tree
 /// needed, so the XML front end can quote them (BT.CPP would read them as keys).
 pub fn legacy_bare_words(text: &str) -> Vec<(String, Span)> {

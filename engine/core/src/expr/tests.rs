@@ -333,10 +333,9 @@ fn a_bare_word_compared_with_a_key_stays_a_string_unless_it_is_a_key() {
         ("other", ValueType::STRING, None),
     ]);
     assert_eq!(eval_in(&mut env, "{mode} == insert"), Ok(Value::Bool(true)));
-    assert_eq!(
-        eval_in(&mut env, "'insert' == insert"),
-        Ok(Value::Bool(true))
-    );
+    // Compared with a quoted string, a bare name is BT.CPP's: the entry.
+    assert_eq!(eval_in(&mut env, "mode == 'insert'"), Ok(Value::Bool(true)));
+    assert!(eval_in(&mut env, "'insert' == insert").is_err());
     assert_eq!(eval_in(&mut env, "{mode} != fast"), Ok(Value::Bool(true)));
     let e = load_error_help(&mut env, "{mode} == other", Mode::Condition);
     assert!(e.contains("`other` is ambiguous"), "{e}");

@@ -73,7 +73,9 @@ fn visit_mut(e: &mut Expr, f: &mut impl FnMut(&mut Expr)) {
     }
 }
 
-/// `{mode} == insert`: a bare name compared (one comparison) with a key or a quoted string.
+/// `{mode} == insert`: a bare name compared (one comparison) with a `{key}`, the one form in
+/// which this engine's older conditions read a bare word as a string. Syntactic: call it on
+/// the parsed tree, before [`Program::bind_keys`] turns `{key}`s into slots.
 pub(crate) fn legacy_bare(e: &Expr) -> Option<(&str, Span)> {
     let ExprKind::Compare(a, rest) = &e.kind else {
         return None;
@@ -81,17 +83,10 @@ pub(crate) fn legacy_bare(e: &Expr) -> Option<(&str, Span)> {
     let [(_, b)] = rest.as_slice() else {
         return None;
     };
-    let keyish = |e: &Expr| {
-        matches!(
-            e.kind,
-            ExprKind::Name(Name::Braced(_) | Name::Root(_))
-                | ExprKind::Slot(_)
-                | ExprKind::Lit(Value::String(_))
-        )
-    };
+    let braced = |e: &Expr| matches!(e.kind, ExprKind::Name(Name::Braced(_)));
     match (super::is_bare(a), super::is_bare(b)) {
-        (Some(w), None) if keyish(b) => Some((w, a.span)),
-        (None, Some(w)) if keyish(a) => Some((w, b.span)),
+        (Some(w), None) if braced(b) => Some((w, a.span)),
+        (None, Some(w)) if braced(a) => Some((w, b.span)),
         _ => None,
     }
 }
@@ -105,6 +100,13 @@ fn exprs_mut(stmts: &mut [Stmt]) -> impl Iterator<Item = &mut Expr> {
 impl Program {
     /// Binds what names a key whatever the tree holds: `{key}`, `@key` and `:=` targets.
     pub fn bind_keys(&mut self, r: &mut dyn Resolve) {
+        for e in exprs_mut(&mut self.stmts) {
+            visit(e, &mut |e| {
+                if let Some((_, span)) = legacy_bare(e) {
+                    self.legacy.push(span);
+                }
+            });
+        }
         for s in self.stmts.iter_mut() {
             if let Stmt::Assign { target, op, .. } = s {
                 target.slot = match (&target.name, op) {
@@ -129,6 +131,7 @@ impl Program {
     /// [`Program::into_script`].
     pub fn resolve(&mut self, r: &mut dyn Resolve) -> Result<(), Vec<ScriptError>> {
         let text = self.text.clone();
+        let legacy = std::mem::take(&mut self.legacy);
         let mut errors = Vec::new();
         for s in self.stmts.iter_mut() {
             if let Stmt::Assign { target, op, .. } = s
@@ -153,26 +156,23 @@ impl Program {
         for e in exprs_mut(&mut self.stmts) {
             // The legacy strings first: their meaning depends on the position.
             visit_mut(e, &mut |e| {
-                let Some((w, span)) = legacy_bare(e).map(|(w, s)| (w.to_string(), s)) else {
+                let ExprKind::Name(Name::Bare(w)) = &e.kind else {
                     return;
                 };
-                let ExprKind::Compare(a, rest) = &mut e.kind else {
+                if !legacy.contains(&e.span) {
                     return;
-                };
-                let side = if a.span == span {
-                    &mut **a
-                } else {
-                    &mut rest[0].1
-                };
+                }
+                let (w, span) = (w.clone(), e.span);
                 if let Some(v) = r.enum_value(&w) {
-                    side.kind = ExprKind::Lit(Value::Int(v));
+                    e.kind = ExprKind::Lit(Value::Int(v));
                 } else if r.known(&w).is_some() {
                     errors.push(
                         ScriptError::new(format!("`{w}` is ambiguous: a key of this tree, or the string '{w}'"), span)
-                            .help(format!("write `{{{w}}}` for the entry or `'{w}'` for the string (older conditions here read a bare word as a string; BT.CPP reads it as the entry)")),
+                            .help(format!("write `{{{w}}}` for the entry or `'{w}'` for the string (older conditions here read a bare word compared with a `{{key}}` as a string; BT.CPP reads it as the entry)")),
                     );
+                    e.kind = ExprKind::Lit(Value::string(&w));
                 } else {
-                    side.kind = ExprKind::Lit(Value::string(&w));
+                    e.kind = ExprKind::Lit(Value::string(&w));
                 }
             });
             visit_mut(e, &mut |e| {
