@@ -82,6 +82,29 @@ fn reactive_sequence_with_a_running_leaf_does_not_allocate() {
     assert_eq!(allocs_per_tick(&mut tree, 200, Status::Running), 0.0);
 }
 
+/// Scripts and script guards over numbers, bools, vec3s and poses evaluate without allocating
+/// (strings are shared; only `..` and string `+` would allocate).
+#[test]
+fn scripts_over_numbers_and_poses_do_not_allocate() {
+    let text = r#"
+trees:
+  Main:
+    ports:
+      err: {type: float, default: 0.002}
+      n: {type: int, default: 0}
+    root:
+      Sequence:
+        children:
+          - Script: {code: "n += 1; window := 2 * err + 0.003; start := pose(-(err + 0.0015), 0, 0, 0, 0, 0); off := vec3(1, 2, 3) * window"}
+          - ScriptCondition: {code: "window > 0.005 && start.x < 0 && off.z > 0 && (n & 1) >= 0"}
+          - AlwaysSuccess: {skip_if: "n < 0 || window == 0.0", while: "n > 0 ? true : false"}
+"#;
+    let mut tree = bt_yaml::load_str(text, "t.yaml", &bt_core::Registry::with_builtins())
+        .unwrap_or_else(|d| panic!("{}", bt_yaml::render(&d)))
+        .tree;
+    assert_eq!(allocs_per_tick(&mut tree, 200, Status::Success), 0.0);
+}
+
 #[test]
 fn halting_and_restarting_does_not_allocate() {
     let mut tree = build(wide_reactive(100));
