@@ -4,6 +4,7 @@
 //! saying what would be valid. The build collects as many errors as it can in one pass.
 
 mod bind;
+mod scripts;
 mod state;
 mod subtree;
 
@@ -400,51 +401,6 @@ impl Builder<'_> {
             return id;
         }
         self.new_slot(scope, key, ValueType::Any)
-    }
-
-    /// The slot of a key this scope already uses (or, with autoremap, its parent does).
-    fn known(&mut self, scope: usize, key: &str) -> Option<SlotId> {
-        if let Some(&id) = self.scopes[scope].map.get(key) {
-            return Some(id);
-        }
-        let s = &self.scopes[scope];
-        if s.autoremap
-            && let Some(p) = s.parent
-            && let Some(id) = self.known(p, key)
-        {
-            self.scopes[scope].map.insert(key.to_string(), id);
-            return Some(id);
-        }
-        None
-    }
-
-    /// The keys a scope can see by name, for "did you mean".
-    fn visible_keys(&self, scope: usize) -> Vec<String> {
-        let mut out: Vec<String> = self.scopes[scope].map.keys().cloned().collect();
-        if self.scopes[scope].autoremap
-            && let Some(p) = self.scopes[scope].parent
-        {
-            out.extend(self.visible_keys(p));
-        }
-        out
-    }
-
-    /// The library's `enums:` join the registry's; one name with two values is an error.
-    fn merge_enums(&mut self) {
-        for (name, v) in &self.lib.enums {
-            match self.enums.insert(name.clone(), *v) {
-                Some(old) if old != *v => self.push_error(BuildError {
-                    source: SourceRef::default(),
-                    field: None,
-                    at_key: false,
-                    path: String::new(),
-                    message: format!("enum `{name}` is {old} and {v}"),
-                    help: Some("give each enum name one value".into()),
-                    text_span: None,
-                }),
-                _ => {}
-            }
-        }
     }
 
     /// Fixes a slot's type, or reports who fixed it differently.
