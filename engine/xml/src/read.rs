@@ -596,6 +596,13 @@ impl<'r> Reader<'r> {
                         );
                     } else {
                         field(name);
+                        // A script means here what it means in BT.CPP, as a guard does.
+                        if is_script_port(&def.kind, name)
+                            && let Err((message, help)) = check_guard(value)
+                        {
+                            self.error(file, vrange, format!("`{name}`: {message}"), Some(help));
+                            continue;
+                        }
                         def.ports.push((name.to_string(), Literal::Str(value.into())));
                     }
                 }
@@ -965,6 +972,14 @@ fn yaml_field_in_xml(name: &str) -> Option<String> {
             format!("`{}`", btcpp::guard_attribute(g))
         }
     })
+}
+
+/// Whether a node's attribute holds a script (guards are attributes of every node).
+pub(crate) fn is_script_port(kind: &str, port: &str) -> bool {
+    matches!(
+        (kind, port),
+        ("Check", "expr") | ("Script" | "ScriptCondition", "code")
+    )
 }
 
 /// A guard as BT.CPP writes it must mean the same here. Syntax and names are checked by the

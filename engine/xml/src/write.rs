@@ -149,6 +149,11 @@ impl Writer<'_> {
                         .unwrap_or_default()
                         .to_string()
                 }
+                (kind, port, bt_core::Literal::Str(s))
+                    if crate::read::is_script_port(kind, port) =>
+                {
+                    quote_bare_words(s)
+                }
                 _ => typing::text_from_literal(value, ty),
             };
             let _ = write!(self.out, " {attribute}=\"{}\"", escape(&text, true)?);

@@ -202,6 +202,34 @@ fn a_guard_with_a_bare_word_is_written_quoted_and_reads_back_as_the_same_conditi
     assert_eq!(comparable(&back), comparable(&lib));
 }
 
+/// The same for the scripts of Check, ScriptCondition and Script, and both script nodes
+/// read back as themselves.
+#[test]
+fn scripts_with_a_bare_word_are_written_quoted_and_read_back_the_same() {
+    let registry = Registry::with_builtins();
+    let yaml = "trees:\n  Main:\n    root:\n      Sequence:\n        children:\n          - Script: {code: \"n := 1; label := {mode} == insert ? 'a' : 'b'\"}\n          - ScriptCondition: {code: \"{mode} != fast && n > 0\"}\n          - Check: {expr: \"{mode} == insert\"}\n";
+    let lib = bt_yaml::load_str(yaml, "t.yaml", &registry)
+        .unwrap_or_else(|d| panic!("{}", bt_yaml::render(&d)))
+        .library;
+    let xml = bt_xml::library_to_xml(&lib, &registry, "").expect("writes");
+    assert!(
+        xml.contains("<Script code=\"n := 1; label := {mode} == 'insert' ? 'a' : 'b'\"/>"),
+        "{xml}"
+    );
+    assert!(
+        xml.contains("<ScriptCondition code=\"{mode} != 'fast' &amp;&amp; n &gt; 0\"/>"),
+        "{xml}"
+    );
+    assert!(
+        xml.contains("<Check expr=\"{mode} == 'insert'\"/>"),
+        "{xml}"
+    );
+    let back = bt_xml::load_str(&xml, "t.xml", &registry)
+        .unwrap_or_else(|d| panic!("{}\n{xml}", bt_yaml::render(&d)))
+        .library;
+    assert_eq!(comparable(&back), comparable(&lib));
+}
+
 /// BT.CPP's Switch2..Switch6 read as our Switch (cases `case_1`..`case_N` become the list), a
 /// missing case is a located error, and our Switch of 2..6 cases is written back as SwitchN.
 #[test]

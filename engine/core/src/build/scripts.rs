@@ -162,6 +162,9 @@ impl expr::Resolve for ScopeResolve<'_, '_> {
     fn root_key(&mut self, key: &str) -> SlotId {
         self.b.lookup(0, key)
     }
+    fn known_root(&mut self, key: &str) -> Option<SlotId> {
+        self.b.known(0, key)
+    }
     fn candidates(&self) -> Vec<String> {
         let mut c = self.b.visible_keys(self.scope);
         c.extend(self.b.enums.keys().cloned());

@@ -50,6 +50,9 @@ impl Resolve for Env {
     fn root_key(&mut self, key: &str) -> SlotId {
         self.key(key)
     }
+    fn known_root(&mut self, key: &str) -> Option<SlotId> {
+        self.known(key)
+    }
     fn candidates(&self) -> Vec<String> {
         self.keys.keys().chain(self.enums.keys()).cloned().collect()
     }
@@ -228,6 +231,11 @@ fn assigning_to_a_missing_key_with_eq_is_a_load_error() {
     assert!(e.contains("nothing in the tree uses `cuont`"), "{e}");
     let e = load_error(&mut env, "total += 1", Mode::Script);
     assert!(e.contains("`+=` assigns to an existing entry"), "{e}");
+    // Whatever the notation.
+    let e = load_error(&mut env, "{total} = 1", Mode::Script);
+    assert!(e.contains("nothing in the tree uses `total`"), "{e}");
+    let e = load_error(&mut env, "@total = 1", Mode::Script);
+    assert!(e.contains("nothing in the tree uses `total`"), "{e}");
     // `:=` creates it.
     run(&mut env, "cuont := 1").unwrap();
 }

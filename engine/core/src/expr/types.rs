@@ -18,8 +18,10 @@ pub trait Resolve {
     fn known(&mut self, key: &str) -> Option<SlotId>;
     /// The slot of a key, created on first use (`{key}`, `:=` targets).
     fn key(&mut self, key: &str) -> SlotId;
-    /// The slot of a root-scope key (`@key`).
+    /// The slot of a root-scope key (`@key`), created on first use.
     fn root_key(&mut self, key: &str) -> SlotId;
+    /// The slot of a root-scope key the tree already uses.
+    fn known_root(&mut self, key: &str) -> Option<SlotId>;
     /// Keys and enums worth suggesting for a misspelt name.
     fn candidates(&self) -> Vec<String>;
     fn slot_type(&self, slot: SlotId) -> ValueType;
@@ -110,10 +112,11 @@ impl Program {
         for s in self.stmts.iter_mut() {
             if let Stmt::Assign { target, op, .. } = s {
                 target.slot = match (&target.name, op) {
-                    (Name::Braced(k), _) => Some(r.key(k)),
-                    (Name::Root(k), _) => Some(r.root_key(k)),
-                    (Name::Bare(k), AssignOp::Create) => Some(r.key(k)),
-                    (Name::Bare(_), _) => None, // must exist: resolved with the bare names
+                    (Name::Braced(k) | Name::Bare(k), AssignOp::Create) => Some(r.key(k)),
+                    (Name::Root(k), AssignOp::Create) => Some(r.root_key(k)),
+                    // `=` and the compound forms need an existing entry: resolved with the
+                    // bare names, once every key of the tree is known.
+                    _ => None,
                 };
             }
         }
@@ -136,9 +139,12 @@ impl Program {
         for s in self.stmts.iter_mut() {
             if let Stmt::Assign { target, op, .. } = s
                 && target.slot.is_none()
-                && let Name::Bare(k) = &target.name
             {
-                match r.known(k) {
+                let (found, k) = match &target.name {
+                    Name::Bare(k) | Name::Braced(k) => (r.known(k), k),
+                    Name::Root(k) => (r.known_root(k), k),
+                };
+                match found {
                     Some(slot) => target.slot = Some(slot),
                     None => errors.push(
                         ScriptError::new(

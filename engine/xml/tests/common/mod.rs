@@ -11,6 +11,15 @@ pub fn comparable(lib: &TreeLibrary) -> TreeLibrary {
         for (_, text) in &mut n.guards {
             *text = bt_core::expr::quote_legacy_bare_words(text);
         }
+        for (port, value) in &mut n.ports {
+            let script = matches!(
+                (n.kind.as_str(), port.as_str()),
+                ("Check", "expr") | ("Script" | "ScriptCondition", "code")
+            );
+            if script && let bt_core::Literal::Str(text) = value {
+                *text = bt_core::expr::quote_legacy_bare_words(text);
+            }
+        }
         n.children.iter_mut().for_each(node);
     }
     let mut lib = lib.clone();
