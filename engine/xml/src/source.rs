@@ -101,12 +101,36 @@ impl XmlSources {
     }
 
     pub(crate) fn build_diagnostic(&self, e: &BuildError, severity: Severity) -> Diagnostic {
-        let mut d = self
-            .located(e.source, e.field.as_deref(), e.at_key, e.message.clone())
-            .help(e.help.clone())
-            .node(&e.path);
+        let inside = e
+            .text_span
+            .as_ref()
+            .and_then(|span| self.inside_value(e, span));
+        let d = match inside {
+            Some((file, range)) => self.at_range(file, range, e.message.clone()),
+            None => self.located(e.source, e.field.as_deref(), e.at_key, e.message.clone()),
+        };
+        let mut d = d.help(e.help.clone()).node(&e.path);
         d.severity = severity;
         d
+    }
+}
+
+impl XmlSources {
+    /// The bytes of an attribute value that a script error's span covers, when the value's
+    /// text before it has no entity or line break (which would shift the offsets).
+    fn inside_value(&self, e: &BuildError, span: &Range<usize>) -> Option<(usize, Range<usize>)> {
+        let p = self.places.get(e.source.0 as usize)?;
+        let field = p
+            .fields
+            .iter()
+            .find(|f| Some(f.name.as_str()) == e.field.as_deref())?;
+        let raw = self.files[p.file].text.get(field.value.clone())?;
+        let before = raw.get(..span.start)?;
+        if before.contains(['&', '\n', '\r', '\t']) || span.end > raw.len() {
+            return None;
+        }
+        let start = field.value.start + span.start;
+        Some((p.file, start..field.value.start + span.end))
     }
 }
 

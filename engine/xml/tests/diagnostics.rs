@@ -139,6 +139,13 @@ fn guards_map_to_ours_and_an_unknown_bare_name_is_refused_with_the_rewrite() {
         "{text}"
     );
     assert!(text.contains("write `{door_open} == true`"), "{text}");
+    // The caret goes to the name inside the value (unless an entity comes before it).
+    let (d, text) = one(&tree("    <AlwaysSuccess _skipIf=\"true || door_open\"/>"));
+    assert_eq!((d.line, d.col, d.len), (3, 37, 9), "{text}");
+    let (d, text) = one(&tree(
+        "    <AlwaysSuccess _skipIf=\"true &amp;&amp; door_open\"/>",
+    ));
+    assert_eq!((d.line, d.col), (3, 29), "{text}");
     // BT.CPP's form: a bare name is the entry a Script creates.
     let xml = tree(
         "    <Sequence>\n      <Script code=\"door_open := false\"/>\n      <AlwaysFailure _skipIf=\"door_open == false\"/>\n    </Sequence>",
