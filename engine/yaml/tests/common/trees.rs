@@ -105,6 +105,8 @@ const EXPRS: (&[&str], &[&str]) = (
         "\"{x} < 1.5\"",
         "\"{mode} == fast\"",
         "\"{a} != {b}\"",
+        "\"{a} > 1 && !{done}\"",
+        "\"{a} * 2 >= 3 ? true : {done}\"",
     ],
     &[
         "\"{a} ~ \"",
@@ -117,6 +119,24 @@ const EXPRS: (&[&str], &[&str]) = (
         "\"{a} >=\"",
         "3",
         "\"{a} >= {a} >= 1\"",
+    ],
+);
+const CODES: (&[&str], &[&str]) = (
+    &[
+        "\"n := 1\"",
+        "\"{a} := {a} + 1\"",
+        "\"v := vec3(1, 2, 3).y * 2; p := pose(0, 0, v, 0, 0, 0)\"",
+        "\"{s} := 'a' .. 1; {done} := !{done}\"",
+        "\"x := 1 / {a}\"",
+    ],
+    &[
+        "\"n = \"",
+        "\"1 +\"",
+        "\"{a} := (((1)\"",
+        "\"q = 1\"",
+        "\"{done} := {done} + 1\"",
+        "\"x := 1 && 2 || 3\"",
+        "5",
     ],
 );
 const ANY_VALUES: (&[&str], &[&str]) = (
@@ -315,6 +335,16 @@ const KINDS: &[Kind] = &[
         name: "Check",
         children: (0, 0),
         ports: &[("expr", EXPRS)],
+    },
+    Kind {
+        name: "Script",
+        children: (0, 0),
+        ports: &[("code", CODES)],
+    },
+    Kind {
+        name: "ScriptCondition",
+        children: (0, 0),
+        ports: &[("code", EXPRS)],
     },
     Kind {
         name: "Scripted",
