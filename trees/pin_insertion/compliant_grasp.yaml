@@ -9,14 +9,18 @@
 # tracker: the open fingers go down until they touch the table, and the gripper closes while the
 # force controller holds that contact (it backs the arm off as the tips advance).
 #
-# The pin is grasped off-centre, 1 mm past its far end face (the pad covers its last ~10 mm),
-# so that ~19 mm of it protrude beyond the pads once it is turned to point down: enough to go
-# 13 mm into the 15 mm hole with the fingers clear of the stick.
+# The pin is grasped off-centre, the 22 mm pads centred 1 mm inside its far end face: they
+# cover its last ~12 mm, so ~18 mm protrude once it is turned to point down. Where along the pin
+# the pads close is known only to the perception error: the grasp holds from ~4 mm of cover,
+# and with more than ~20 mm too little protrudes to go 7.5 mm into the hole before the fingers
+# meet the stick. 12 mm is the middle of that window, so it works for any error up to ±8 mm
+# (a wider error needs the pin's end measured first); Insert then stops where the fingers meet
+# the stick when that comes before 12 mm (`seated_depth`).
 trees:
   CompliantGrasp:
     description: Grasp the lying pin with the left arm, holding contact with the table while closing.
     ports:
-      pregrasp: {type: pose, default: [0.031, 0.0, 0.006, 3.14159265358979, 0.0, 1.5707963267949], doc: "tool pose at the pregrasp, base-frame axes at the pin's tracked origin (its near end face)"}
+      pregrasp: {type: pose, default: [0.029, 0.0, 0.006, 3.14159265358979, 0.0, 1.5707963267949], doc: "tool pose at the pregrasp, base-frame axes at the pin's tracked origin (its near end face)"}
     root:
       Sequence:
         name: grasp
@@ -33,7 +37,7 @@ trees:
               width: 0.03
               speed: 0.15
               distance: 0.0
-          # Tool point 1 mm past the pin's far end (pin frame origin = near end face, +x world),
+          # Tool point 1 mm inside the pin's far end (pin frame origin = near end face, +x world),
           # 10 mm above the pin's tracked axis: the tips (level with the tool point at a 30 mm
           # opening) are 7-13 mm above the table.
           - Approach:

@@ -23,12 +23,19 @@
 #      tilted against the hole), then insert it 12 mm at 5 N with zero lateral force (or until
 #      it stops past 8 mm: bottomed out, or the fingers on the stick). A
 #      missed hole or a jam is retried from the axis (3 tries).
+# The figures above are for the paper's ±3 mm. The windows come from `perception_error` (e,
+# the cell's declared error), in the Script at the top of ExploreAndInsert: the first contact
+# e + 3 mm before the perceived hole (so the edge slides never pass over it) and at most
+# 20 mm - e to the side (so the pin lands on the face), the pin 52 mm + e above the perceived
+# face with 4e + 13 mm of travel to reach it (the face and where along the pin the pads hold
+# are each known to e), and a hole search 2e + 8 mm long.
 # `strategy: direct` replaces 1-5 by the baseline: go over the *perceived* hole and push.
 trees:
   CompliantInsertion:
     description: Insert the pin into the stick's middle hole with the left arm, then release and go home.
     ports:
       strategy: {type: string, default: explore, doc: "explore (the paper's edge + hole search) or direct (baseline: push at the perceived hole)"}
+      perception_error: {type: float, default: 0.003, doc: "m per axis, the tracker's declared error: sizes the search windows"}
     root:
       Sequence:
         name: insert_pin
@@ -47,7 +54,7 @@ trees:
                     variable: "{strategy}"
                     cases: [explore, direct]
                     children:
-                      - SubTree: {name: explore, tree: ExploreAndInsert}
+                      - SubTree: {name: explore, tree: ExploreAndInsert, perception_error: "{perception_error}"}
                       - SubTree: {name: direct, tree: DirectInsert}
                       - AlwaysFailure: {name: unknown_strategy, description: "strategy must be explore or direct"}
           # Open to 30 mm (11 mm clear of the pin each side), then straight up along the pin
@@ -72,14 +79,20 @@ trees:
 
   ExploreAndInsert:
     description: Find the stick's two edges, compute the middle axis, scratch along it to the hole and insert.
+    ports:
+      perception_error: {type: float, default: 0.003, doc: "m per axis, the tracker's declared error"}
     root:
       Sequence:
         name: explore
         children:
-          # Turn the pin to point down on the way (90 degrees about tool x) and stop 8-20 mm above
-          # the top face (the pin tip is 31 +- 3 mm below the tool point, the top +-3 mm). The pin's axis is
-          # 4.1 mm in +y from the tool point (it was pinched lying on the table), so the pin
-          # lands 15 mm (12-18 mm true) to the +y side of the middle.
+          # The windows, from the declared error (the header says why each).
+          - Script:
+              name: search_windows
+              code: "above_stick := pose(-({perception_error} + 0.003), 0.011 - ({perception_error} > 0.005 ? {perception_error} - 0.005 : 0.0), 0.052 + {perception_error}, 1.5707963267949, 0.0, 0.0); contact_travel := 4 * {perception_error} + 0.013; search_length := 2 * {perception_error} + 0.008"
+          # Turn the pin to point down on the way (90 degrees about tool x) and stop 10-22 mm
+          # above the top face at +-3 mm (the pin tip is 29 +- 3 mm below the tool point, the top
+          # +-3 mm). The pin's axis is 4.1 mm in +y from the tool point (it was pinched lying on
+          # the table), so the pin lands 15 mm (12-18 mm true) to the +y side of the middle.
           - Approach:
               name: move_above_stick
               taxonomy: 10
@@ -87,7 +100,7 @@ trees:
               arm: left
               object: stick
               object_orientation: false
-              offset: [-0.006, 0.011, 0.055, 1.5707963267949, 0.0, 0.0]
+              offset: "{above_stick}"
               speed: 0.2
           - ContactHold:
               name: contact_stick
@@ -96,7 +109,7 @@ trees:
               arm: left
               force: 3.0
               approach_speed: 0.01
-              max_travel: 0.025
+              max_travel: "{contact_travel}"
               hold_ms: 100
           - SlideExplore:
               name: detect_first_edge
@@ -217,12 +230,12 @@ trees:
                         speed: 0.006
                         event: hole
                         hole_depth: 0.001
-                        max_distance: 0.014
+                        max_distance: "{search_length}"
                         lateral_compliance: true
                         lanes: 5
                         lane_spacing: 0.0005
                     # f = [0, 0, -5 N], zero force across and zero torque about the two axes
-                    # across, turning about the pin's tip (28 mm below the tool point and 4 mm
+                    # across, turning about the pin's tip (26 mm below the tool point and 4 mm
                     # behind it along tool z): a pin held tilted, or a stick held pitched, wedges
                     # at a few mm, and the walls' couple then turns the pin into line. 12 mm more
                     # (13 of the 15 mm).
@@ -239,7 +252,7 @@ trees:
                         stall_ms: 3000
                         seated_depth: 0.008
                         kp_rotation: 3.0
-                        compliance_centre: [0.0, -0.028, -0.004]
+                        compliance_centre: [0.0, -0.026, -0.004]
 
   DirectInsert:
     description: "Baseline: move the pin over the perceived hole and push it in, with no exploration."
