@@ -6,7 +6,8 @@
 //! fingers catch the pin or the stick when they close around it, held objects follow the tool,
 //! the tracker reports each object where it is (plus the error), and the left wrist sensor feels
 //! a spring wherever the probe (the fingertips, or the held pin's lower end face, a disc) is
-//! below the surface under it: the table, the stick's top face, or a hole's bottom. The holes
+//! below the surface under it: the table, the stick's top face, or a hole's bottom; the right
+//! one feels its open fingertips on the table beside the stick. The holes
 //! capture the pin when its axis is within 1 mm of theirs (a chamfer the real stick does not
 //! have: a point-perfect mock arm needs no search tolerance to be tested here; the simulator's
 //! tests check the real 0.5 mm behaviour).
@@ -211,6 +212,25 @@ impl World {
     }
 }
 
+impl World {
+    /// The wrench the right sensor reads: its open fingertips pressed into the table beside the
+    /// stick (they straddle it, so only the table is under them).
+    fn right_wrench(&self, mock: &MockCell) -> Wrench {
+        if matches!(self.stick_holder, Holder::Held(Side::Right, _)) {
+            return Wrench::ZERO;
+        }
+        let tool = tool_world(mock, Side::Right);
+        let w = mock.gripper(Side::Right).current_width();
+        let tips = tool * Point3::new(0.0, 0.0, -tips_behind(w));
+        let depth = -tips.z;
+        if depth <= 0.0 {
+            return Wrench::ZERO;
+        }
+        let f_world = Vector3::new(0.0, 0.0, STIFFNESS * depth);
+        Wrench::new(tool.rotation.inverse() * f_world, Vector3::zeros())
+    }
+}
+
 /// Where a dropped pin comes to rest on the stick's top face.
 fn pin_on(stick: &Pose, pin: &Pose, g: &Geometry) -> Pose {
     let top = stick.translation.vector.z + g.stick_size[2] / 2.0;
@@ -245,6 +265,14 @@ fn scripted_cell(lose_pin: bool) -> (MockCell, Arc<Mutex<World>>) {
         mock.ft(Side::Left)
             .set_script(WrenchScript::Custom(Box::new(move |_| {
                 w.lock().expect("world").left_wrench(&m, &g)
+            })));
+    }
+    {
+        let w = world.clone();
+        let m = mock.clone();
+        mock.ft(Side::Right)
+            .set_script(WrenchScript::Custom(Box::new(move |_| {
+                w.lock().expect("world").right_wrench(&m)
             })));
     }
     mock.advance(Duration::from_millis(1));
