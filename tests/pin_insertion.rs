@@ -363,3 +363,33 @@ fn a_hole_off_the_midline_is_inserted() {
         assert_inserted(&t, false);
     }
 }
+
+/// ±8 mm of perception error on the varied scene: with the declared error the tree's windows
+/// (approach heights, contact travel, where the edges are felt, the search's length) grow and
+/// the task succeeds; with the paper's ±3 mm windows it fails. Seeds 1, 5 and 9 failed with
+/// the ±3 mm windows in three different places (no hole in the search, the pin's approach
+/// hitting the stick, the stick grasped on its top edge).
+#[test]
+fn the_search_windows_follow_the_declared_perception_error() {
+    let mut config = SimConfig::paper_varied();
+    config.tracker.position_error_max = 0.008;
+    let tree = trees().join("pin_insertion.yaml");
+    for seed in [1, 5, 9] {
+        let t = run_with(
+            &tree,
+            config.clone(),
+            seed,
+            &[("perception_error", Value::Float(0.008))],
+        );
+        assert_eq!(t.status, Status::Success, "seed {seed}: {:?}", t.errors);
+        assert_inserted(&t, false);
+    }
+    let t = run_with(
+        &tree,
+        config,
+        1,
+        &[("perception_error", Value::Float(0.003))],
+    );
+    assert_eq!(t.status, Status::Failure, "seed 1 with the ±3 mm windows");
+    assert!(t.sim.pin_inserted().is_none());
+}
