@@ -234,6 +234,9 @@ trees:
                         lateral_compliance: true
                         lanes: 5
                         lane_spacing: 0.0005
+                        # Five lanes of up to 32 mm (±12 mm) at 6 mm/s, the shifts and the
+                        # pauses over the rim: the 30 s default timed out once at ±8 mm.
+                        timeout_ms: 60000
                     # f = [0, 0, -5 N], zero force across and zero torque about the two axes
                     # across, turning about the pin's tip (26 mm below the tool point and 4 mm
                     # behind it along tool z): a pin held tilted, or a stick held pitched, wedges
