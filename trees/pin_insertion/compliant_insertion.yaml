@@ -27,7 +27,7 @@
 # the cell's declared error), in the Script at the top of ExploreAndInsert: the first contact
 # e + 3 mm before the perceived hole (so the edge slides never pass over it) and at most
 # 20 mm - e to the side (so the pin lands on the face), the pin 52 mm + e above the perceived
-# face with 4e + 13 mm of travel to reach it (the face and where along the pin the pads hold
+# face with 4e + 18 mm of travel to reach it (the face and where along the pin the pads hold
 # are each known to e), and a hole search 2e + 8 mm long.
 # `strategy: direct` replaces 1-5 by the baseline: go over the *perceived* hole and push.
 trees:
@@ -88,7 +88,7 @@ trees:
           # The windows, from the declared error (the header says why each).
           - Script:
               name: search_windows
-              code: "above_stick := pose(-({perception_error} + 0.003), 0.011 - ({perception_error} > 0.005 ? {perception_error} - 0.005 : 0.0), 0.052 + {perception_error}, 1.5707963267949, 0.0, 0.0); contact_travel := 4 * {perception_error} + 0.013; search_length := 2 * {perception_error} + 0.008"
+              code: "above_stick := pose(-({perception_error} + 0.003), 0.011 - ({perception_error} > 0.005 ? {perception_error} - 0.005 : 0.0), 0.052 + {perception_error}, 1.5707963267949, 0.0, 0.0); contact_travel := 4 * {perception_error} + 0.018; search_length := 2 * {perception_error} + 0.008"
           # Turn the pin to point down on the way (90 degrees about tool x) and stop 10-22 mm
           # above the top face at +-3 mm (the pin tip is 29 +- 3 mm below the tool point, the top
           # +-3 mm). The pin's axis is 4.1 mm in +y from the tool point (it was pinched lying on
