@@ -305,7 +305,7 @@ impl CellFile {
             return None;
         }
         let tracker = match &self.sim {
-            Some(sim) => sim.tracker.clone(),
+            Some(sim) => sim.tracker,
             None => driver_sim::SimConfig::paper().tracker,
         };
         Some(PerceptionConfig {
