@@ -42,10 +42,22 @@ sim:
     mass: 0.4                    # kg: finger pads and the held object
     max_deflection: 0.01         # m: beyond it the arm stops with a collision fault
   contact:                       # penalty contact per sphere probe
-    stiffness: 400000.0          # N/m per probe
+    stiffness: 400000.0          # N/m per probe, every pair unless materials or pairs say otherwise
     damping_ratio: 0.3
-    friction: 0.3                # held object on wood or the table
+    friction: 0.3                # held object on wood or the table, unless pairs says otherwise
     pad_friction: 0.5            # finger pads on the environment
+    materials:                   # surface stiffness, N/m per probe; a pair's is its two in series, ka kb / (ka + kb)
+      table: {stiffness: null}   # null: 2 x contact.stiffness, so two such surfaces give contact.stiffness exactly
+      stick: {stiffness: null}   # pine
+      pin: {stiffness: null}     # steel
+      pad: {stiffness: null}     # finger pads
+    pairs:                       # each pair that can touch; a figure here overrides the materials and the single figures above
+      pad_table: {stiffness: null, friction: null}   # friction null: pad_friction
+      pad_stick: {stiffness: null, friction: null}
+      pad_pin: {stiffness: null, friction: null}     # the pads on the free pin
+      pin_table: {stiffness: null, friction: null}   # friction null: friction
+      pin_stick: {stiffness: null, friction: null}   # the held pin on the stick's top and in its holes
+      stick_table: {stiffness: null, friction: null} # the held stick's corners on the table
     regularization_velocity: 1.0e-5  # m/s: the Coulomb friction's smoothing
     omega_h: 0.5                 # substeps keep omega * h at most this
     max_substeps: 64             # per control period

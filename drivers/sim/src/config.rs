@@ -5,6 +5,7 @@
 //! changes. Lists (the holes, the tool segments) are replaced whole. The schema derives carry
 //! the same defaults, so an editor shows the paper's value of each field.
 
+use crate::materials::{MAX_CONTACT_STIFFNESS, MaterialsConfig, PairsConfig};
 use crate::overlay::{overlay_by_replacing, overlay_struct};
 use arm_kinematics::{ToolSegment, ToolStack};
 use driver_api::{Pose, pose_from_xyz_rpy};
@@ -96,19 +97,28 @@ pub struct ComplianceConfig {
     pub max_deflection: f64,
 }
 
-/// The penalty contact model.
+/// The penalty contact model. A pair of surfaces takes its stiffness and friction from
+/// `pairs`, else from `materials` (stiffness) and the single figures here (the rule:
+/// `ContactConfig::pair`, `docs/simulation.md`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 #[schemars(default = "paper_contact")]
 pub struct ContactConfig {
-    /// Normal stiffness of one contact probe, N/m.
+    /// Normal stiffness of one contact probe, N/m: every pair's unless `materials` or
+    /// `pairs` say otherwise.
     pub stiffness: f64,
-    /// Damping ratio of one probe's contact with the compliant mass.
+    /// Damping ratio of one probe's contact with the compliant mass (of the pair's stiffness).
     pub damping_ratio: f64,
-    /// Coulomb friction between a held object and the environment (steel on wood).
+    /// Coulomb friction between a held object and the environment (steel on wood, either
+    /// part on the table), unless `pairs` says otherwise.
     pub friction: f64,
-    /// Coulomb friction between the finger pads and the environment.
+    /// Coulomb friction between the finger pads and the environment, unless `pairs` says
+    /// otherwise.
     pub pad_friction: f64,
+    /// Surface stiffness per material, combined in series for a pair.
+    pub materials: MaterialsConfig,
+    /// Explicit stiffness and friction per pair of surfaces, over everything else.
+    pub pairs: PairsConfig,
     /// Regularisation velocity of the Coulomb friction, m/s.
     pub regularization_velocity: f64,
     /// Substep rule: ω·h ≤ this.
@@ -490,6 +500,8 @@ impl SimConfig {
                 damping_ratio: 0.3,
                 friction: 0.3,
                 pad_friction: 0.5,
+                materials: MaterialsConfig::default(),
+                pairs: PairsConfig::default(),
                 regularization_velocity: 1.0e-5,
                 omega_h: 0.5,
                 max_substeps: 64,
@@ -647,10 +659,11 @@ impl SimConfig {
         pos("compliance.mass", c.mass)?;
         dim("compliance.max_deflection", c.max_deflection, 0.1)?;
         let k = &self.contact;
-        pos("contact.stiffness", k.stiffness)?;
+        dim("contact.stiffness", k.stiffness, MAX_CONTACT_STIFFNESS)?;
         nonneg("contact.damping_ratio", k.damping_ratio)?;
         nonneg("contact.friction", k.friction)?;
         nonneg("contact.pad_friction", k.pad_friction)?;
+        k.validate_materials()?;
         pos("contact.regularization_velocity", k.regularization_velocity)?;
         pos("contact.omega_h", k.omega_h)?;
         if k.omega_h > 1.0 {
@@ -870,8 +883,8 @@ overlay_struct!(ComplianceConfig, "the compliance" {
     lateral_stiffness, axial_stiffness, damping_ratio, mass, max_deflection
 });
 overlay_struct!(ContactConfig, "the contact model" {
-    stiffness, damping_ratio, friction, pad_friction, regularization_velocity, omega_h,
-    max_substeps
+    stiffness, damping_ratio, friction, pad_friction, materials, pairs,
+    regularization_velocity, omega_h, max_substeps
 });
 overlay_struct!(GripperConfig, "the gripper" {
     pad_width, pad_length, tip_probe_radius, grasp_friction, min_grasp_depth,

@@ -27,6 +27,7 @@ mod arm;
 mod config;
 mod devices;
 mod geometry;
+mod materials;
 mod overlay;
 pub mod scenario;
 mod scene;
@@ -34,6 +35,10 @@ mod world;
 
 pub use config::*;
 pub use devices::{SimArm, SimForceTorque, SimGripper, SimTracker};
+pub use materials::{
+    ContactPair, MAX_CONTACT_STIFFNESS, Material, MaterialConfig, MaterialsConfig, PairConfig,
+    PairParams, PairsConfig,
+};
 pub use scene::{GraspOffset, PlacementOffset, Scene};
 pub use world::ObjectId;
 

@@ -77,6 +77,10 @@ impl World {
             }
             for (k, &(p, rho)) in probes.iter().enumerate() {
                 let on_object = k >= n_finger;
+                let probe_material = match held {
+                    Some(id) if on_object => Material::of(id),
+                    _ => Material::Pad,
+                };
                 let c = pose.transform_point(p);
                 for o in [Obstacle::Table, Obstacle::Stick, Obstacle::Pin] {
                     let id = match o {
@@ -96,6 +100,11 @@ impl World {
                             continue;
                         }
                     }
+                    // Every pair the rules above let through is one; a pair that is not cannot
+                    // touch.
+                    let Some(pair) = ContactPair::between(probe_material, o.material()) else {
+                        continue;
+                    };
                     let (opose, _) = self.obstacle_pose(o);
                     out.clear();
                     self.query(o, &opose, c, rho + margin, &mut out);
@@ -106,6 +115,7 @@ impl World {
                             rho,
                             obstacle: o,
                             on_object,
+                            pair,
                         });
                     }
                 }
@@ -123,14 +133,20 @@ impl World {
         let mut dynamic = [false; 2];
         let mut coupled = [false; 2];
         let mut count = [0usize; 2];
+        // The stiffest pair each body touches: the substeps are sized for it.
+        let mut stiffest = [0.0f64; 2];
+        let pair_params = ContactPair::ALL.map(|p| kc.pair(p));
         for a in &self.active {
+            let k = pair_params[a.pair as usize].stiffness;
             dynamic[a.body] = true;
             count[a.body] += 1;
+            stiffest[a.body] = stiffest[a.body].max(k);
             if let (_, Some(other)) = self.obstacle_pose(a.obstacle) {
                 dynamic[other] = true;
                 coupled[a.body] = true;
                 coupled[other] = true;
                 count[other] += 1;
+                stiffest[other] = stiffest[other].max(k);
             }
         }
         for s in 0..2 {
@@ -155,13 +171,13 @@ impl World {
         if !dynamic[0] && !dynamic[1] {
             return;
         }
-        // Substeps: ω·h ≤ omega_h with ω² = (k_spring + N·k_contact)/m_eff.
+        // Substeps: ω·h ≤ omega_h with ω² = (k_spring + N·k_stiffest)/m_eff.
         let mut omega2: f64 = 0.0;
         for s in 0..2 {
             if dynamic[s] {
                 let m_eff = if coupled[s] { cc.mass / 2.0 } else { cc.mass };
                 let k =
-                    cc.axial_stiffness.max(cc.lateral_stiffness) + count[s] as f64 * kc.stiffness;
+                    cc.axial_stiffness.max(cc.lateral_stiffness) + count[s] as f64 * stiffest[s];
                 omega2 = omega2.max(k / m_eff);
             }
         }
@@ -169,7 +185,11 @@ impl World {
         let h = dt / nsub as f64;
         self.substeps += nsub as u64;
         let m = cc.mass;
-        let c_contact = 2.0 * kc.damping_ratio * (kc.stiffness * m).sqrt();
+        // Per pair: (stiffness, friction, normal damping 2·ζ·√(k·m)).
+        let pair_contact = pair_params.map(|pp| {
+            let damping = 2.0 * kc.damping_ratio * (pp.stiffness * m).sqrt();
+            (pp.stiffness, pp.friction, damping)
+        });
         let spring_tool = Matrix3::from_diagonal(&Vector3::new(
             cc.lateral_stiffness,
             cc.lateral_stiffness,
@@ -222,15 +242,11 @@ impl World {
                     continue;
                 }
                 let v_obs = other.map_or(V3::ZERO, |o| self.bodies[o].v);
-                let mu = if ap.on_object {
-                    kc.friction
-                } else {
-                    kc.pad_friction
-                };
+                let (k_contact, mu, c_contact) = pair_contact[ap.pair as usize];
                 for lc in &out {
                     let vrel = bv - v_obs;
                     let vn = vrel.dot(lc.normal);
-                    let fnorm = kc.stiffness * lc.depth - c_contact * vn;
+                    let fnorm = k_contact * lc.depth - c_contact * vn;
                     if fnorm <= 0.0 {
                         continue;
                     }
@@ -240,7 +256,7 @@ impl World {
                     // D = c_f·I + (c_n − c_f)·n·nᵀ
                     let nn = n(lc.normal);
                     let d = eye * cf + nn * nn.transpose() * (c_contact - cf);
-                    let fspring = nn * (kc.stiffness * lc.depth);
+                    let fspring = nn * (k_contact * lc.depth);
                     let fapplied = lc.normal * fnorm - vt * cf;
                     {
                         let bm = &mut self.bodies[s];

@@ -177,7 +177,11 @@ impl World {
             ObjectId::Pin => self.pin.length / 2.0,
             ObjectId::Stick => self.stick.cuboid.half_extents.max_element(),
         };
-        let resist = self.cfg.contact.friction * o.mass * GRAVITY * half_length;
+        let on_table = match id {
+            ObjectId::Pin => ContactPair::PinTable,
+            ObjectId::Stick => ContactPair::StickTable,
+        };
+        let resist = self.cfg.contact.pair(on_table).friction * o.mass * GRAVITY * half_length;
         if self.grippers[side].force * span / 2.0 <= resist {
             return None;
         }

@@ -7,6 +7,7 @@
 use crate::arm::ArmSim;
 use crate::config::{ConfigError, SimConfig};
 use crate::geometry::{LocalContact, PinGeom, StickGeom, TableGeom, fingertip_advance};
+use crate::materials::{ContactPair, Material};
 use crate::scene::{GraspOffset, Scene};
 use driver_api::{
     AxisMask, CommandId, CommandStatus, DeviceError, ForceTorqueSpec, GripperLimits,
@@ -162,6 +163,8 @@ struct ActiveProbe {
     obstacle: Obstacle,
     /// True for a probe on the held object (else a fingertip probe).
     on_object: bool,
+    /// The surfaces in contact, for the stiffness and friction.
+    pair: ContactPair,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -169,6 +172,16 @@ enum Obstacle {
     Table,
     Stick,
     Pin,
+}
+
+impl Obstacle {
+    fn material(self) -> Material {
+        match self {
+            Obstacle::Table => Material::Table,
+            Obstacle::Stick => Material::Stick,
+            Obstacle::Pin => Material::Pin,
+        }
+    }
 }
 
 pub(crate) struct World {
