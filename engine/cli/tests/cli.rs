@@ -516,7 +516,7 @@ fn the_dry_run_mock_cell_runs_the_pin_insertion_to_a_clear_end() {
         assert!(stdout.contains(want), "missing `{want}` in:\n{stdout}");
     }
     assert!(
-        stderr.contains("contact_stick: contact-hold: no contact within 25.0 mm of travel"),
+        stderr.contains("contact_stick: contact-hold: no contact within 30.0 mm of travel"),
         "{stderr}"
     );
     assert!(!stderr.contains("unknown rigid body"), "{stderr}");
