@@ -8,7 +8,9 @@ use crate::value::Literal;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub struct SourceRef(pub u32);
 
-/// A guard condition on a node, in the spirit of BT.CPP's `_skipIf` family.
+/// A guard condition or a post-condition script on a node: BT.CPP's `_skipIf` family
+/// (`tree_node.cpp` checkPreConditions) and its `_onSuccess` family (checkPostConditions,
+/// haltNode).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum GuardKind {
     /// Checked when the node is idle: true fails the node without ticking it.
@@ -19,14 +21,26 @@ pub enum GuardKind {
     SkipIf,
     /// Checked on every tick: false skips an idle node, and halts a running one.
     While,
+    /// A script run when the node returns Success.
+    OnSuccess,
+    /// A script run when the node returns Failure.
+    OnFailure,
+    /// A script run when the node returns Success or Failure, after the two above.
+    Post,
+    /// A script run when the running node is halted.
+    OnHalted,
 }
 
 impl GuardKind {
-    pub const ALL: [GuardKind; 4] = [
+    pub const ALL: [GuardKind; 8] = [
         GuardKind::FailureIf,
         GuardKind::SuccessIf,
         GuardKind::SkipIf,
         GuardKind::While,
+        GuardKind::OnSuccess,
+        GuardKind::OnFailure,
+        GuardKind::Post,
+        GuardKind::OnHalted,
     ];
 
     pub fn field(self) -> &'static str {
@@ -35,7 +49,19 @@ impl GuardKind {
             GuardKind::SuccessIf => "success_if",
             GuardKind::SkipIf => "skip_if",
             GuardKind::While => "while",
+            GuardKind::OnSuccess => "on_success",
+            GuardKind::OnFailure => "on_failure",
+            GuardKind::Post => "post",
+            GuardKind::OnHalted => "on_halted",
         }
+    }
+
+    /// A condition checked before the tick (one bool expression), not a script run after it.
+    pub fn is_precondition(self) -> bool {
+        matches!(
+            self,
+            GuardKind::FailureIf | GuardKind::SuccessIf | GuardKind::SkipIf | GuardKind::While
+        )
     }
 }
 
@@ -50,6 +76,7 @@ pub struct NodeDef {
     pub taxonomy: Option<Vec<u32>>,
     /// Port values in file order. A string `{key}` is a blackboard reference.
     pub ports: Vec<(String, Literal)>,
+    /// Guards and post-condition scripts, in file order.
     pub guards: Vec<(GuardKind, String)>,
     pub children: Vec<NodeDef>,
     pub source: SourceRef,

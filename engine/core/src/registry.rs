@@ -79,7 +79,9 @@ pub(crate) enum Builtin {
     Sequence,
     ReactiveSequence,
     SequenceWithMemory,
+    AsyncSequence,
     Fallback,
+    AsyncFallback,
     ReactiveFallback,
     Parallel,
     ParallelAll,
@@ -96,6 +98,7 @@ pub(crate) enum Builtin {
     Timeout,
     Delay,
     RunOnce,
+    Precondition,
     SubTree,
     AlwaysSuccess,
     AlwaysFailure,
@@ -182,6 +185,10 @@ pub const RESERVED_FIELDS: &[&str] = &[
     "success_if",
     "failure_if",
     "while",
+    "on_success",
+    "on_failure",
+    "post",
+    "on_halted",
 ];
 
 /// Every node kind the loader knows.
@@ -350,8 +357,12 @@ fn builtin_kinds() -> Vec<NodeKind> {
           "Re-ticks every child from the first on each tick; halts the running child before another may start."),
         k("SequenceWithMemory", B::SequenceWithMemory, N::Control, some, vec![],
           "Like Sequence, but a failure keeps the position: the next tick resumes at the failed child. A halt resets it."),
+        k("AsyncSequence", B::AsyncSequence, N::Control, some, vec![],
+          "Like Sequence, but returns running for one tick after each child that succeeds without running; a failure restarts it at the first child."),
         k("Fallback", B::Fallback, N::Control, some, vec![],
           "Ticks children in order until one succeeds; fails when all have failed."),
+        k("AsyncFallback", B::AsyncFallback, N::Control, some, vec![],
+          "Like Fallback, but returns running for one tick after each child that fails without running."),
         k("ReactiveFallback", B::ReactiveFallback, N::Control, some, vec![],
           "Re-ticks every child from the first on each tick until one succeeds."),
         k("Parallel", B::Parallel, N::Control, some, vec![
@@ -400,6 +411,13 @@ fn builtin_kinds() -> Vec<NodeKind> {
             PortSpec::input("then_skip", ValueType::BOOL).default(Literal::Bool(true))
                 .doc("after the first run, return skipped (true) or the first result (false)"),
           ], "Runs the child to completion once."),
+        k("Precondition", B::Precondition, N::Decorator, C::Exactly(1), vec![
+            PortSpec::input("if", ValueType::STRING)
+                .literal()
+                .doc("a condition in the script language, like `n < 3`"),
+            PortSpec::input("else", ValueType::STRING).default(Literal::Str("failure".into()))
+                .doc("the status returned when the condition is false: success, failure, skipped or running"),
+          ], "Ticks the child when the condition holds, else returns `else`; the condition is not re-evaluated while the child runs."),
         k("SubTree", B::SubTree, N::SubTree, C::None, vec![
             PortSpec::input("tree", ValueType::STRING).doc("the name of the tree to instantiate"),
             PortSpec::input("autoremap", ValueType::BOOL).default(Literal::Bool(false))

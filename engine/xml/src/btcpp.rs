@@ -59,22 +59,12 @@ pub struct Missing {
     pub nearest: &'static str,
 }
 
-const HOOKS: &str = "not supported yet: issue 11 §3 (pre/post-condition hooks)";
 const NODES: &str = "not supported yet: issue 11 §4 (the remaining built-ins)";
 const V3: &str = "a BT.CPP v3 name, not in v4";
 
 /// The BT.CPP node `id`, if this engine does not have it.
 pub fn missing_node(id: &str) -> Option<Missing> {
     let (status, nearest) = match id {
-        "Precondition" => (
-            HOOKS,
-            "a guard on the child: `_failureIf`, `_successIf` or `_skipIf` with the same script (`x == 0`)",
-        ),
-        "AsyncSequence" => (
-            NODES,
-            "`SequenceWithMemory` (yields after each child, but resumes at a failed child) or `Sequence`",
-        ),
-        "AsyncFallback" => (NODES, "`Fallback` (it does not yield between children)"),
         "LoopInt" | "LoopBool" | "LoopDouble" | "LoopString" => (
             NODES,
             "`Repeat` (`num_cycles`) around the child; there is no queue to pop from",
@@ -107,38 +97,37 @@ pub fn missing_node(id: &str) -> Option<Missing> {
     Some(Missing { status, nearest })
 }
 
-/// BT.CPP's precondition attribute for each of our guards.
+/// BT.CPP's pre- or post-condition attribute for each of our guards and hooks.
 pub fn guard_attribute(g: GuardKind) -> &'static str {
     match g {
         GuardKind::FailureIf => "_failureIf",
         GuardKind::SuccessIf => "_successIf",
         GuardKind::SkipIf => "_skipIf",
         GuardKind::While => "_while",
+        GuardKind::OnSuccess => "_onSuccess",
+        GuardKind::OnFailure => "_onFailure",
+        GuardKind::Post => "_post",
+        GuardKind::OnHalted => "_onHalted",
     }
 }
 
-/// The guard a BT.CPP precondition attribute maps to.
+/// A port whose value is a status: BT.CPP spells it in capitals (`convertFromString<NodeStatus>`).
+pub fn is_status_port(kind: &str, port: &str) -> bool {
+    matches!(
+        (kind, port),
+        ("Precondition", "else")
+            | (
+                "LoopInt" | "LoopBool" | "LoopDouble" | "LoopString",
+                "if_empty"
+            )
+    )
+}
+
+/// The guard or hook a BT.CPP pre- or post-condition attribute maps to.
 pub fn guard_of(attribute: &str) -> Option<GuardKind> {
     GuardKind::ALL
         .into_iter()
         .find(|g| guard_attribute(*g) == attribute)
-}
-
-/// BT.CPP's postcondition hooks, and what to do instead today.
-pub fn missing_hook(attribute: &str) -> Option<Missing> {
-    let nearest = match attribute {
-        "_onSuccess" => "a `SetBlackboard` after the node in a `Sequence`",
-        "_onFailure" => {
-            "a `TryCatch` whose catch child is a `SetBlackboard` (it still fails, like the node)"
-        }
-        "_post" => "a `SetBlackboard` after the node, in a `Sequence` under `ForceSuccess`",
-        "_onHalted" => "a `TryCatch` with `catch_on_halt=\"true\"`",
-        _ => return None,
-    };
-    Some(Missing {
-        status: HOOKS,
-        nearest,
-    })
 }
 
 /// A port type as BT.CPP files write it (C++ names, as `demangle` prints them, or ours).
@@ -187,7 +176,8 @@ mod tests {
         for g in GuardKind::ALL {
             assert_eq!(guard_of(guard_attribute(g)), Some(g));
         }
-        assert_eq!(guard_of("_onSuccess"), None);
+        assert_eq!(guard_of("_onSuccess"), Some(GuardKind::OnSuccess));
+        assert_eq!(guard_of("_onsuccess"), None);
     }
 
     #[test]

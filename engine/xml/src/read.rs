@@ -573,13 +573,6 @@ impl<'r> Reader<'r> {
                                 Some(help),
                             ),
                         }
-                    } else if let Some(m) = btcpp::missing_hook(name) {
-                        self.error(
-                            file,
-                            key,
-                            format!("BT.CPP's `{name}` script is {}", m.status),
-                            Some(format!("the nearest here: {}", m.nearest)),
-                        );
                     } else if let Some(xml) = yaml_field_in_xml(name) {
                         self.error(
                             file,
@@ -603,7 +596,13 @@ impl<'r> Reader<'r> {
                             self.error(file, vrange, format!("`{name}`: {message}"), Some(help));
                             continue;
                         }
-                        def.ports.push((name.to_string(), Literal::Str(value.into())));
+                        // BT.CPP writes statuses in capitals (`FAILURE`); ours are lower case.
+                        let value = if btcpp::is_status_port(&def.kind, name) {
+                            value.to_ascii_lowercase()
+                        } else {
+                            value.to_string()
+                        };
+                        def.ports.push((name.to_string(), Literal::Str(value)));
                     }
                 }
             }
@@ -978,7 +977,7 @@ fn yaml_field_in_xml(name: &str) -> Option<String> {
 pub(crate) fn is_script_port(kind: &str, port: &str) -> bool {
     matches!(
         (kind, port),
-        ("Check", "expr") | ("Script" | "ScriptCondition", "code")
+        ("Check", "expr") | ("Script" | "ScriptCondition", "code") | ("Precondition", "if")
     )
 }
 

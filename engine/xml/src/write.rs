@@ -154,6 +154,9 @@ impl Writer<'_> {
                 {
                     quote_bare_words(s)
                 }
+                (kind, port, bt_core::Literal::Str(s)) if btcpp::is_status_port(kind, port) => {
+                    s.to_ascii_uppercase()
+                }
                 _ => typing::text_from_literal(value, ty),
             };
             let _ = write!(self.out, " {attribute}=\"{}\"", escape(&text, true)?);

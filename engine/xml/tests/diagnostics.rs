@@ -57,16 +57,6 @@ fn a_misspelt_port_is_located_at_the_attribute_name_and_a_bad_value_at_the_value
 fn btcpp_nodes_we_lack_name_the_section_and_the_nearest_equivalent() {
     for (node, section, nearest) in [
         (
-            "<Precondition if=\"x\" else=\"FAILURE\"><AlwaysSuccess/></Precondition>",
-            "§3",
-            "_failureIf",
-        ),
-        (
-            "<AsyncSequence><AlwaysSuccess/></AsyncSequence>",
-            "§4",
-            "SequenceWithMemory",
-        ),
-        (
             "<LoopInt queue=\"1;2\"><AlwaysSuccess/></LoopInt>",
             "§4",
             "Repeat",
@@ -100,13 +90,32 @@ fn btcpp_nodes_we_lack_name_the_section_and_the_nearest_equivalent() {
 }
 
 #[test]
-fn post_condition_hooks_are_not_supported_yet_and_say_what_to_do() {
-    for hook in ["_onSuccess", "_onFailure", "_post", "_onHalted"] {
-        let (d, text) = one(&tree(&format!("    <AlwaysSuccess {hook}=\"x := 1\"/>")));
-        assert_eq!((d.line, d.col), (3, 20), "{text}");
-        assert!(text.contains("not supported yet: issue 11 §3"), "{text}");
-        assert!(text.contains("the nearest here:"), "{text}");
-    }
+fn post_condition_hooks_map_to_ours_and_a_bad_script_is_located_in_the_attribute() {
+    let xml = tree(
+        "    <Sequence>\n      <Script code=\"n := 0\"/>\n      <AlwaysSuccess _onSuccess=\"n += 1\" _onFailure=\"n -= 1\" _post=\"n *= 2\" _onHalted=\"n = 0\"/>\n    </Sequence>",
+    );
+    let loaded = bt_xml::load_str(&xml, "t.xml", &Registry::with_builtins())
+        .unwrap_or_else(|d| panic!("{}", bt_yaml::render(&d)));
+    use bt_core::GuardKind as G;
+    assert_eq!(
+        loaded.library.trees[0].root.children[1].guards,
+        vec![
+            (G::OnSuccess, "n += 1".into()),
+            (G::OnFailure, "n -= 1".into()),
+            (G::Post, "n *= 2".into()),
+            (G::OnHalted, "n = 0".into())
+        ]
+    );
+    // `    <AlwaysSuccess _onSuccess="n += ` : the caret is at the missing operand.
+    let (d, text) = one(&tree(
+        "    <Sequence>\n      <Script code=\"n := 0\"/>\n      <AlwaysSuccess _onSuccess=\"n += \"/>\n    </Sequence>",
+    ));
+    assert_eq!(d.line, 5, "{text}");
+    assert!(d.col > 33, "{text}");
+    // A hook assigning to a key nothing in the tree uses is located too.
+    let (d, text) = one(&tree("    <AlwaysSuccess _post=\"missing = 1\"/>"));
+    assert_eq!(d.line, 3, "{text}");
+    assert!(text.contains("missing"), "{text}");
 }
 
 #[test]
@@ -390,4 +399,30 @@ fn includes_are_relative_to_the_including_file_and_cycles_are_located() {
         bt_yaml::render(&d)
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn precondition_reads_btcpp_statuses_and_writes_them_in_capitals() {
+    let xml = tree(
+        "    <Precondition if=\"1 &lt; 2\" else=\"SKIPPED\">\n      <AlwaysSuccess/>\n    </Precondition>",
+    );
+    let reg = Registry::with_builtins();
+    let loaded =
+        bt_xml::load_str(&xml, "t.xml", &reg).unwrap_or_else(|d| panic!("{}", bt_yaml::render(&d)));
+    let root = &loaded.library.trees[0].root;
+    assert_eq!(root.kind, "Precondition");
+    assert!(
+        root.ports
+            .contains(&("else".into(), bt_core::Literal::Str("skipped".into()))),
+        "{:?}",
+        root.ports
+    );
+    let out = bt_xml::library_to_xml(&loaded.library, &reg, "t").expect("writes");
+    assert!(out.contains("else=\"SKIPPED\""), "{out}");
+    assert!(out.contains("if=\"1 &lt; 2\""), "{out}");
+    let (d, text) = one(&tree(
+        "    <Precondition if=\"true\" else=\"MAYBE\"><AlwaysSuccess/></Precondition>",
+    ));
+    assert_eq!(d.line, 3, "{text}");
+    assert!(text.contains("`else: maybe` is not a status"), "{text}");
 }

@@ -73,8 +73,16 @@ fn kind_schema(k: &NodeKind) -> J {
         json!({"description": "The paper's primitive number(s) this node performs.",
                "anyOf": [{"type": "integer", "minimum": 0}, {"type": "array", "items": {"type": "integer", "minimum": 0}}]}),
     );
-    for g in ["skip_if", "success_if", "failure_if", "while"] {
-        props.insert(g.into(), json!({"type": "string", "description": "A blackboard comparison, like `{done} == true`."}));
+    for g in bt_core::GuardKind::ALL {
+        let description = if g.is_precondition() {
+            "A condition in the script language, like `{done} == true`."
+        } else {
+            "A script run after the node (BT.CPP's post-conditions), like `n += 1`."
+        };
+        props.insert(
+            g.field().into(),
+            json!({"type": "string", "description": description}),
+        );
     }
     match k.category {
         NodeCategory::Control => {

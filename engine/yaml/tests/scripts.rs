@@ -185,3 +185,35 @@ fn a_runtime_error_fails_the_script_node_with_a_message() {
         .collect();
     assert_eq!(logs, ["division by zero in `10 / {d}`"]);
 }
+
+#[test]
+fn post_condition_hooks_assign_and_their_mistakes_are_located_in_the_string() {
+    let text = "trees:\n  Main:\n    root:\n      Sequence:\n        children:\n          - Script: {code: \"n := 0\"}\n          - AlwaysSuccess: {on_success: \"n += 1\", post: \"n *= 10\", on_failure: \"n = 99\"}\n";
+    let mut tree = load_str(text, "t.yaml", &Registry::with_builtins())
+        .unwrap_or_else(|d| panic!("{}", bt_yaml::render(&d)))
+        .tree;
+    assert_eq!(
+        tree.tick(Duration::ZERO, &mut Recorder::default()),
+        Status::Success
+    );
+    assert_eq!(root_value(&tree, "n"), Some(Value::Int(10)));
+
+    // A syntax error: at the operator's missing operand, inside the string.
+    let d = errors(
+        "trees:\n  Main:\n    root:\n      Sequence:\n        children:\n          - Script: {code: \"n := 0\"}\n          - AlwaysSuccess: {on_success: \"n += \"}\n",
+    );
+    assert_eq!(d.len(), 1, "{}", bt_yaml::render(&d));
+    assert_eq!(d[0].line, 7, "{}", bt_yaml::render(&d));
+    assert!(d[0].col > 40, "{}", bt_yaml::render(&d));
+    // A post-condition is a script, so a type error is one too: n is an int.
+    let d = errors(
+        "trees:\n  Main:\n    root:\n      Sequence:\n        children:\n          - Script: {code: \"n := 0\"}\n          - AlwaysSuccess: {post: \"n = 'text'\"}\n",
+    );
+    assert_eq!(d.len(), 1, "{}", bt_yaml::render(&d));
+    assert_eq!(d[0].line, 7, "{}", bt_yaml::render(&d));
+    // A guard stays a condition: it cannot assign.
+    let d = errors(
+        "trees:\n  Main:\n    root:\n      Sequence:\n        children:\n          - Script: {code: \"n := 0\"}\n          - AlwaysSuccess: {skip_if: \"n := 1\"}\n",
+    );
+    assert_eq!(d[0].line, 7, "{}", bt_yaml::render(&d));
+}

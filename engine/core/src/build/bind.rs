@@ -199,7 +199,12 @@ impl Builder<'_> {
         let g = self.tree.guards.len();
         for (kind, text) in &def.guards {
             let field = kind.field();
-            if let Some(prog) = self.program(def, &path, field, text, scope, Mode::Condition) {
+            let mode = if kind.is_precondition() {
+                Mode::Condition
+            } else {
+                Mode::Script
+            };
+            if let Some(prog) = self.program(def, &path, field, text, scope, mode) {
                 self.deferred.push(Deferred::Script {
                     node: id,
                     field: field.to_string(),
@@ -211,10 +216,8 @@ impl Builder<'_> {
         }
         self.tree.nodes[id.index()].guards = Some(g as u32);
         self.tree.guards.push(Guards {
-            failure_if: None,
-            success_if: None,
-            skip_if: None,
-            while_: None,
+            pre: def.guards.iter().any(|(k, _)| k.is_precondition()),
+            ..Guards::default()
         });
     }
 

@@ -188,6 +188,8 @@ enum ScriptSite {
     Guard(usize, GuardKind),
     /// `Check` and `ScriptCondition`.
     Condition,
+    /// A Precondition's `if`.
+    Precondition,
     Script,
 }
 
@@ -417,7 +419,9 @@ impl Builder<'_> {
                     | Builtin::RetryUntilSuccessful
                     | Builtin::KeepRunningUntilFailure
                     | Builtin::Delay
-                    | Builtin::SequenceWithMemory => true,
+                    | Builtin::SequenceWithMemory
+                    | Builtin::AsyncSequence
+                    | Builtin::AsyncFallback => true,
                     Builtin::Scripted => match &self.tree.nodes[id.index()].state {
                         NodeState::Scripted { statuses, .. } => statuses.contains(&Status::Running),
                         _ => true,
@@ -469,7 +473,7 @@ impl Builder<'_> {
     /// of a reactive node preempts a later running child on every tick.
     fn always_starts_action(&self, id: NodeId) -> bool {
         let n = &self.tree.nodes[id.index()];
-        if n.guards.is_some() {
+        if n.guards.is_some_and(|g| self.tree.guards[g as usize].pre) {
             return false;
         }
         if n.n_children == 0 {
@@ -479,7 +483,9 @@ impl Builder<'_> {
         match n.state {
             NodeState::Sequence { .. }
             | NodeState::SequenceWithMemory { .. }
+            | NodeState::AsyncSequence { .. }
             | NodeState::Fallback { .. }
+            | NodeState::AsyncFallback { .. }
             | NodeState::ReactiveSequence { .. }
             | NodeState::ReactiveFallback { .. }
             | NodeState::Parallel { .. }

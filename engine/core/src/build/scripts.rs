@@ -74,17 +74,27 @@ impl Builder<'_> {
         match site {
             ScriptSite::Guard(g, kind) => {
                 let guards = &mut self.tree.guards[g];
-                let slot = match kind {
-                    GuardKind::FailureIf => &mut guards.failure_if,
-                    GuardKind::SuccessIf => &mut guards.success_if,
-                    GuardKind::SkipIf => &mut guards.skip_if,
-                    GuardKind::While => &mut guards.while_,
-                };
-                *slot = Some(prog.into_condition());
+                match kind {
+                    GuardKind::FailureIf => guards.failure_if = Some(prog.into_condition()),
+                    GuardKind::SuccessIf => guards.success_if = Some(prog.into_condition()),
+                    GuardKind::SkipIf => guards.skip_if = Some(prog.into_condition()),
+                    GuardKind::While => guards.while_ = Some(prog.into_condition()),
+                    GuardKind::OnSuccess => guards.on_success = Some(prog.into_script()),
+                    GuardKind::OnFailure => guards.on_failure = Some(prog.into_script()),
+                    GuardKind::Post => guards.post = Some(prog.into_script()),
+                    GuardKind::OnHalted => guards.on_halted = Some(prog.into_script()),
+                }
             }
             ScriptSite::Condition => {
                 self.tree.nodes[node.index()].state = NodeState::Check {
                     cond: prog.into_condition(),
+                }
+            }
+            ScriptSite::Precondition => {
+                if let NodeState::Precondition { cond, .. } =
+                    &mut self.tree.nodes[node.index()].state
+                {
+                    *cond = prog.into_condition();
                 }
             }
             ScriptSite::Script => {

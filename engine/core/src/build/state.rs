@@ -117,10 +117,23 @@ impl Builder<'_> {
                     );
                 }
             }
-            Builtin::Check | Builtin::ScriptCondition | Builtin::Script => {
+            Builtin::Check | Builtin::ScriptCondition | Builtin::Script | Builtin::Precondition => {
+                if b == Builtin::Precondition
+                    && let Some(PortBinding::Literal(Value::String(e))) = binding(self, 1)
+                    && crate::tree::parse_else(&e).is_none()
+                {
+                    self.err(
+                        def,
+                        &path,
+                        Some("else"),
+                        format!("`else: {e}` is not a status"),
+                        Some("use success, failure, skipped or running".into()),
+                    );
+                }
                 let (field, mode, site) = match b {
                     Builtin::Check => ("expr", Mode::Condition, ScriptSite::Condition),
                     Builtin::ScriptCondition => ("code", Mode::Condition, ScriptSite::Condition),
+                    Builtin::Precondition => ("if", Mode::Condition, ScriptSite::Precondition),
                     _ => ("code", Mode::Script, ScriptSite::Script),
                 };
                 match binding(self, 0) {

@@ -1,25 +1,39 @@
-//! Control nodes: Sequence, Fallback and their reactive and memory forms, Parallel,
+//! Control nodes: Sequence, Fallback and their reactive, memory and async forms, Parallel,
 //! ParallelAll, IfThenElse, WhileDoElse, Switch, TryCatch (BT.CPP's `controls/`).
 
 use super::{Exec, NodeId, NodeState};
+
+/// Which of BT.CPP's three sequences.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum SeqKind {
+    Plain,
+    /// SequenceWithMemory: yields, and a failure keeps the index.
+    Memory,
+    /// AsyncSequence: yields, and a failure restarts at child 0.
+    Async,
+}
 use crate::status::Status;
 
 impl Exec<'_> {
-    pub(super) fn sequence(&mut self, id: NodeId, memory: bool) -> Status {
+    /// Sequence, SequenceWithMemory and AsyncSequence (BT.CPP `sequence_node.cpp`,
+    /// `sequence_with_memory_node.cpp`).
+    pub(super) fn sequence(&mut self, id: NodeId, kind: SeqKind) -> Status {
         let (mut idx, mut skipped) = match self.nodes[id.index()].state {
             NodeState::Sequence { idx, skipped }
-            | NodeState::SequenceWithMemory { idx, skipped } => (idx, skipped),
+            | NodeState::SequenceWithMemory { idx, skipped }
+            | NodeState::AsyncSequence { idx, skipped } => (idx, skipped),
             _ => unreachable!("sequence state"),
         };
         if !self.nodes[id.index()].status.is_active() {
             skipped = 0;
         }
         let n = self.n_children(id);
+        let memory = kind == SeqKind::Memory;
         let save = |ex: &mut Self, idx: u32, skipped: u32| {
-            ex.nodes[id.index()].state = if memory {
-                NodeState::SequenceWithMemory { idx, skipped }
-            } else {
-                NodeState::Sequence { idx, skipped }
+            ex.nodes[id.index()].state = match kind {
+                SeqKind::Plain => NodeState::Sequence { idx, skipped },
+                SeqKind::Memory => NodeState::SequenceWithMemory { idx, skipped },
+                SeqKind::Async => NodeState::AsyncSequence { idx, skipped },
             };
         };
         while idx < n {
@@ -43,8 +57,9 @@ impl Exec<'_> {
                 }
                 Status::Success => {
                     idx += 1;
-                    // SequenceWithMemory yields after a synchronous success (BT.CPP 4.10).
-                    if memory && prev == Status::Idle && idx < n {
+                    // SequenceWithMemory and AsyncSequence yield after a synchronous success
+                    // (BT.CPP 4.10).
+                    if kind != SeqKind::Plain && prev == Status::Idle && idx < n {
                         save(self, idx, skipped);
                         return Status::Running;
                     }
@@ -65,31 +80,46 @@ impl Exec<'_> {
         }
     }
 
-    pub(super) fn fallback(&mut self, id: NodeId) -> Status {
-        let NodeState::Fallback {
-            mut idx,
-            mut skipped,
-        } = self.nodes[id.index()].state
-        else {
-            unreachable!("fallback state")
+    /// Fallback and AsyncFallback (`asynch`: yields after a synchronous failure but the last,
+    /// BT.CPP `fallback_node.cpp`).
+    pub(super) fn fallback(&mut self, id: NodeId, asynch: bool) -> Status {
+        let (mut idx, mut skipped) = match self.nodes[id.index()].state {
+            NodeState::Fallback { idx, skipped } | NodeState::AsyncFallback { idx, skipped } => {
+                (idx, skipped)
+            }
+            _ => unreachable!("fallback state"),
         };
         if !self.nodes[id.index()].status.is_active() {
             skipped = 0;
         }
+        let save = |ex: &mut Self, idx: u32, skipped: u32| {
+            ex.nodes[id.index()].state = if asynch {
+                NodeState::AsyncFallback { idx, skipped }
+            } else {
+                NodeState::Fallback { idx, skipped }
+            };
+        };
         let n = self.n_children(id);
         while idx < n {
             let c = self.child(id, idx);
+            let prev = self.nodes[c.index()].status;
             match self.tick(c) {
                 Status::Running => {
-                    self.nodes[id.index()].state = NodeState::Fallback { idx, skipped };
+                    save(self, idx, skipped);
                     return Status::Running;
                 }
                 Status::Success => {
                     self.reset_children(id);
-                    self.nodes[id.index()].state = NodeState::Fallback { idx: 0, skipped: 0 };
+                    save(self, 0, 0);
                     return Status::Success;
                 }
-                Status::Failure => idx += 1,
+                Status::Failure => {
+                    idx += 1;
+                    if asynch && prev == Status::Idle && idx < n {
+                        save(self, idx, skipped);
+                        return Status::Running;
+                    }
+                }
                 Status::Skipped => {
                     idx += 1;
                     skipped += 1;
@@ -98,7 +128,7 @@ impl Exec<'_> {
             }
         }
         self.reset_children(id);
-        self.nodes[id.index()].state = NodeState::Fallback { idx: 0, skipped: 0 };
+        save(self, 0, 0);
         if skipped == n {
             Status::Skipped
         } else {

@@ -183,4 +183,52 @@ impl Exec<'_> {
         }
         st
     }
+
+    /// Precondition (BT.CPP `script_precondition.h`): the condition is evaluated only while
+    /// the child is not running; false returns `else` without ticking the child.
+    pub(super) fn precondition(&mut self, id: NodeId) -> Status {
+        let NodeState::Precondition { cond, running } = &self.nodes[id.index()].state else {
+            unreachable!("precondition state")
+        };
+        if !*running {
+            match cond.evaluate(self.bb) {
+                Ok(true) => {}
+                Ok(false) => {
+                    return match self
+                        .read_port(id, 1)
+                        .map(|v| v.as_str().and_then(parse_else))
+                    {
+                        Ok(Some(st)) => st,
+                        Ok(None) => self.fail(
+                            id,
+                            "port `else` must be success, failure, skipped or running",
+                        ),
+                        Err(e) => self.fail(id, &e),
+                    };
+                }
+                Err(e) => return self.fail(id, &format!("`if`: {e}")),
+            }
+        }
+        let c = self.child(id, 0);
+        let st = self.tick(c);
+        if st.is_completed() {
+            self.reset(c);
+        }
+        if let NodeState::Precondition { running, .. } = &mut self.nodes[id.index()].state {
+            *running = st == Status::Running;
+        }
+        st
+    }
+}
+
+/// A Precondition's `else` status, any case (BT.CPP writes `FAILURE`); not Idle.
+pub(crate) fn parse_else(text: &str) -> Option<Status> {
+    [
+        Status::Success,
+        Status::Failure,
+        Status::Skipped,
+        Status::Running,
+    ]
+    .into_iter()
+    .find(|s| s.as_str().eq_ignore_ascii_case(text.trim()))
 }

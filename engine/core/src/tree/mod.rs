@@ -5,6 +5,10 @@
 
 mod controls;
 mod decorators;
+mod hooks;
+
+use controls::SeqKind;
+pub(crate) use decorators::parse_else;
 
 use crate::blackboard::Blackboard;
 use crate::def::SourceRef;
@@ -49,12 +53,19 @@ pub struct NodeInfo {
     pub ports: Vec<(String, String)>,
 }
 
-#[derive(Debug, Clone)]
+/// A node's guards (checked before its tick) and post-condition scripts (run after it).
+#[derive(Debug, Clone, Default)]
 pub(crate) struct Guards {
     pub failure_if: Option<Condition>,
     pub success_if: Option<Condition>,
     pub skip_if: Option<Condition>,
     pub while_: Option<Condition>,
+    pub on_success: Option<Script>,
+    pub on_failure: Option<Script>,
+    pub post: Option<Script>,
+    pub on_halted: Option<Script>,
+    /// Whether any guard was written (known before the conditions are resolved).
+    pub pre: bool,
 }
 
 /// Per-kind run-time state.
@@ -71,7 +82,15 @@ pub(crate) enum NodeState {
         idx: u32,
         skipped: u32,
     },
+    AsyncSequence {
+        idx: u32,
+        skipped: u32,
+    },
     Fallback {
+        idx: u32,
+        skipped: u32,
+    },
+    AsyncFallback {
         idx: u32,
         skipped: u32,
     },
@@ -117,6 +136,11 @@ pub(crate) enum NodeState {
     RunOnce {
         done: Option<Status>,
     },
+    /// `running`: the child started, so the condition is not evaluated again until it ends.
+    Precondition {
+        cond: Condition,
+        running: bool,
+    },
     SubTree,
     AlwaysSuccess,
     AlwaysFailure,
@@ -147,7 +171,13 @@ impl NodeState {
             B::Sequence => NodeState::Sequence { idx: 0, skipped: 0 },
             B::ReactiveSequence => NodeState::ReactiveSequence { running: None },
             B::SequenceWithMemory => NodeState::SequenceWithMemory { idx: 0, skipped: 0 },
+            B::AsyncSequence => NodeState::AsyncSequence { idx: 0, skipped: 0 },
             B::Fallback => NodeState::Fallback { idx: 0, skipped: 0 },
+            B::AsyncFallback => NodeState::AsyncFallback { idx: 0, skipped: 0 },
+            B::Precondition => NodeState::Precondition {
+                cond: Condition::always_true(),
+                running: false,
+            },
             B::ReactiveFallback => NodeState::ReactiveFallback { running: None },
             B::Parallel => NodeState::Parallel {
                 successes: 0,
@@ -448,9 +478,12 @@ impl Exec<'_> {
 
     /// Ticks one node: guards, then the kind's behaviour, then status bookkeeping.
     fn tick(&mut self, id: NodeId) -> Status {
-        if let Some(g) = self.nodes[id.index()].guards
-            && let Some(st) = self.check_guards(id, g as usize)
+        let guards = self.nodes[id.index()].guards.map(|g| g as usize);
+        if let Some(g) = guards
+            && let Some(st) = self.check_guards(id, g)
         {
+            // As BT.CPP's executeTick: a status a guard decides runs the post-conditions too.
+            let st = self.post_conditions(id, g, st);
             if self.mask.tick {
                 self.emit(id, EventKind::Tick(st));
             }
@@ -469,6 +502,9 @@ impl Exec<'_> {
         let mut st = self.dispatch(id);
         if st == Status::Idle {
             st = self.fail(id, "node returned idle, which is not a valid tick result");
+        }
+        if let Some(g) = guards {
+            st = self.post_conditions(id, g, st);
         }
         if self.mask.tick {
             self.emit(id, EventKind::Tick(st));
@@ -504,51 +540,14 @@ impl Exec<'_> {
         }
     }
 
-    /// Evaluates guards; `Some(status)` means the node is not ticked.
-    fn check_guards(&mut self, id: NodeId, g: usize) -> Option<Status> {
-        let guards = &self.guards[g];
-        let idle = !self.nodes[id.index()].status.is_active();
-        let eval = |c: &Option<Condition>, bb: &Blackboard| c.as_ref().map(|c| c.evaluate(bb));
-        if idle {
-            for (cond, st) in [
-                (&guards.failure_if, Status::Failure),
-                (&guards.success_if, Status::Success),
-                (&guards.skip_if, Status::Skipped),
-            ] {
-                match eval(cond, self.bb) {
-                    Some(Ok(true)) => return Some(st),
-                    Some(Ok(false)) | None => {}
-                    Some(Err(e)) => return Some(self.fail(id, &format!("guard: {e}"))),
-                }
-            }
-        }
-        // As BT.CPP's checkPreConditions: a node still holding Success or Failure (a
-        // WhileDoElse condition, re-ticked before its parent resets it) is ticked unguarded.
-        if self.nodes[id.index()].status.is_completed() {
-            return None;
-        }
-        match eval(&guards.while_, self.bb) {
-            Some(Ok(false)) => {
-                if self.nodes[id.index()].status == Status::Running {
-                    self.halt_child(id);
-                }
-                Some(Status::Skipped)
-            }
-            Some(Err(e)) => {
-                if self.nodes[id.index()].status == Status::Running {
-                    self.halt_child(id);
-                }
-                Some(self.fail(id, &format!("while guard: {e}")))
-            }
-            _ => None,
-        }
-    }
-
     fn dispatch(&mut self, id: NodeId) -> Status {
         match &self.nodes[id.index()].state {
-            NodeState::Sequence { .. } => self.sequence(id, false),
-            NodeState::SequenceWithMemory { .. } => self.sequence(id, true),
-            NodeState::Fallback { .. } => self.fallback(id),
+            NodeState::Sequence { .. } => self.sequence(id, SeqKind::Plain),
+            NodeState::SequenceWithMemory { .. } => self.sequence(id, SeqKind::Memory),
+            NodeState::AsyncSequence { .. } => self.sequence(id, SeqKind::Async),
+            NodeState::Fallback { .. } => self.fallback(id, false),
+            NodeState::AsyncFallback { .. } => self.fallback(id, true),
+            NodeState::Precondition { .. } => self.precondition(id),
             NodeState::ReactiveSequence { .. } => self.reactive(id, true),
             NodeState::ReactiveFallback { .. } => self.reactive(id, false),
             NodeState::Parallel { .. } => self.parallel(id),
@@ -701,6 +700,9 @@ impl Exec<'_> {
             self.emit(id, EventKind::Halt);
         }
         self.set_status(id, Status::Idle);
+        if let Some(g) = self.nodes[id.index()].guards {
+            self.on_halted(id, g as usize);
+        }
     }
 
     /// Clears a node's per-run state (indices, counters, timers); RunOnce keeps what it
@@ -709,7 +711,9 @@ impl Exec<'_> {
         match &mut self.nodes[id.index()].state {
             NodeState::Sequence { idx, skipped }
             | NodeState::SequenceWithMemory { idx, skipped }
-            | NodeState::Fallback { idx, skipped } => {
+            | NodeState::AsyncSequence { idx, skipped }
+            | NodeState::Fallback { idx, skipped }
+            | NodeState::AsyncFallback { idx, skipped } => {
                 *idx = 0;
                 *skipped = 0;
             }
@@ -725,6 +729,7 @@ impl Exec<'_> {
             }
             NodeState::ParallelAll { failures } => *failures = 0,
             NodeState::IfThenElse { branch } => *branch = 0,
+            NodeState::Precondition { running, .. } => *running = false,
             NodeState::TryCatch { .. } => {}
             NodeState::Repeat { count } | NodeState::Retry { count } => *count = 0,
             NodeState::Timeout { started }
