@@ -620,14 +620,14 @@ fn xml_mistakes_exit_2_at_file_line_col() {
     let bad = tmp("mistakes.xml");
     std::fs::write(
         &bad,
-        "<root BTCPP_format=\"4\">\n  <BehaviorTree ID=\"Main\">\n    <Sequnce>\n      <UnsetBlackboard key=\"x\"/>\n    </Sequnce>\n  </BehaviorTree>\n</root>\n",
+        "<root BTCPP_format=\"4\">\n  <BehaviorTree ID=\"Main\">\n    <Sequnce>\n      <SequenceStar><AlwaysSuccess/></SequenceStar>\n    </Sequnce>\n  </BehaviorTree>\n</root>\n",
     )
     .expect("write");
     let out = bt_run(&[s(&bad)]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("mistakes.xml:4:8"), "{err}");
-    assert!(err.contains("not supported yet: issue 11 §4"), "{err}");
+    assert!(err.contains("a BT.CPP v3 name"), "{err}");
     std::fs::write(
         &bad,
         "<root BTCPP_format=\"4\">\n  <BehaviorTree ID=\"Main\">\n    <Sequnce>\n      <AlwaysSuccess/>\n    </Sequnce>\n  </BehaviorTree>\n</root>\n",

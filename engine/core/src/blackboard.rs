@@ -17,6 +17,9 @@ struct Entry {
     ty: ValueType,
     value: Option<Value>,
     initial: Option<Value>,
+    /// Bumped by every write and unset (BT.CPP 4.6's entry `sequence_id`), so a node can tell
+    /// that an entry changed without comparing values.
+    seq: u64,
 }
 
 /// A write or read that does not fit the entry.
@@ -49,6 +52,7 @@ impl Blackboard {
             ty,
             value: None,
             initial: None,
+            seq: 0,
         });
         if let Some(k) = root_key {
             self.root_keys.insert(k.to_string(), id);
@@ -64,6 +68,19 @@ impl Blackboard {
         let e = &mut self.entries[id.0 as usize];
         e.initial = Some(v.clone());
         e.value = Some(v);
+        e.seq += 1;
+    }
+
+    /// How many times the entry was written or unset since load.
+    pub fn sequence_id(&self, id: SlotId) -> u64 {
+        self.entries[id.0 as usize].seq
+    }
+
+    /// Removes the entry's value (BT.CPP's `Blackboard::unset`): it reads as unset again.
+    pub fn unset(&mut self, id: SlotId) {
+        let e = &mut self.entries[id.0 as usize];
+        e.value = None;
+        e.seq += 1;
     }
 
     pub fn len(&self) -> usize {
@@ -108,6 +125,7 @@ impl Blackboard {
             // Ints widen into float entries; nothing else converts silently.
             if let (ValueType::FLOAT, Value::Int(i)) = (e.ty, &v) {
                 e.value = Some(Value::Float(*i as f64));
+                e.seq += 1;
                 return Ok(());
             }
             return Err(BlackboardError::TypeMismatch {
@@ -117,6 +135,7 @@ impl Blackboard {
             });
         }
         e.value = Some(v);
+        e.seq += 1;
         Ok(())
     }
 
@@ -143,6 +162,7 @@ impl Blackboard {
     pub fn reset(&mut self) {
         for e in &mut self.entries {
             e.value = e.initial.clone();
+            e.seq += 1;
         }
     }
 

@@ -99,11 +99,19 @@ pub(crate) enum Builtin {
     Delay,
     RunOnce,
     Precondition,
+    LoopInt,
+    LoopBool,
+    LoopDouble,
+    LoopString,
+    SkipUnlessUpdated,
+    WaitValueUpdate,
     SubTree,
     AlwaysSuccess,
     AlwaysFailure,
     Sleep,
     SetBlackboard,
+    UnsetBlackboard,
+    WasEntryUpdated,
     Check,
     Script,
     ScriptCondition,
@@ -333,6 +341,30 @@ fn int(v: i64) -> Literal {
     Literal::Int(v)
 }
 
+/// BT.CPP's `LoopNode<T>` (`decorators/loop_node.h`) for one element type.
+fn loop_kind(name: &str, b: Builtin, t: ScalarType) -> NodeKind {
+    NodeKind {
+        name: name.to_string(),
+        category: NodeCategory::Decorator,
+        ports: vec![
+            PortSpec::inout("queue", ValueType::List(t))
+                .doc("the elements: a list literal (`[1, 2]`; `1;2` in XML), copied at each start, or a {key} whose list is popped"),
+            PortSpec::output("value", ValueType::Scalar(t)).doc("the {key} each element is written to"),
+            PortSpec::input("if_empty", ValueType::STRING)
+                .default(Literal::Str("success".into()))
+                .doc("the status when no element is left: success, failure or skipped"),
+        ]
+        .into(),
+        children: ChildCount::Exactly(1),
+        doc: "Pops one element per iteration into `value` and ticks the child with it; running until the queue is empty, then `if_empty`; fails when the child fails.".into(),
+        meta: KindMeta {
+            provider: "builtin".into(),
+            ..KindMeta::default()
+        },
+        imp: KindImpl::Builtin(b),
+    }
+}
+
 fn builtin_kinds() -> Vec<NodeKind> {
     use Builtin as B;
     use ChildCount as C;
@@ -418,6 +450,16 @@ fn builtin_kinds() -> Vec<NodeKind> {
             PortSpec::input("else", ValueType::STRING).default(Literal::Str("failure".into()))
                 .doc("the status returned when the condition is false: success, failure, skipped or running"),
           ], "Ticks the child when the condition holds, else returns `else`; the condition is not re-evaluated while the child runs."),
+        loop_kind("LoopInt", B::LoopInt, ScalarType::Int),
+        loop_kind("LoopBool", B::LoopBool, ScalarType::Bool),
+        loop_kind("LoopDouble", B::LoopDouble, ScalarType::Float),
+        loop_kind("LoopString", B::LoopString, ScalarType::String),
+        k("SkipUnlessUpdated", B::SkipUnlessUpdated, N::Decorator, C::Exactly(1), vec![
+            PortSpec::input("entry", ValueType::Any).doc("the {key} to watch"),
+          ], "Ticks the child only if the entry was written since this node last looked (a running child goes on); else skipped."),
+        k("WaitValueUpdate", B::WaitValueUpdate, N::Decorator, C::Exactly(1), vec![
+            PortSpec::input("entry", ValueType::Any).doc("the {key} to watch"),
+          ], "Running until the entry is written (since this node last looked), then ticks the child."),
         k("SubTree", B::SubTree, N::SubTree, C::None, vec![
             PortSpec::input("tree", ValueType::STRING).doc("the name of the tree to instantiate"),
             PortSpec::input("autoremap", ValueType::BOOL).default(Literal::Bool(false))
@@ -432,6 +474,12 @@ fn builtin_kinds() -> Vec<NodeKind> {
             PortSpec::output("output_key", ValueType::Any).doc("the {key} to write"),
             PortSpec::input("value", ValueType::Any).doc("the value, a literal or a {key}"),
           ], "Writes a value to the blackboard and succeeds."),
+        k("UnsetBlackboard", B::UnsetBlackboard, N::Action, C::None, vec![
+            PortSpec::input("key", ValueType::Any).doc("the {key} to clear"),
+          ], "Clears the entry, so that it reads as unset, and succeeds."),
+        k("WasEntryUpdated", B::WasEntryUpdated, N::Condition, C::None, vec![
+            PortSpec::input("entry", ValueType::Any).doc("the {key} to watch"),
+          ], "Succeeds if the entry was written since this node last looked, fails otherwise (and when it is unset)."),
         k("Check", B::Check, N::Condition, C::None, vec![
             PortSpec::input("expr", ValueType::STRING)
                 .literal()

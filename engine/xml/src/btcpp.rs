@@ -53,27 +53,17 @@ pub const BUILTIN_IDS: &[&str] = &[
 /// A BT.CPP node this engine does not have: why, and the nearest thing it does have.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Missing {
-    /// `not supported yet: issue 11 §N`, or why it will not come (a BT.CPP v3 name).
+    /// Why it is not here: a BT.CPP v3 name, or a node BT.CPP does not register either.
     pub status: &'static str,
     /// What to write instead, here.
     pub nearest: &'static str,
 }
 
-const NODES: &str = "not supported yet: issue 11 §4 (the remaining built-ins)";
 const V3: &str = "a BT.CPP v3 name, not in v4";
 
 /// The BT.CPP node `id`, if this engine does not have it.
 pub fn missing_node(id: &str) -> Option<Missing> {
     let (status, nearest) = match id {
-        "LoopInt" | "LoopBool" | "LoopDouble" | "LoopString" => (
-            NODES,
-            "`Repeat` (`num_cycles`) around the child; there is no queue to pop from",
-        ),
-        "WasEntryUpdated" | "SkipUnlessUpdated" | "WaitValueUpdate" => (
-            NODES,
-            "`Check` on a flag that the writer sets (entries carry no update stamp here)",
-        ),
-        "UnsetBlackboard" => (NODES, "`SetBlackboard` with a value that means unset"),
         "ManualSelector" => (
             "not registered by BT.CPP either",
             "`Switch` on a blackboard entry",
@@ -109,6 +99,19 @@ pub fn guard_attribute(g: GuardKind) -> &'static str {
         GuardKind::Post => "_post",
         GuardKind::OnHalted => "_onHalted",
     }
+}
+
+/// A port that BT.CPP reads as an entry's bare name (`output_key="done"`); here it is `{done}`.
+pub fn is_bare_key_port(kind: &str, port: &str) -> bool {
+    matches!(
+        (kind, port),
+        ("SetBlackboard", "output_key")
+            | ("UnsetBlackboard", "key")
+            | (
+                "WasEntryUpdated" | "SkipUnlessUpdated" | "WaitValueUpdate",
+                "entry"
+            )
+    )
 }
 
 /// A port whose value is a status: BT.CPP spells it in capitals (`convertFromString<NodeStatus>`).

@@ -926,11 +926,11 @@ impl<'r> Reader<'r> {
 /// Gives each port's text the literal shape of its port's type, in every node.
 fn type_ports(def: &mut NodeDef, registry: &Registry, interfaces: &typing::Interfaces) {
     let types = typing::port_types(def, registry, interfaces);
-    let set_blackboard = def.kind == "SetBlackboard";
     for ((name, value), ty) in def.ports.iter_mut().zip(types) {
         if let Literal::Str(text) = value {
             // BT.CPP names SetBlackboard's entry bare (`output_key="done"`); here it is `{done}`.
-            if set_blackboard && name == "output_key" && bt_core::ports::is_valid_key(text.trim()) {
+            if btcpp::is_bare_key_port(&def.kind, name) && bt_core::ports::is_valid_key(text.trim())
+            {
                 *value = Literal::Str(format!("{{{}}}", text.trim()));
                 continue;
             }

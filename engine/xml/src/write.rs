@@ -141,9 +141,10 @@ impl Writer<'_> {
                 }
             };
             let text = match (def.kind.as_str(), name.as_str(), value) {
-                // BT.CPP reads SetBlackboard's `output_key` as the entry's bare name.
-                ("SetBlackboard", "output_key", bt_core::Literal::Str(s))
-                    if bt_core::ports::parse_key_ref(s).is_some_and(|k| k != "=") =>
+                // BT.CPP reads SetBlackboard's `output_key` (and the like) as the entry's bare name.
+                (kind, port, bt_core::Literal::Str(s))
+                    if btcpp::is_bare_key_port(kind, port)
+                        && bt_core::ports::parse_key_ref(s).is_some_and(|k| k != "=") =>
                 {
                     bt_core::ports::parse_key_ref(s)
                         .unwrap_or_default()

@@ -57,20 +57,11 @@ fn a_misspelt_port_is_located_at_the_attribute_name_and_a_bad_value_at_the_value
 fn btcpp_nodes_we_lack_name_the_section_and_the_nearest_equivalent() {
     for (node, section, nearest) in [
         (
-            "<LoopInt queue=\"1;2\"><AlwaysSuccess/></LoopInt>",
-            "§4",
-            "Repeat",
-        ),
-        (
-            "<Action ID=\"UnsetBlackboard\" key=\"x\"/>",
-            "§4",
-            "SetBlackboard",
-        ),
-        (
             "<SequenceStar><AlwaysSuccess/></SequenceStar>",
             "v3",
             "SequenceWithMemory",
         ),
+        ("<SubTreePlus ID=\"T\"/>", "v3", "_autoremap"),
     ] {
         let (d, text) = one(&tree(&format!("    {node}")));
         assert_eq!(d.line, 3, "{text}");

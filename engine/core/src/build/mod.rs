@@ -411,6 +411,8 @@ impl Builder<'_> {
                     Builtin::AlwaysSuccess
                     | Builtin::AlwaysFailure
                     | Builtin::SetBlackboard
+                    | Builtin::UnsetBlackboard
+                    | Builtin::WasEntryUpdated
                     | Builtin::Check
                     | Builtin::Script
                     | Builtin::ScriptCondition => false,
@@ -421,7 +423,12 @@ impl Builder<'_> {
                     | Builtin::Delay
                     | Builtin::SequenceWithMemory
                     | Builtin::AsyncSequence
-                    | Builtin::AsyncFallback => true,
+                    | Builtin::AsyncFallback
+                    | Builtin::LoopInt
+                    | Builtin::LoopBool
+                    | Builtin::LoopDouble
+                    | Builtin::LoopString
+                    | Builtin::WaitValueUpdate => true,
                     Builtin::Scripted => match &self.tree.nodes[id.index()].state {
                         NodeState::Scripted { statuses, .. } => statuses.contains(&Status::Running),
                         _ => true,

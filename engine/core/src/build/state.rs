@@ -160,6 +160,38 @@ impl Builder<'_> {
                     _ => {}
                 }
             }
+            Builtin::LoopInt | Builtin::LoopBool | Builtin::LoopDouble | Builtin::LoopString => {
+                if let Some(PortBinding::Literal(Value::String(e))) = binding(self, 2)
+                    && !crate::tree::parse_else(&e).is_some_and(|s| s != Status::Running)
+                {
+                    self.err(
+                        def,
+                        &path,
+                        Some("if_empty"),
+                        format!("`if_empty: {e}` is not success, failure or skipped"),
+                        None,
+                    );
+                }
+            }
+            Builtin::UnsetBlackboard
+            | Builtin::WasEntryUpdated
+            | Builtin::SkipUnlessUpdated
+            | Builtin::WaitValueUpdate => {
+                let port = if b == Builtin::UnsetBlackboard {
+                    "key"
+                } else {
+                    "entry"
+                };
+                if !matches!(binding(self, 0), Some(PortBinding::Entry(_)) | None) {
+                    self.err(
+                        def,
+                        &path,
+                        Some(port),
+                        format!("`{port}` names a blackboard entry, not a value"),
+                        Some(format!("write `{port}: \"{{key}}\"`")),
+                    );
+                }
+            }
             Builtin::Switch => {
                 let raw = self.literal_port(def, "cases").cloned();
                 match raw {

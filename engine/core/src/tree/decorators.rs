@@ -3,7 +3,9 @@
 
 use super::{Exec, NodeId, NodeState};
 use crate::event::Level;
+use crate::ports::PortBinding;
 use crate::status::Status;
+use crate::value::Value;
 use std::time::Duration;
 
 impl Exec<'_> {
@@ -15,6 +17,20 @@ impl Exec<'_> {
             self.reset(c);
         }
         map(st)
+    }
+
+    /// KeepRunningUntilFailure: a success restarts the child and returns Running.
+    pub(super) fn keep_running(&mut self, id: NodeId) -> Status {
+        let c = self.child(id, 0);
+        let st = self.tick(c);
+        if st.is_completed() {
+            self.reset(c);
+        }
+        if st == Status::Success {
+            Status::Running
+        } else {
+            st
+        }
     }
 
     pub(super) fn repeat(&mut self, id: NodeId) -> Status {
@@ -217,6 +233,120 @@ impl Exec<'_> {
         if let NodeState::Precondition { running, .. } = &mut self.nodes[id.index()].state {
             *running = st == Status::Running;
         }
+        st
+    }
+}
+
+impl Exec<'_> {
+    /// LoopInt/Bool/Double/String (BT.CPP `decorators/loop_node.h`): while the child is not
+    /// running, pop one element into `value` (none left: `if_empty`), then tick the child;
+    /// Running after each element, Failure when the child fails.
+    pub(super) fn loop_queue(&mut self, id: NodeId) -> Status {
+        let NodeState::Loop {
+            mut next,
+            mut running,
+        } = self.nodes[id.index()].state
+        else {
+            unreachable!("loop state")
+        };
+        if self.nodes[id.index()].status != Status::Running {
+            // A new run: a literal queue starts again from its first element.
+            next = 0;
+            running = false;
+        }
+        if !running {
+            let popped = match *self.binding(id, 0) {
+                PortBinding::Literal(Value::List(ref items)) => {
+                    let v = items.get(next as usize).cloned();
+                    next += u32::from(v.is_some());
+                    v
+                }
+                // A blackboard queue is consumed: the entry keeps the rest (as BT.CPP pops
+                // its shared deque). This allocates the shorter list.
+                PortBinding::Entry(slot) => match self.bb.get(slot) {
+                    Some(Value::List(items)) if !items.is_empty() => {
+                        let (first, rest) = (items[0].clone(), Value::List(items[1..].into()));
+                        if let Err(e) = self.bb.write(slot, rest) {
+                            return self.fail(id, &e.to_string());
+                        }
+                        Some(first)
+                    }
+                    _ => None,
+                },
+                _ => None,
+            };
+            self.nodes[id.index()].state = NodeState::Loop { next, running };
+            let Some(v) = popped else {
+                return match self
+                    .read_port(id, 2)
+                    .map(|v| v.as_str().and_then(parse_else))
+                {
+                    Ok(Some(st)) if st != Status::Running => st,
+                    Ok(_) => self.fail(id, "port `if_empty` must be success, failure or skipped"),
+                    Err(e) => self.fail(id, &e),
+                };
+            };
+            if let PortBinding::Entry(out) = *self.binding(id, 1)
+                && let Err(e) = self.bb.write(out, v)
+            {
+                return self.fail(id, &e.to_string());
+            }
+        }
+        let c = self.child(id, 0);
+        let st = self.tick(c);
+        if st.is_completed() {
+            self.reset(c);
+        }
+        self.nodes[id.index()].state = NodeState::Loop {
+            next,
+            running: st == Status::Running,
+        };
+        if st == Status::Failure {
+            Status::Failure
+        } else {
+            Status::Running
+        }
+    }
+}
+
+impl Exec<'_> {
+    /// SkipUnlessUpdated and WaitValueUpdate (BT.CPP `decorators/updated_decorator.cpp`): a
+    /// running child goes on; otherwise the child is ticked only if the entry was written since
+    /// the last look, else `if_not` (Skipped or Running).
+    pub(super) fn entry_updated(&mut self, id: NodeId) -> Status {
+        let NodeState::EntryUpdated {
+            mut seen,
+            running,
+            if_not,
+        } = self.nodes[id.index()].state
+        else {
+            unreachable!("entry_updated state")
+        };
+        if !running {
+            let PortBinding::Entry(slot) = *self.binding(id, 0) else {
+                return self.fail(id, "port `entry` is not a {key}");
+            };
+            let prev = seen;
+            seen = self.bb.sequence_id(slot);
+            self.nodes[id.index()].state = NodeState::EntryUpdated {
+                seen,
+                running,
+                if_not,
+            };
+            if prev == seen || self.bb.get(slot).is_none() {
+                return if_not;
+            }
+        }
+        let c = self.child(id, 0);
+        let st = self.tick(c);
+        if st.is_completed() {
+            self.reset(c);
+        }
+        self.nodes[id.index()].state = NodeState::EntryUpdated {
+            seen,
+            running: st == Status::Running,
+            if_not,
+        };
         st
     }
 }

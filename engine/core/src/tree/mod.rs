@@ -3,6 +3,7 @@
 //! Nodes live in one arena in pre-order; children are ranges of an index array. Port values are
 //! bound at load. A tick whose leaves are synchronous built-ins does not allocate.
 
+mod actions;
 mod controls;
 mod decorators;
 mod hooks;
@@ -136,6 +137,12 @@ pub(crate) enum NodeState {
     RunOnce {
         done: Option<Status>,
     },
+    /// LoopInt, LoopBool, LoopDouble, LoopString: `next` is the position in a literal queue;
+    /// `running` the child is running, so no element is popped.
+    Loop {
+        next: u32,
+        running: bool,
+    },
     /// `running`: the child started, so the condition is not evaluated again until it ends.
     Precondition {
         cond: Condition,
@@ -148,6 +155,18 @@ pub(crate) enum NodeState {
         started: Option<Duration>,
     },
     SetBlackboard,
+    UnsetBlackboard,
+    /// `seen`: the entry's sequence id when this node last looked (kept across runs and halts,
+    /// as BT.CPP's `sequence_id_`).
+    WasEntryUpdated {
+        seen: u64,
+    },
+    /// SkipUnlessUpdated (`if_not` Skipped) and WaitValueUpdate (Running).
+    EntryUpdated {
+        seen: u64,
+        running: bool,
+        if_not: Status,
+    },
     /// `Check` and `ScriptCondition`.
     Check {
         cond: Condition,
@@ -174,6 +193,10 @@ impl NodeState {
             B::AsyncSequence => NodeState::AsyncSequence { idx: 0, skipped: 0 },
             B::Fallback => NodeState::Fallback { idx: 0, skipped: 0 },
             B::AsyncFallback => NodeState::AsyncFallback { idx: 0, skipped: 0 },
+            B::LoopInt | B::LoopBool | B::LoopDouble | B::LoopString => NodeState::Loop {
+                next: 0,
+                running: false,
+            },
             B::Precondition => NodeState::Precondition {
                 cond: Condition::always_true(),
                 running: false,
@@ -209,6 +232,17 @@ impl NodeState {
             B::AlwaysFailure => NodeState::AlwaysFailure,
             B::Sleep => NodeState::Sleep { started: None },
             B::SetBlackboard => NodeState::SetBlackboard,
+            B::UnsetBlackboard => NodeState::UnsetBlackboard,
+            B::WasEntryUpdated => NodeState::WasEntryUpdated { seen: 0 },
+            B::SkipUnlessUpdated | B::WaitValueUpdate => NodeState::EntryUpdated {
+                seen: 0,
+                running: false,
+                if_not: if b == B::WaitValueUpdate {
+                    Status::Running
+                } else {
+                    Status::Skipped
+                },
+            },
             B::Check | B::ScriptCondition => NodeState::Check {
                 cond: Condition::always_true(),
             },
@@ -548,6 +582,8 @@ impl Exec<'_> {
             NodeState::Fallback { .. } => self.fallback(id, false),
             NodeState::AsyncFallback { .. } => self.fallback(id, true),
             NodeState::Precondition { .. } => self.precondition(id),
+            NodeState::Loop { .. } => self.loop_queue(id),
+            NodeState::EntryUpdated { .. } => self.entry_updated(id),
             NodeState::ReactiveSequence { .. } => self.reactive(id, true),
             NodeState::ReactiveFallback { .. } => self.reactive(id, false),
             NodeState::Parallel { .. } => self.parallel(id),
@@ -572,54 +608,17 @@ impl Exec<'_> {
             NodeState::SubTree => self.decorate(id, |s| s),
             NodeState::Repeat { .. } => self.repeat(id),
             NodeState::Retry { .. } => self.retry(id),
-            NodeState::KeepRunningUntilFailure => {
-                let c = self.child(id, 0);
-                let st = self.tick(c);
-                match st {
-                    Status::Success => {
-                        self.reset(c);
-                        Status::Running
-                    }
-                    Status::Failure => {
-                        self.reset(c);
-                        Status::Failure
-                    }
-                    s => s,
-                }
-            }
+            NodeState::KeepRunningUntilFailure => self.keep_running(id),
             NodeState::Timeout { .. } => self.timeout(id),
             NodeState::Delay { .. } => self.delay(id),
             NodeState::RunOnce { .. } => self.run_once(id),
             NodeState::AlwaysSuccess => Status::Success,
             NodeState::AlwaysFailure => Status::Failure,
-            NodeState::Sleep { started } => {
-                let started = started.unwrap_or(self.now);
-                let msec = match self.int_port(id, 0) {
-                    Ok(m) => m,
-                    Err(e) => return self.fail(id, &e),
-                };
-                if self.now.saturating_sub(started) >= Duration::from_millis(msec.max(0) as u64) {
-                    self.nodes[id.index()].state = NodeState::Sleep { started: None };
-                    Status::Success
-                } else {
-                    self.nodes[id.index()].state = NodeState::Sleep {
-                        started: Some(started),
-                    };
-                    Status::Running
-                }
-            }
-            NodeState::SetBlackboard => {
-                let value = match self.read_port(id, 1) {
-                    Ok(v) => v.clone(),
-                    Err(e) => return self.fail(id, &e),
-                };
-                if let PortBinding::Entry(slot) = *self.binding(id, 0)
-                    && let Err(e) = self.bb.write(slot, value)
-                {
-                    return self.fail(id, &e.to_string());
-                }
-                Status::Success
-            }
+            NodeState::Sleep { .. } => self.sleep(id),
+            NodeState::SetBlackboard => self.set_blackboard(id),
+            NodeState::UnsetBlackboard => self.unset_blackboard(id),
+            NodeState::WasEntryUpdated { .. } => self.was_entry_updated(id),
+            NodeState::Scripted { .. } => self.scripted(id),
             NodeState::Check { cond } => match cond.evaluate(self.bb) {
                 Ok(true) => Status::Success,
                 Ok(false) => Status::Failure,
@@ -629,15 +628,6 @@ impl Exec<'_> {
                 Ok(()) => Status::Success,
                 Err(e) => self.fail(id, &e),
             },
-            NodeState::Scripted { statuses, next } => {
-                let i = (*next as usize).min(statuses.len() - 1);
-                let st = statuses[i];
-                let next = (*next + 1).min(statuses.len() as u32 - 1);
-                if let NodeState::Scripted { next: n, .. } = &mut self.nodes[id.index()].state {
-                    *n = next;
-                }
-                st
-            }
             NodeState::Leaf { idx } => {
                 let idx = *idx as usize;
                 self.call_leaf(id, idx, false)
@@ -730,6 +720,11 @@ impl Exec<'_> {
             NodeState::ParallelAll { failures } => *failures = 0,
             NodeState::IfThenElse { branch } => *branch = 0,
             NodeState::Precondition { running, .. } => *running = false,
+            NodeState::EntryUpdated { running, .. } => *running = false,
+            NodeState::Loop { next, running } => {
+                *next = 0;
+                *running = false;
+            }
             NodeState::TryCatch { .. } => {}
             NodeState::Repeat { count } | NodeState::Retry { count } => *count = 0,
             NodeState::Timeout { started }
