@@ -79,7 +79,9 @@ pub(crate) enum Builtin {
     Sequence,
     ReactiveSequence,
     SequenceWithMemory,
+    AsyncSequence,
     Fallback,
+    AsyncFallback,
     ReactiveFallback,
     Parallel,
     ParallelAll,
@@ -96,11 +98,20 @@ pub(crate) enum Builtin {
     Timeout,
     Delay,
     RunOnce,
+    Precondition,
+    LoopInt,
+    LoopBool,
+    LoopDouble,
+    LoopString,
+    SkipUnlessUpdated,
+    WaitValueUpdate,
     SubTree,
     AlwaysSuccess,
     AlwaysFailure,
     Sleep,
     SetBlackboard,
+    UnsetBlackboard,
+    WasEntryUpdated,
     Check,
     Script,
     ScriptCondition,
@@ -182,6 +193,10 @@ pub const RESERVED_FIELDS: &[&str] = &[
     "success_if",
     "failure_if",
     "while",
+    "on_success",
+    "on_failure",
+    "post",
+    "on_halted",
 ];
 
 /// Every node kind the loader knows.
@@ -326,6 +341,30 @@ fn int(v: i64) -> Literal {
     Literal::Int(v)
 }
 
+/// BT.CPP's `LoopNode<T>` (`decorators/loop_node.h`) for one element type.
+fn loop_kind(name: &str, b: Builtin, t: ScalarType) -> NodeKind {
+    NodeKind {
+        name: name.to_string(),
+        category: NodeCategory::Decorator,
+        ports: vec![
+            PortSpec::inout("queue", ValueType::List(t))
+                .doc("the elements: a list literal (`[1, 2]`; `1;2` in XML), copied at each start, or a {key} whose list is popped"),
+            PortSpec::output("value", ValueType::Scalar(t)).doc("the {key} each element is written to"),
+            PortSpec::input("if_empty", ValueType::STRING)
+                .default(Literal::Str("success".into()))
+                .doc("the status when no element is left: success, failure or skipped"),
+        ]
+        .into(),
+        children: ChildCount::Exactly(1),
+        doc: "Pops one element per iteration into `value` and ticks the child with it; running until the queue is empty, then `if_empty`; fails when the child fails.".into(),
+        meta: KindMeta {
+            provider: "builtin".into(),
+            ..KindMeta::default()
+        },
+        imp: KindImpl::Builtin(b),
+    }
+}
+
 fn builtin_kinds() -> Vec<NodeKind> {
     use Builtin as B;
     use ChildCount as C;
@@ -350,8 +389,12 @@ fn builtin_kinds() -> Vec<NodeKind> {
           "Re-ticks every child from the first on each tick; halts the running child before another may start."),
         k("SequenceWithMemory", B::SequenceWithMemory, N::Control, some, vec![],
           "Like Sequence, but a failure keeps the position: the next tick resumes at the failed child. A halt resets it."),
+        k("AsyncSequence", B::AsyncSequence, N::Control, some, vec![],
+          "Like Sequence, but returns running for one tick after each child that succeeds without running; a failure restarts it at the first child."),
         k("Fallback", B::Fallback, N::Control, some, vec![],
           "Ticks children in order until one succeeds; fails when all have failed."),
+        k("AsyncFallback", B::AsyncFallback, N::Control, some, vec![],
+          "Like Fallback, but returns running for one tick after each child that fails without running."),
         k("ReactiveFallback", B::ReactiveFallback, N::Control, some, vec![],
           "Re-ticks every child from the first on each tick until one succeeds."),
         k("Parallel", B::Parallel, N::Control, some, vec![
@@ -400,6 +443,23 @@ fn builtin_kinds() -> Vec<NodeKind> {
             PortSpec::input("then_skip", ValueType::BOOL).default(Literal::Bool(true))
                 .doc("after the first run, return skipped (true) or the first result (false)"),
           ], "Runs the child to completion once."),
+        k("Precondition", B::Precondition, N::Decorator, C::Exactly(1), vec![
+            PortSpec::input("if", ValueType::STRING)
+                .literal()
+                .doc("a condition in the script language, like `n < 3`"),
+            PortSpec::input("else", ValueType::STRING).default(Literal::Str("failure".into()))
+                .doc("the status returned when the condition is false: success, failure, skipped or running"),
+          ], "Ticks the child when the condition holds, else returns `else`; the condition is not re-evaluated while the child runs."),
+        loop_kind("LoopInt", B::LoopInt, ScalarType::Int),
+        loop_kind("LoopBool", B::LoopBool, ScalarType::Bool),
+        loop_kind("LoopDouble", B::LoopDouble, ScalarType::Float),
+        loop_kind("LoopString", B::LoopString, ScalarType::String),
+        k("SkipUnlessUpdated", B::SkipUnlessUpdated, N::Decorator, C::Exactly(1), vec![
+            PortSpec::input("entry", ValueType::Any).doc("the {key} to watch"),
+          ], "Ticks the child only if the entry was written since this node last looked (a running child goes on); else skipped."),
+        k("WaitValueUpdate", B::WaitValueUpdate, N::Decorator, C::Exactly(1), vec![
+            PortSpec::input("entry", ValueType::Any).doc("the {key} to watch"),
+          ], "Running until the entry is written (since this node last looked), then ticks the child."),
         k("SubTree", B::SubTree, N::SubTree, C::None, vec![
             PortSpec::input("tree", ValueType::STRING).doc("the name of the tree to instantiate"),
             PortSpec::input("autoremap", ValueType::BOOL).default(Literal::Bool(false))
@@ -414,6 +474,12 @@ fn builtin_kinds() -> Vec<NodeKind> {
             PortSpec::output("output_key", ValueType::Any).doc("the {key} to write"),
             PortSpec::input("value", ValueType::Any).doc("the value, a literal or a {key}"),
           ], "Writes a value to the blackboard and succeeds."),
+        k("UnsetBlackboard", B::UnsetBlackboard, N::Action, C::None, vec![
+            PortSpec::input("key", ValueType::Any).doc("the {key} to clear"),
+          ], "Clears the entry, so that it reads as unset, and succeeds."),
+        k("WasEntryUpdated", B::WasEntryUpdated, N::Condition, C::None, vec![
+            PortSpec::input("entry", ValueType::Any).doc("the {key} to watch"),
+          ], "Succeeds if the entry was written since this node last looked, fails otherwise (and when it is unset)."),
         k("Check", B::Check, N::Condition, C::None, vec![
             PortSpec::input("expr", ValueType::STRING)
                 .literal()

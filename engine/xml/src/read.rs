@@ -573,13 +573,6 @@ impl<'r> Reader<'r> {
                                 Some(help),
                             ),
                         }
-                    } else if let Some(m) = btcpp::missing_hook(name) {
-                        self.error(
-                            file,
-                            key,
-                            format!("BT.CPP's `{name}` script is {}", m.status),
-                            Some(format!("the nearest here: {}", m.nearest)),
-                        );
                     } else if let Some(xml) = yaml_field_in_xml(name) {
                         self.error(
                             file,
@@ -603,7 +596,13 @@ impl<'r> Reader<'r> {
                             self.error(file, vrange, format!("`{name}`: {message}"), Some(help));
                             continue;
                         }
-                        def.ports.push((name.to_string(), Literal::Str(value.into())));
+                        // BT.CPP writes statuses in capitals (`FAILURE`); ours are lower case.
+                        let value = if btcpp::is_status_port(&def.kind, name) {
+                            value.to_ascii_lowercase()
+                        } else {
+                            value.to_string()
+                        };
+                        def.ports.push((name.to_string(), Literal::Str(value)));
                     }
                 }
             }
@@ -927,11 +926,11 @@ impl<'r> Reader<'r> {
 /// Gives each port's text the literal shape of its port's type, in every node.
 fn type_ports(def: &mut NodeDef, registry: &Registry, interfaces: &typing::Interfaces) {
     let types = typing::port_types(def, registry, interfaces);
-    let set_blackboard = def.kind == "SetBlackboard";
     for ((name, value), ty) in def.ports.iter_mut().zip(types) {
         if let Literal::Str(text) = value {
             // BT.CPP names SetBlackboard's entry bare (`output_key="done"`); here it is `{done}`.
-            if set_blackboard && name == "output_key" && bt_core::ports::is_valid_key(text.trim()) {
+            if btcpp::is_bare_key_port(&def.kind, name) && bt_core::ports::is_valid_key(text.trim())
+            {
                 *value = Literal::Str(format!("{{{}}}", text.trim()));
                 continue;
             }
@@ -978,7 +977,7 @@ fn yaml_field_in_xml(name: &str) -> Option<String> {
 pub(crate) fn is_script_port(kind: &str, port: &str) -> bool {
     matches!(
         (kind, port),
-        ("Check", "expr") | ("Script" | "ScriptCondition", "code")
+        ("Check", "expr") | ("Script" | "ScriptCondition", "code") | ("Precondition", "if")
     )
 }
 

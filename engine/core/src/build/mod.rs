@@ -4,9 +4,12 @@
 //! saying what would be valid. The build collects as many errors as it can in one pass.
 
 mod bind;
+mod errors;
 mod scripts;
 mod state;
 mod subtree;
+
+pub use errors::{BuildError, BuildOutput, MAX_ERRORS, did_you_mean};
 
 use crate::blackboard::{Blackboard, SlotId};
 use crate::def::{GuardKind, NodeDef, SourceRef, TreeDef, TreeLibrary};
@@ -29,71 +32,6 @@ pub const MAX_SCRIPT_REPEAT: usize = 1_000_000;
 /// The most nodes a tree may have after its subtrees are instantiated: a guard against a DAG of
 /// subtrees that multiplies into billions of nodes.
 pub const MAX_NODES: usize = 100_000;
-
-/// The most errors (and, separately, warnings) a build reports; past it, the rest are counted
-/// and summed up in one last message, so a file with 400,000 mistakes is refused quickly.
-pub const MAX_ERRORS: usize = 50;
-
-/// A mistake in a tree definition.
-#[derive(Debug, Clone, PartialEq)]
-pub struct BuildError {
-    /// The node (or tree) definition the error is about.
-    pub source: SourceRef,
-    /// The port or field of that node, when the error is about one.
-    pub field: Option<String>,
-    /// The error is about the field's name (a misspelt port), not its value: locate its key.
-    pub at_key: bool,
-    /// The node's path in the tree being built (empty for tree-level errors).
-    pub path: String,
-    pub message: String,
-    /// What would be valid, or "did you mean".
-    pub help: Option<String>,
-    /// The bytes of the field's text (a script) the error is about, for a precise caret.
-    pub text_span: Option<std::ops::Range<usize>>,
-}
-
-impl std::fmt::Display for BuildError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        if !self.path.is_empty() {
-            write!(f, "{}: ", self.path)?;
-        }
-        f.write_str(&self.message)?;
-        if let Some(h) = &self.help {
-            write!(f, " ({h})")?;
-        }
-        Ok(())
-    }
-}
-
-impl std::error::Error for BuildError {}
-
-/// A built tree plus the things worth telling the author that are not errors.
-#[derive(Debug)]
-pub struct BuildOutput {
-    pub tree: Tree,
-    pub warnings: Vec<BuildError>,
-}
-
-/// Suggests the closest candidate for a misspelt name.
-pub fn did_you_mean<'c>(
-    word: &str,
-    candidates: impl IntoIterator<Item = &'c str>,
-) -> Option<String> {
-    let lower = word.to_ascii_lowercase();
-    let mut best: Option<(f64, &str)> = None;
-    for c in candidates {
-        if c.to_ascii_lowercase() == lower {
-            return Some(c.to_string());
-        }
-        let score = strsim::normalized_damerau_levenshtein(&lower, &c.to_ascii_lowercase());
-        let prefix = c.to_ascii_lowercase().starts_with(&lower) && lower.len() >= 3;
-        let score = if prefix { score.max(0.75) } else { score };
-        if score >= 0.6 && best.is_none_or(|(b, _)| score > b) {
-            best = Some((score, c));
-        }
-    }
-    best.map(|(_, c)| c.to_string())
-}
 
 /// Builds the library's main tree.
 pub fn build(registry: &Registry, lib: &TreeLibrary) -> Result<BuildOutput, Vec<BuildError>> {
@@ -250,6 +188,8 @@ enum ScriptSite {
     Guard(usize, GuardKind),
     /// `Check` and `ScriptCondition`.
     Condition,
+    /// A Precondition's `if`.
+    Precondition,
     Script,
 }
 
@@ -274,106 +214,6 @@ struct Builder<'a> {
 }
 
 impl Builder<'_> {
-    fn err(
-        &mut self,
-        def: &NodeDef,
-        path: &str,
-        field: Option<&str>,
-        message: String,
-        help: Option<String>,
-    ) {
-        self.push_error(BuildError {
-            source: def.source,
-            field: field.map(str::to_string),
-            at_key: false,
-            path: path.to_string(),
-            message,
-            help,
-            text_span: None,
-        });
-    }
-
-    /// An error about a field's name (a misspelt port): located at its key.
-    fn err_key(&mut self, def: &NodeDef, path: &str, field: &str, message: String, help: String) {
-        self.push_error(BuildError {
-            source: def.source,
-            field: Some(field.to_string()),
-            at_key: true,
-            path: path.to_string(),
-            message,
-            help: Some(help),
-            text_span: None,
-        });
-    }
-
-    /// Whether [`MAX_ERRORS`] errors are already reported (later ones are only counted).
-    fn errors_full(&self) -> bool {
-        self.errors.len() >= MAX_ERRORS
-    }
-
-    fn push_error(&mut self, e: BuildError) {
-        if self.errors_full() {
-            self.more_errors.0 += 1;
-            self.more_errors.1.get_or_insert(e);
-        } else {
-            self.errors.push(e);
-        }
-    }
-
-    fn push_warning(&mut self, w: BuildError) {
-        if self.warnings.len() >= MAX_ERRORS {
-            self.more_warnings.0 += 1;
-            self.more_warnings.1.get_or_insert(w);
-        } else {
-            self.warnings.push(w);
-        }
-    }
-
-    /// Appends the "N more" summaries, located at the first message left out.
-    fn summarise_overflow(&mut self) {
-        for (list, (n, first), what) in [
-            (
-                &mut self.errors,
-                std::mem::take(&mut self.more_errors),
-                "error",
-            ),
-            (
-                &mut self.warnings,
-                std::mem::take(&mut self.more_warnings),
-                "warning",
-            ),
-        ] {
-            if let Some(first) = first {
-                list.push(BuildError {
-                    source: first.source,
-                    field: first.field,
-                    at_key: false,
-                    path: first.path,
-                    message: format!(
-                        "{n} more {what}{} not shown (the first {MAX_ERRORS} are listed; the next one is here)",
-                        if n == 1 { "" } else { "s" }
-                    ),
-                    help: Some(format!("fix these and load again; the first left out was: {}", first.message)),
-                    text_span: None,
-                });
-            }
-        }
-    }
-
-    fn node_err(&mut self, id: NodeId, field: Option<&str>, message: String, help: Option<String>) {
-        let info = &self.tree.info[id.index()];
-        let e = BuildError {
-            source: info.source,
-            field: field.map(str::to_string),
-            at_key: false,
-            path: info.path.clone(),
-            message,
-            help,
-            text_span: None,
-        };
-        self.push_error(e);
-    }
-
     fn new_slot(&mut self, scope: usize, key: &str, ty: ValueType) -> SlotId {
         let s = &self.scopes[scope];
         let name = if s.prefix.is_empty() {
@@ -571,6 +411,8 @@ impl Builder<'_> {
                     Builtin::AlwaysSuccess
                     | Builtin::AlwaysFailure
                     | Builtin::SetBlackboard
+                    | Builtin::UnsetBlackboard
+                    | Builtin::WasEntryUpdated
                     | Builtin::Check
                     | Builtin::Script
                     | Builtin::ScriptCondition => false,
@@ -579,7 +421,14 @@ impl Builder<'_> {
                     | Builtin::RetryUntilSuccessful
                     | Builtin::KeepRunningUntilFailure
                     | Builtin::Delay
-                    | Builtin::SequenceWithMemory => true,
+                    | Builtin::SequenceWithMemory
+                    | Builtin::AsyncSequence
+                    | Builtin::AsyncFallback
+                    | Builtin::LoopInt
+                    | Builtin::LoopBool
+                    | Builtin::LoopDouble
+                    | Builtin::LoopString
+                    | Builtin::WaitValueUpdate => true,
                     Builtin::Scripted => match &self.tree.nodes[id.index()].state {
                         NodeState::Scripted { statuses, .. } => statuses.contains(&Status::Running),
                         _ => true,
@@ -631,7 +480,7 @@ impl Builder<'_> {
     /// of a reactive node preempts a later running child on every tick.
     fn always_starts_action(&self, id: NodeId) -> bool {
         let n = &self.tree.nodes[id.index()];
-        if n.guards.is_some() {
+        if n.guards.is_some_and(|g| self.tree.guards[g as usize].pre) {
             return false;
         }
         if n.n_children == 0 {
@@ -641,7 +490,9 @@ impl Builder<'_> {
         match n.state {
             NodeState::Sequence { .. }
             | NodeState::SequenceWithMemory { .. }
+            | NodeState::AsyncSequence { .. }
             | NodeState::Fallback { .. }
+            | NodeState::AsyncFallback { .. }
             | NodeState::ReactiveSequence { .. }
             | NodeState::ReactiveFallback { .. }
             | NodeState::Parallel { .. }
@@ -759,207 +610,4 @@ fn literal_text(l: &Literal) -> String {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::def::{NodeDef, TreeDef, TreeLibrary};
-
-    fn lib(root: NodeDef) -> TreeLibrary {
-        TreeLibrary {
-            trees: vec![TreeDef {
-                name: "Main".into(),
-                ports: None,
-                root,
-                source: SourceRef::default(),
-            }],
-            main: "Main".into(),
-            enums: Vec::new(),
-        }
-    }
-
-    /// Sibling paths were computed with a count over all siblings per child (quadratic: a flat
-    /// list of 400k leaves took minutes). 99,999 unnamed siblings share one segment.
-    #[test]
-    fn a_flat_list_of_many_leaves_builds_in_linear_time() {
-        let n = MAX_NODES - 1;
-        let root = NodeDef::new("Sequence").children((0..n).map(|_| NodeDef::new("AlwaysSuccess")));
-        let reg = Registry::with_builtins();
-        let t = std::time::Instant::now();
-        let out = build(&reg, &lib(root)).expect("builds");
-        assert_eq!(out.tree.len(), MAX_NODES);
-        assert_eq!(
-            out.tree.info[n].path,
-            format!("Sequence/AlwaysSuccess#{}", n - 1)
-        );
-        // Quadratic, this is ~10^10 string comparisons: far beyond the bound even optimised.
-        assert!(t.elapsed().as_secs() < 20, "took {:?}", t.elapsed());
-    }
-
-    /// A leaf with constrained ports that reads `speed` and fails with the read's error.
-    fn constrained_registry() -> Registry {
-        use crate::leaf::{Leaf, LeafContext};
-        use crate::ports::{PortConstraints, PortSpec};
-        struct Reader;
-        impl Leaf for Reader {
-            fn tick(&mut self, ctx: &mut LeafContext<'_>) -> Status {
-                match ctx.input_f64("speed") {
-                    Ok(_) => Status::Success,
-                    Err(e) => {
-                        ctx.error(&e.to_string());
-                        Status::Failure
-                    }
-                }
-            }
-        }
-        let mut reg = Registry::with_builtins();
-        reg.register_leaf(
-            crate::registry::LeafKindDecl {
-                name: "Move".into(),
-                category: NodeCategory::Action,
-                ports: vec![
-                    PortSpec::input("speed", ValueType::FLOAT)
-                        .default(Literal::Float(0.002))
-                        .constraints(PortConstraints::default().positive().max(0.01)),
-                    PortSpec::input("arm", ValueType::STRING)
-                        .default(Literal::Str("left".into()))
-                        .constraints(PortConstraints::default().one_of(&["left", "right"])),
-                    PortSpec::input("axis", ValueType::VEC3)
-                        .optional()
-                        .constraints(PortConstraints::default().non_zero()),
-                ],
-                doc: String::new(),
-                meta: Default::default(),
-            },
-            Arc::new(|_: &LeafConfig<'_>| Ok(Box::new(Reader) as Box<dyn crate::leaf::Leaf>)),
-        )
-        .unwrap();
-        reg
-    }
-
-    #[test]
-    fn literals_outside_their_constraints_are_load_errors_at_the_value() {
-        let reg = constrained_registry();
-        let f = |x: f64| Literal::Float(x);
-        let root = NodeDef::new("Sequence").children([
-            NodeDef::new("Move").named("a").port("speed", f(1e308)),
-            NodeDef::new("Move")
-                .named("b")
-                .port("arm", Literal::Str("middle".into())),
-            NodeDef::new("Move")
-                .named("c")
-                .port("axis", Literal::List(vec![f(0.0), f(0.0), f(0.0)])),
-            NodeDef::new("Move").named("d").port("speed", f(0.005)),
-        ]);
-        let errs = build(&reg, &lib(root)).unwrap_err();
-        assert_eq!(errs.len(), 3, "{errs:?}");
-        let at = |i: usize| {
-            (
-                errs[i].path.as_str(),
-                errs[i].field.as_deref(),
-                errs[i].at_key,
-            )
-        };
-        assert_eq!(at(0), ("Sequence/a", Some("speed"), false));
-        assert_eq!(
-            errs[0].message,
-            "port `speed` (float) must be in (0, 0.01], found 1e308"
-        );
-        assert_eq!(at(1), ("Sequence/b", Some("arm"), false));
-        assert!(
-            errs[1]
-                .message
-                .contains("must be one of `left`, `right`, found `middle`"),
-            "{errs:?}"
-        );
-        assert_eq!(at(2), ("Sequence/c", Some("axis"), false));
-        assert!(
-            errs[2].message.contains("must be a non-zero vector"),
-            "{errs:?}"
-        );
-    }
-
-    #[test]
-    fn a_blackboard_value_outside_the_constraints_fails_the_read_naming_port_and_constraint() {
-        let reg = constrained_registry();
-        let root = NodeDef::new("Move").port("speed", Literal::Str("{v}".into()));
-        let mut out = build(&reg, &lib(root)).expect("builds").tree;
-        out.blackboard_mut()
-            .set_root("v", Value::Float(0.5))
-            .unwrap();
-        let mut rec = crate::event::Recorder::default();
-        assert_eq!(out.tick(Duration::ZERO, &mut rec), Status::Failure);
-        let logs: Vec<String> = rec
-            .events
-            .iter()
-            .filter_map(|e| match &e.kind {
-                crate::event::RecordedKind::Log { message, .. } => Some(message.clone()),
-                _ => None,
-            })
-            .collect();
-        assert_eq!(
-            logs,
-            ["port `speed` must be in (0, 0.01], found 0.5 (read from blackboard entry `v`)"]
-        );
-        out.blackboard_mut()
-            .set_root("v", Value::Float(0.01))
-            .unwrap();
-        assert_eq!(out.tick(Duration::ZERO, &mut rec), Status::Success);
-    }
-
-    #[test]
-    fn a_default_outside_the_constraints_is_refused_at_registration() {
-        use crate::ports::{PortConstraints, PortSpec};
-        let mut reg = Registry::with_builtins();
-        let r = reg.register_leaf(
-            crate::registry::LeafKindDecl {
-                name: "Bad".into(),
-                category: NodeCategory::Action,
-                ports: vec![
-                    PortSpec::input("speed", ValueType::FLOAT)
-                        .default(Literal::Float(-1.0))
-                        .constraints(PortConstraints::default().positive()),
-                ],
-                doc: String::new(),
-                meta: Default::default(),
-            },
-            Arc::new(|_: &LeafConfig<'_>| Err::<Box<dyn crate::leaf::Leaf>, _>("unused".into())),
-        );
-        let e = r.unwrap_err().to_string();
-        assert!(e.contains("its default must be > 0, found -1"), "{e}");
-    }
-
-    #[test]
-    fn duplicate_sibling_names_are_still_found() {
-        let root = NodeDef::new("Sequence").children([
-            NodeDef::new("AlwaysSuccess").named("a"),
-            NodeDef::new("AlwaysFailure").named("b"),
-            NodeDef::new("AlwaysFailure").named("a"),
-        ]);
-        let errs = build(&Registry::with_builtins(), &lib(root)).unwrap_err();
-        assert_eq!(errs.len(), 1, "{errs:?}");
-        assert!(errs[0].message.contains("both named `a`"), "{errs:?}");
-        assert_eq!(errs[0].path, "Sequence/a");
-    }
-
-    #[test]
-    fn errors_stop_after_max_errors_and_say_how_many_more() {
-        let n = 400;
-        let root = NodeDef::new("Sequence")
-            .children((0..n).map(|i| NodeDef::new("AlwaysSucess").named(&format!("l{i}"))));
-        let errs = build(&Registry::with_builtins(), &lib(root)).unwrap_err();
-        assert_eq!(errs.len(), MAX_ERRORS + 1, "{errs:?}");
-        assert!(
-            errs[0]
-                .help
-                .as_deref()
-                .unwrap_or("")
-                .contains("AlwaysSuccess")
-        );
-        let last = &errs[MAX_ERRORS];
-        assert!(
-            last.message
-                .starts_with(&format!("{} more errors not shown", n - MAX_ERRORS)),
-            "{last:?}"
-        );
-        assert_eq!(last.path, format!("Sequence/l{MAX_ERRORS}"));
-    }
-}
+mod tests;

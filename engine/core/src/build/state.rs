@@ -117,10 +117,23 @@ impl Builder<'_> {
                     );
                 }
             }
-            Builtin::Check | Builtin::ScriptCondition | Builtin::Script => {
+            Builtin::Check | Builtin::ScriptCondition | Builtin::Script | Builtin::Precondition => {
+                if b == Builtin::Precondition
+                    && let Some(PortBinding::Literal(Value::String(e))) = binding(self, 1)
+                    && crate::tree::parse_else(&e).is_none()
+                {
+                    self.err(
+                        def,
+                        &path,
+                        Some("else"),
+                        format!("`else: {e}` is not a status"),
+                        Some("use success, failure, skipped or running".into()),
+                    );
+                }
                 let (field, mode, site) = match b {
                     Builtin::Check => ("expr", Mode::Condition, ScriptSite::Condition),
                     Builtin::ScriptCondition => ("code", Mode::Condition, ScriptSite::Condition),
+                    Builtin::Precondition => ("if", Mode::Condition, ScriptSite::Precondition),
                     _ => ("code", Mode::Script, ScriptSite::Script),
                 };
                 match binding(self, 0) {
@@ -145,6 +158,38 @@ impl Builder<'_> {
                         );
                     }
                     _ => {}
+                }
+            }
+            Builtin::LoopInt | Builtin::LoopBool | Builtin::LoopDouble | Builtin::LoopString => {
+                if let Some(PortBinding::Literal(Value::String(e))) = binding(self, 2)
+                    && !crate::tree::parse_else(&e).is_some_and(|s| s != Status::Running)
+                {
+                    self.err(
+                        def,
+                        &path,
+                        Some("if_empty"),
+                        format!("`if_empty: {e}` is not success, failure or skipped"),
+                        None,
+                    );
+                }
+            }
+            Builtin::UnsetBlackboard
+            | Builtin::WasEntryUpdated
+            | Builtin::SkipUnlessUpdated
+            | Builtin::WaitValueUpdate => {
+                let port = if b == Builtin::UnsetBlackboard {
+                    "key"
+                } else {
+                    "entry"
+                };
+                if !matches!(binding(self, 0), Some(PortBinding::Entry(_)) | None) {
+                    self.err(
+                        def,
+                        &path,
+                        Some(port),
+                        format!("`{port}` names a blackboard entry, not a value"),
+                        Some(format!("write `{port}: \"{{key}}\"`")),
+                    );
                 }
             }
             Builtin::Switch => {

@@ -3,8 +3,13 @@
 //! Nodes live in one arena in pre-order; children are ranges of an index array. Port values are
 //! bound at load. A tick whose leaves are synchronous built-ins does not allocate.
 
+mod actions;
 mod controls;
 mod decorators;
+mod hooks;
+
+use controls::SeqKind;
+pub(crate) use decorators::parse_else;
 
 use crate::blackboard::Blackboard;
 use crate::def::SourceRef;
@@ -49,12 +54,19 @@ pub struct NodeInfo {
     pub ports: Vec<(String, String)>,
 }
 
-#[derive(Debug, Clone)]
+/// A node's guards (checked before its tick) and post-condition scripts (run after it).
+#[derive(Debug, Clone, Default)]
 pub(crate) struct Guards {
     pub failure_if: Option<Condition>,
     pub success_if: Option<Condition>,
     pub skip_if: Option<Condition>,
     pub while_: Option<Condition>,
+    pub on_success: Option<Script>,
+    pub on_failure: Option<Script>,
+    pub post: Option<Script>,
+    pub on_halted: Option<Script>,
+    /// Whether any guard was written (known before the conditions are resolved).
+    pub pre: bool,
 }
 
 /// Per-kind run-time state.
@@ -71,7 +83,15 @@ pub(crate) enum NodeState {
         idx: u32,
         skipped: u32,
     },
+    AsyncSequence {
+        idx: u32,
+        skipped: u32,
+    },
     Fallback {
+        idx: u32,
+        skipped: u32,
+    },
+    AsyncFallback {
         idx: u32,
         skipped: u32,
     },
@@ -117,6 +137,17 @@ pub(crate) enum NodeState {
     RunOnce {
         done: Option<Status>,
     },
+    /// LoopInt, LoopBool, LoopDouble, LoopString: `next` is the position in a literal queue;
+    /// `running` the child is running, so no element is popped.
+    Loop {
+        next: u32,
+        running: bool,
+    },
+    /// `running`: the child started, so the condition is not evaluated again until it ends.
+    Precondition {
+        cond: Condition,
+        running: bool,
+    },
     SubTree,
     AlwaysSuccess,
     AlwaysFailure,
@@ -124,6 +155,18 @@ pub(crate) enum NodeState {
         started: Option<Duration>,
     },
     SetBlackboard,
+    UnsetBlackboard,
+    /// `seen`: the entry's sequence id when this node last looked (kept across runs and halts,
+    /// as BT.CPP's `sequence_id_`).
+    WasEntryUpdated {
+        seen: u64,
+    },
+    /// SkipUnlessUpdated (`if_not` Skipped) and WaitValueUpdate (Running).
+    EntryUpdated {
+        seen: u64,
+        running: bool,
+        if_not: Status,
+    },
     /// `Check` and `ScriptCondition`.
     Check {
         cond: Condition,
@@ -147,7 +190,17 @@ impl NodeState {
             B::Sequence => NodeState::Sequence { idx: 0, skipped: 0 },
             B::ReactiveSequence => NodeState::ReactiveSequence { running: None },
             B::SequenceWithMemory => NodeState::SequenceWithMemory { idx: 0, skipped: 0 },
+            B::AsyncSequence => NodeState::AsyncSequence { idx: 0, skipped: 0 },
             B::Fallback => NodeState::Fallback { idx: 0, skipped: 0 },
+            B::AsyncFallback => NodeState::AsyncFallback { idx: 0, skipped: 0 },
+            B::LoopInt | B::LoopBool | B::LoopDouble | B::LoopString => NodeState::Loop {
+                next: 0,
+                running: false,
+            },
+            B::Precondition => NodeState::Precondition {
+                cond: Condition::always_true(),
+                running: false,
+            },
             B::ReactiveFallback => NodeState::ReactiveFallback { running: None },
             B::Parallel => NodeState::Parallel {
                 successes: 0,
@@ -179,6 +232,17 @@ impl NodeState {
             B::AlwaysFailure => NodeState::AlwaysFailure,
             B::Sleep => NodeState::Sleep { started: None },
             B::SetBlackboard => NodeState::SetBlackboard,
+            B::UnsetBlackboard => NodeState::UnsetBlackboard,
+            B::WasEntryUpdated => NodeState::WasEntryUpdated { seen: 0 },
+            B::SkipUnlessUpdated | B::WaitValueUpdate => NodeState::EntryUpdated {
+                seen: 0,
+                running: false,
+                if_not: if b == B::WaitValueUpdate {
+                    Status::Running
+                } else {
+                    Status::Skipped
+                },
+            },
             B::Check | B::ScriptCondition => NodeState::Check {
                 cond: Condition::always_true(),
             },
@@ -448,9 +512,12 @@ impl Exec<'_> {
 
     /// Ticks one node: guards, then the kind's behaviour, then status bookkeeping.
     fn tick(&mut self, id: NodeId) -> Status {
-        if let Some(g) = self.nodes[id.index()].guards
-            && let Some(st) = self.check_guards(id, g as usize)
+        let guards = self.nodes[id.index()].guards.map(|g| g as usize);
+        if let Some(g) = guards
+            && let Some(st) = self.check_guards(id, g)
         {
+            // As BT.CPP's executeTick: a status a guard decides runs the post-conditions too.
+            let st = self.post_conditions(id, g, st);
             if self.mask.tick {
                 self.emit(id, EventKind::Tick(st));
             }
@@ -469,6 +536,9 @@ impl Exec<'_> {
         let mut st = self.dispatch(id);
         if st == Status::Idle {
             st = self.fail(id, "node returned idle, which is not a valid tick result");
+        }
+        if let Some(g) = guards {
+            st = self.post_conditions(id, g, st);
         }
         if self.mask.tick {
             self.emit(id, EventKind::Tick(st));
@@ -504,51 +574,16 @@ impl Exec<'_> {
         }
     }
 
-    /// Evaluates guards; `Some(status)` means the node is not ticked.
-    fn check_guards(&mut self, id: NodeId, g: usize) -> Option<Status> {
-        let guards = &self.guards[g];
-        let idle = !self.nodes[id.index()].status.is_active();
-        let eval = |c: &Option<Condition>, bb: &Blackboard| c.as_ref().map(|c| c.evaluate(bb));
-        if idle {
-            for (cond, st) in [
-                (&guards.failure_if, Status::Failure),
-                (&guards.success_if, Status::Success),
-                (&guards.skip_if, Status::Skipped),
-            ] {
-                match eval(cond, self.bb) {
-                    Some(Ok(true)) => return Some(st),
-                    Some(Ok(false)) | None => {}
-                    Some(Err(e)) => return Some(self.fail(id, &format!("guard: {e}"))),
-                }
-            }
-        }
-        // As BT.CPP's checkPreConditions: a node still holding Success or Failure (a
-        // WhileDoElse condition, re-ticked before its parent resets it) is ticked unguarded.
-        if self.nodes[id.index()].status.is_completed() {
-            return None;
-        }
-        match eval(&guards.while_, self.bb) {
-            Some(Ok(false)) => {
-                if self.nodes[id.index()].status == Status::Running {
-                    self.halt_child(id);
-                }
-                Some(Status::Skipped)
-            }
-            Some(Err(e)) => {
-                if self.nodes[id.index()].status == Status::Running {
-                    self.halt_child(id);
-                }
-                Some(self.fail(id, &format!("while guard: {e}")))
-            }
-            _ => None,
-        }
-    }
-
     fn dispatch(&mut self, id: NodeId) -> Status {
         match &self.nodes[id.index()].state {
-            NodeState::Sequence { .. } => self.sequence(id, false),
-            NodeState::SequenceWithMemory { .. } => self.sequence(id, true),
-            NodeState::Fallback { .. } => self.fallback(id),
+            NodeState::Sequence { .. } => self.sequence(id, SeqKind::Plain),
+            NodeState::SequenceWithMemory { .. } => self.sequence(id, SeqKind::Memory),
+            NodeState::AsyncSequence { .. } => self.sequence(id, SeqKind::Async),
+            NodeState::Fallback { .. } => self.fallback(id, false),
+            NodeState::AsyncFallback { .. } => self.fallback(id, true),
+            NodeState::Precondition { .. } => self.precondition(id),
+            NodeState::Loop { .. } => self.loop_queue(id),
+            NodeState::EntryUpdated { .. } => self.entry_updated(id),
             NodeState::ReactiveSequence { .. } => self.reactive(id, true),
             NodeState::ReactiveFallback { .. } => self.reactive(id, false),
             NodeState::Parallel { .. } => self.parallel(id),
@@ -573,54 +608,17 @@ impl Exec<'_> {
             NodeState::SubTree => self.decorate(id, |s| s),
             NodeState::Repeat { .. } => self.repeat(id),
             NodeState::Retry { .. } => self.retry(id),
-            NodeState::KeepRunningUntilFailure => {
-                let c = self.child(id, 0);
-                let st = self.tick(c);
-                match st {
-                    Status::Success => {
-                        self.reset(c);
-                        Status::Running
-                    }
-                    Status::Failure => {
-                        self.reset(c);
-                        Status::Failure
-                    }
-                    s => s,
-                }
-            }
+            NodeState::KeepRunningUntilFailure => self.keep_running(id),
             NodeState::Timeout { .. } => self.timeout(id),
             NodeState::Delay { .. } => self.delay(id),
             NodeState::RunOnce { .. } => self.run_once(id),
             NodeState::AlwaysSuccess => Status::Success,
             NodeState::AlwaysFailure => Status::Failure,
-            NodeState::Sleep { started } => {
-                let started = started.unwrap_or(self.now);
-                let msec = match self.int_port(id, 0) {
-                    Ok(m) => m,
-                    Err(e) => return self.fail(id, &e),
-                };
-                if self.now.saturating_sub(started) >= Duration::from_millis(msec.max(0) as u64) {
-                    self.nodes[id.index()].state = NodeState::Sleep { started: None };
-                    Status::Success
-                } else {
-                    self.nodes[id.index()].state = NodeState::Sleep {
-                        started: Some(started),
-                    };
-                    Status::Running
-                }
-            }
-            NodeState::SetBlackboard => {
-                let value = match self.read_port(id, 1) {
-                    Ok(v) => v.clone(),
-                    Err(e) => return self.fail(id, &e),
-                };
-                if let PortBinding::Entry(slot) = *self.binding(id, 0)
-                    && let Err(e) = self.bb.write(slot, value)
-                {
-                    return self.fail(id, &e.to_string());
-                }
-                Status::Success
-            }
+            NodeState::Sleep { .. } => self.sleep(id),
+            NodeState::SetBlackboard => self.set_blackboard(id),
+            NodeState::UnsetBlackboard => self.unset_blackboard(id),
+            NodeState::WasEntryUpdated { .. } => self.was_entry_updated(id),
+            NodeState::Scripted { .. } => self.scripted(id),
             NodeState::Check { cond } => match cond.evaluate(self.bb) {
                 Ok(true) => Status::Success,
                 Ok(false) => Status::Failure,
@@ -630,15 +628,6 @@ impl Exec<'_> {
                 Ok(()) => Status::Success,
                 Err(e) => self.fail(id, &e),
             },
-            NodeState::Scripted { statuses, next } => {
-                let i = (*next as usize).min(statuses.len() - 1);
-                let st = statuses[i];
-                let next = (*next + 1).min(statuses.len() as u32 - 1);
-                if let NodeState::Scripted { next: n, .. } = &mut self.nodes[id.index()].state {
-                    *n = next;
-                }
-                st
-            }
             NodeState::Leaf { idx } => {
                 let idx = *idx as usize;
                 self.call_leaf(id, idx, false)
@@ -701,6 +690,9 @@ impl Exec<'_> {
             self.emit(id, EventKind::Halt);
         }
         self.set_status(id, Status::Idle);
+        if let Some(g) = self.nodes[id.index()].guards {
+            self.on_halted(id, g as usize);
+        }
     }
 
     /// Clears a node's per-run state (indices, counters, timers); RunOnce keeps what it
@@ -709,7 +701,9 @@ impl Exec<'_> {
         match &mut self.nodes[id.index()].state {
             NodeState::Sequence { idx, skipped }
             | NodeState::SequenceWithMemory { idx, skipped }
-            | NodeState::Fallback { idx, skipped } => {
+            | NodeState::AsyncSequence { idx, skipped }
+            | NodeState::Fallback { idx, skipped }
+            | NodeState::AsyncFallback { idx, skipped } => {
                 *idx = 0;
                 *skipped = 0;
             }
@@ -725,6 +719,12 @@ impl Exec<'_> {
             }
             NodeState::ParallelAll { failures } => *failures = 0,
             NodeState::IfThenElse { branch } => *branch = 0,
+            NodeState::Precondition { running, .. } => *running = false,
+            NodeState::EntryUpdated { running, .. } => *running = false,
+            NodeState::Loop { next, running } => {
+                *next = 0;
+                *running = false;
+            }
             NodeState::TryCatch { .. } => {}
             NodeState::Repeat { count } | NodeState::Retry { count } => *count = 0,
             NodeState::Timeout { started }
