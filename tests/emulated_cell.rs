@@ -293,7 +293,8 @@ fn drill_a_tcp_reset_on_one_arm() {
     drill(
         "approach_pregrasp",
         Fault::ArmTcpReset { side: Side::Left },
-        "arm `left`: state read failed: device not connected",
+        // The motion's failure or the watchdog's next state read, whichever sees it first.
+        "device not connected",
         true,
     );
 }

@@ -442,7 +442,20 @@ impl Cell {
                 driver_api::DeviceError::Fault(format!("protective stop: {why}")),
             ));
         }
-        Ok(slot.arm.status(id))
+        let status = slot.arm.status(id);
+        // An arm whose motion failed on a fault or a broken link (slave mode ended, no reply)
+        // cannot be trusted to hold still: the role's protective stop latches now, as the
+        // watchdog would at its next look (which a run that ends on the failure may not get).
+        // A refusal (limits) is the command's failure only.
+        use driver_api::DeviceError as D;
+        if let driver_api::CommandStatus::Failed(
+            e @ (D::Fault(_) | D::Protocol(_) | D::NotConnected | D::Timeout { .. }),
+        ) = &status
+            && let Some(k) = self.arms.iter().position(|a| a.role == role)
+        {
+            self.latch(k, format!("arm `{role}`: motion failed: {e}"));
+        }
+        Ok(status)
     }
 
     /// Why the arm of `role` is in a protective stop, if it is.
