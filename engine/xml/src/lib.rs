@@ -9,6 +9,7 @@
 
 pub mod btcpp;
 mod read;
+pub mod scripts;
 mod source;
 mod typing;
 mod write;

@@ -139,6 +139,40 @@ impl<'r> Reader<'r> {
         }
     }
 
+    /// A script as the core reads it: BT.CPP's bare names are entries unless they are enums
+    /// (`scripts::from_btcpp`); the last field (the script's) keeps where braces went in.
+    fn script_text(&self, text: &str, fields: &mut [Field]) -> String {
+        let is_enum = |n: &str| {
+            self.registry.enums().contains_key(n) || self.library.enums.iter().any(|(e, _)| e == n)
+        };
+        let (out, inserted) = crate::scripts::from_btcpp(text, &is_enum);
+        if let Some(f) = fields.last_mut() {
+            f.inserted = inserted;
+        }
+        out
+    }
+
+    /// Our writer's comment of script enums (`<!-- script enums (...): A = 0, B = 1 -->`):
+    /// BT.CPP has no XML form for them, and a bare enum name must not read as an entry.
+    fn enum_comment(&mut self, text: &str) {
+        let Some(list) = text.trim().strip_prefix(ENUM_COMMENT) else {
+            return;
+        };
+        for item in list.split(',') {
+            let Some((name, value)) = item.split_once('=') else {
+                continue;
+            };
+            let (name, Ok(value)) = (name.trim(), value.trim().parse::<i64>()) else {
+                continue;
+            };
+            if bt_core::registry::is_enum_name(name)
+                && !self.library.enums.iter().any(|(n, _)| n == name)
+            {
+                self.library.enums.push((name.to_string(), value));
+            }
+        }
+    }
+
     fn has_errors(&self) -> bool {
         self.diags.iter().any(Diagnostic::is_error)
     }
@@ -254,9 +288,13 @@ impl<'r> Reader<'r> {
                     name: "main".into(),
                     key: a.range_qname(),
                     value: a.range_value(),
+                    inserted: Vec::new(),
                 }],
             );
             self.declared_main = Some((a.value().to_string(), at));
+        }
+        for c in root.children().filter(Node::is_comment) {
+            self.enum_comment(c.text().unwrap_or_default());
         }
         for el in root.children().filter(Node::is_element) {
             let range = name_range(&self.sources.files[file].text, el);
@@ -500,6 +538,7 @@ impl<'r> Reader<'r> {
                     name: n.to_string(),
                     key: key.clone(),
                     value: vrange.clone(),
+                    inserted: Vec::new(),
                 })
             };
             match name {
@@ -565,7 +604,10 @@ impl<'r> Reader<'r> {
                     if let Some(g) = btcpp::guard_of(name) {
                         field(g.field());
                         match check_guard(value) {
-                            Ok(()) => def.guards.push((g, value.to_string())),
+                            Ok(()) => {
+                                let text = self.script_text(value, &mut fields);
+                                def.guards.push((g, text));
+                            }
                             Err((message, help)) => self.error(
                                 file,
                                 vrange,
@@ -594,6 +636,11 @@ impl<'r> Reader<'r> {
                             && let Err((message, help)) = check_guard(value)
                         {
                             self.error(file, vrange, format!("`{name}`: {message}"), Some(help));
+                            continue;
+                        }
+                        if is_script_port(&def.kind, name) {
+                            let text = self.script_text(value, &mut fields);
+                            def.ports.push((name.to_string(), Literal::Str(text)));
                             continue;
                         }
                         // BT.CPP writes statuses in capitals (`FAILURE`); ours are lower case.
@@ -653,6 +700,7 @@ impl<'r> Reader<'r> {
                 name: "cases".into(),
                 key: range.clone(),
                 value: range.clone(),
+                inserted: Vec::new(),
             });
             def.ports.push(("cases".into(), Literal::List(list)));
         }
@@ -972,6 +1020,9 @@ fn yaml_field_in_xml(name: &str) -> Option<String> {
         }
     })
 }
+
+/// How the writer's comment of script enums starts (`write.rs`).
+pub(crate) const ENUM_COMMENT: &str = "script enums (register them with registerScriptingEnum):";
 
 /// Whether a node's attribute holds a script (guards are attributes of every node).
 pub(crate) fn is_script_port(kind: &str, port: &str) -> bool {

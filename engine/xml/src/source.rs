@@ -22,6 +22,8 @@ pub(crate) struct Field {
     pub name: String,
     pub key: Range<usize>,
     pub value: Range<usize>,
+    /// Where the reader inserted braces into a script's text (`scripts::from_btcpp`).
+    pub inserted: Vec<usize>,
 }
 
 #[derive(Debug, Clone)]
@@ -125,6 +127,8 @@ impl XmlSources {
             .iter()
             .find(|f| Some(f.name.as_str()) == e.field.as_deref())?;
         let raw = self.files[p.file].text.get(field.value.clone())?;
+        let shift = |o| crate::scripts::shift_back(o, &field.inserted);
+        let span = &(shift(span.start)..shift(span.end));
         let before = raw.get(..span.start)?;
         if before.contains(['&', '\n', '\r', '\t']) || span.end > raw.len() {
             return None;

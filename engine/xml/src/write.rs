@@ -9,7 +9,7 @@
 use crate::btcpp;
 use crate::typing::{self, Interfaces};
 use bt_core::{NodeCategory, NodeDef, PortDefault, PortSpec, Registry, TreeLibrary};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 
 /// The library as an XML document, or why it cannot be one (a name XML cannot hold).
@@ -24,6 +24,12 @@ pub fn library_to_xml(
         registry,
         interfaces: &interfaces,
         used: BTreeMap::new(),
+        enums: lib
+            .enums
+            .iter()
+            .map(|(n, _)| n.clone())
+            .chain(registry.enums().keys().cloned())
+            .collect(),
     };
     w.out
         .push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
@@ -49,7 +55,8 @@ pub fn library_to_xml(
             .collect();
         let _ = writeln!(
             w.out,
-            "  <!-- script enums (register them with registerScriptingEnum): {} -->",
+            "  <!-- {} {} -->",
+            crate::read::ENUM_COMMENT,
             list.join(", ")
         );
     }
@@ -88,6 +95,8 @@ struct Writer<'a> {
     interfaces: &'a Interfaces,
     /// The kinds used that BT.CPP does not have built in: their models are written.
     used: BTreeMap<String, ()>,
+    /// The script enums' names: a bare name in a script means one of them first.
+    enums: BTreeSet<String>,
 }
 
 impl Writer<'_> {
@@ -153,7 +162,7 @@ impl Writer<'_> {
                 (kind, port, bt_core::Literal::Str(s))
                     if crate::read::is_script_port(kind, port) =>
                 {
-                    quote_bare_words(s)
+                    self.script(s)?
                 }
                 (kind, port, bt_core::Literal::Str(s)) if btcpp::is_status_port(kind, port) => {
                     s.to_ascii_uppercase()
@@ -175,7 +184,7 @@ impl Writer<'_> {
                 self.out,
                 " {}=\"{}\"",
                 btcpp::guard_attribute(*g),
-                escape(&quote_bare_words(text), true)?
+                escape(&self.script(text)?, true)?
             );
         }
         if let Some(d) = &def.description {
@@ -195,6 +204,11 @@ impl Writer<'_> {
         }
         let _ = writeln!(self.out, "{pad}</{element}>");
         Ok(())
+    }
+
+    /// A script as BT.CPP reads it: keys bare (`crate::scripts`).
+    fn script(&self, text: &str) -> Result<String, String> {
+        crate::scripts::to_btcpp(text, &|n| self.enums.contains(n))
     }
 
     /// One model of `<TreeNodesModel>`: `<Action ID="...">` and its ports.
@@ -244,12 +258,6 @@ impl Writer<'_> {
     }
 }
 
-/// Quotes the bare words of a condition that this engine reads as strings (`{mode} == insert`
-/// → `{mode} == 'insert'`): the XML reader refuses them, since BT.CPP reads them as entries.
-fn quote_bare_words(text: &str) -> String {
-    bt_core::expr::quote_legacy_bare_words(text)
-}
-
 /// Whether `s` can be an element or attribute name (ASCII subset: what our kinds and ports use).
 fn is_xml_name(s: &str) -> bool {
     let mut chars = s.chars();
@@ -297,13 +305,5 @@ mod tests {
         );
         assert_eq!(escape("x > 1\n", false).unwrap(), "x &gt; 1\n");
         assert!(escape("bell\u{7}", true).is_err());
-    }
-
-    #[test]
-    fn bare_words_in_conditions_are_quoted() {
-        assert_eq!(quote_bare_words("{mode} == insert"), "{mode} == 'insert'");
-        assert_eq!(quote_bare_words("{mode} == 'insert'"), "{mode} == 'insert'");
-        assert_eq!(quote_bare_words("{f} >= 5.0"), "{f} >= 5.0");
-        assert_eq!(quote_bare_words("!{done}"), "!{done}");
     }
 }

@@ -91,10 +91,10 @@ fn post_condition_hooks_map_to_ours_and_a_bad_script_is_located_in_the_attribute
     assert_eq!(
         loaded.library.trees[0].root.children[1].guards,
         vec![
-            (G::OnSuccess, "n += 1".into()),
-            (G::OnFailure, "n -= 1".into()),
-            (G::Post, "n *= 2".into()),
-            (G::OnHalted, "n = 0".into())
+            (G::OnSuccess, "{n} += 1".into()),
+            (G::OnFailure, "{n} -= 1".into()),
+            (G::Post, "{n} *= 2".into()),
+            (G::OnHalted, "{n} = 0".into())
         ]
     );
     // `    <AlwaysSuccess _onSuccess="n += ` : the caret is at the missing operand.
@@ -110,9 +110,9 @@ fn post_condition_hooks_map_to_ours_and_a_bad_script_is_located_in_the_attribute
 }
 
 #[test]
-fn guards_map_to_ours_and_an_unknown_bare_name_is_refused_with_the_rewrite() {
+fn guards_map_to_ours_and_a_bare_name_is_an_entry_as_in_btcpp() {
     let xml = tree(
-        "    <Sequence>\n      <AlwaysSuccess name=\"a\" _skipIf=\"{skip}\" _while=\"{go} == true\"/>\n      <AlwaysFailure _successIf=\"{n} &gt;= 2\" _failureIf=\"!{ok}\"/>\n    </Sequence>",
+        "    <Sequence>\n      <AlwaysSuccess name=\"a\" _skipIf=\"{skip}\" _while=\"{go} == true\"/>\n      <AlwaysFailure _successIf=\"n &gt;= 2\" _failureIf=\"!ok\"/>\n    </Sequence>",
     );
     let loaded = bt_xml::load_str(&xml, "t.xml", &Registry::with_builtins())
         .unwrap_or_else(|d| panic!("{}", bt_yaml::render(&d)));
@@ -125,6 +125,7 @@ fn guards_map_to_ours_and_an_unknown_bare_name_is_refused_with_the_rewrite() {
             (G::While, "{go} == true".into())
         ]
     );
+    // BT.CPP's bare names are entries, also ones nothing else in the tree uses.
     assert_eq!(
         root.children[1].guards,
         vec![
@@ -132,18 +133,12 @@ fn guards_map_to_ours_and_an_unknown_bare_name_is_refused_with_the_rewrite() {
             (G::FailureIf, "!{ok}".into())
         ]
     );
-    let (d, text) = one(&tree("    <AlwaysSuccess _skipIf=\"door_open == true\"/>"));
-    assert_eq!((d.line, d.col), (3, 29), "{text}");
-    assert!(
-        text.contains("`door_open` is not a blackboard key of this tree or an enum"),
-        "{text}"
-    );
-    assert!(text.contains("write `{door_open} == true`"), "{text}");
-    // The caret goes to the name inside the value (unless an entity comes before it).
-    let (d, text) = one(&tree("    <AlwaysSuccess _skipIf=\"true || door_open\"/>"));
-    assert_eq!((d.line, d.col, d.len), (3, 37, 9), "{text}");
+    // The caret goes to the expression inside the value, past the braces the reader inserted
+    // (unless an entity comes before it).
+    let (d, text) = one(&tree("    <AlwaysSuccess _skipIf=\"a == 1 || 1 + true\"/>"));
+    assert_eq!((d.line, d.col), (3, 39), "{text}"); // at `1 + true`
     let (d, text) = one(&tree(
-        "    <AlwaysSuccess _skipIf=\"true &amp;&amp; door_open\"/>",
+        "    <AlwaysSuccess _skipIf=\"a &gt; 1 || 1 + true\"/>",
     ));
     assert_eq!((d.line, d.col), (3, 29), "{text}");
     // BT.CPP's form: a bare name is the entry a Script creates.
@@ -317,7 +312,7 @@ fn errors_stop_after_fifty_and_say_how_many_more() {
     );
     // Front-end errors are capped the same way.
     let body: String = (0..70)
-        .map(|_| "      <Script code=\"x\"/>\n".to_string())
+        .map(|_| "      <Script code=\"x +\"/>\n".to_string())
         .collect();
     let d = errors(&tree(&format!("    <Sequence>\n{body}    </Sequence>")));
     assert_eq!(d.len(), 51);

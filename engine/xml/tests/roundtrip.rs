@@ -185,7 +185,7 @@ fn every_tree_survives_yaml_to_xml_to_yaml_with_a_model_of_each_primitive() {
 }
 
 #[test]
-fn a_guard_with_a_bare_word_is_written_quoted_and_reads_back_as_the_same_condition() {
+fn a_guard_is_written_with_bare_keys_and_quoted_words_and_reads_back_the_same() {
     let registry = Registry::with_builtins();
     let yaml = "trees:\n  Main:\n    root: {AlwaysSuccess: {skip_if: \"{mode} == insert\", while: \"!{stop}\"}}\n";
     let lib = bt_yaml::load_str(yaml, "t.yaml", &registry)
@@ -193,7 +193,7 @@ fn a_guard_with_a_bare_word_is_written_quoted_and_reads_back_as_the_same_conditi
         .library;
     let xml = bt_xml::library_to_xml(&lib, &registry, "").expect("writes");
     assert!(
-        xml.contains("_skipIf=\"{mode} == 'insert'\" _while=\"!{stop}\""),
+        xml.contains("_skipIf=\"mode == 'insert'\" _while=\"!stop\""),
         "{xml}"
     );
     let back = bt_xml::load_str(&xml, "t.xml", &registry)
@@ -213,17 +213,14 @@ fn scripts_with_a_bare_word_are_written_quoted_and_read_back_the_same() {
         .library;
     let xml = bt_xml::library_to_xml(&lib, &registry, "").expect("writes");
     assert!(
-        xml.contains("<Script code=\"n := 1; label := {mode} == 'insert' ? 'a' : 'b'\"/>"),
+        xml.contains("<Script code=\"n := 1; label := mode == 'insert' ? 'a' : 'b'\"/>"),
         "{xml}"
     );
     assert!(
-        xml.contains("<ScriptCondition code=\"{mode} != 'fast' &amp;&amp; n &gt; 0\"/>"),
+        xml.contains("<ScriptCondition code=\"mode != 'fast' &amp;&amp; n &gt; 0\"/>"),
         "{xml}"
     );
-    assert!(
-        xml.contains("<Check expr=\"{mode} == 'insert'\"/>"),
-        "{xml}"
-    );
+    assert!(xml.contains("<Check expr=\"mode == 'insert'\"/>"), "{xml}");
     let back = bt_xml::load_str(&xml, "t.xml", &registry)
         .unwrap_or_else(|d| panic!("{}\n{xml}", bt_yaml::render(&d)))
         .library;

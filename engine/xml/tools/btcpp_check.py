@@ -37,6 +37,10 @@ import xml.etree.ElementTree as ET
 MODEL_TAGS = ("Action", "Condition", "Control", "Decorator")
 # Built-ins of BT.CPP 4.10 (the semantics reference) that the bindings' 4.8.2 does not have.
 NEWER_BUILTINS = {"TryCatch": "4.10"}
+# Every tree created, never destroyed: BT.CPP's ~Tree halts the tree, which runs the
+# `_onHalted` scripts, and one that throws (`h += 1` before `h` exists) aborts the process.
+# The check is about loading; main() leaves with os._exit, past the destructors.
+KEEP = []
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", ".."))
 
 
@@ -141,7 +145,7 @@ def check(path):
         factory.register_behavior_tree_from_text(text)
         trees = factory.registered_behavior_trees()
         for tree_id in trees:
-            factory.create_tree(tree_id)
+            KEEP.append(factory.create_tree(tree_id))
     except Exception as e:  # BT.CPP throws RuntimeError / LogicError with its message
         first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
         return "fail", first
@@ -203,4 +207,7 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    code = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)

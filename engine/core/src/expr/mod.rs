@@ -262,6 +262,42 @@ pub fn quote_legacy_bare_words(text: &str) -> String {
     out
 }
 
+/// How a name is written in a script's text.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Written {
+    /// `{key}`: this engine's notation for an entry.
+    Braced,
+    /// `key`: BT.CPP's notation (an entry, an enum, or a legacy bare word).
+    Bare,
+}
+
+/// The names of `text` as written, in order, each with its span: every `{key}` and every bare
+/// identifier except `true`/`false`, a call's function (`vec3(`) and a member (`.x`). `@key`
+/// is not listed (both notations write it so). Lexical, so the XML front end can rewrite one
+/// notation into the other without a tree.
+pub fn written_names(text: &str) -> Result<Vec<(Written, String, Span)>, ScriptError> {
+    let toks = lex::lex(text)?;
+    let mut out = Vec::new();
+    for (i, (tok, span)) in toks.iter().enumerate() {
+        let op_at = |j: usize| match toks.get(j) {
+            Some((lex::Tok::Op(o), _)) => Some(*o),
+            _ => None,
+        };
+        match tok {
+            lex::Tok::Key(k) => out.push((Written::Braced, k.clone(), *span)),
+            lex::Tok::Ident(w)
+                if !matches!(w.as_str(), "true" | "false")
+                    && op_at(i + 1) != Some("(")
+                    && (i == 0 || op_at(i - 1) != Some(".")) =>
+            {
+                out.push((Written::Bare, w.clone(), *span));
+            }
+            _ => {}
+        }
+    }
+    Ok(out)
+}
+
 /// Whether a name is a bare `Name` in the tree (used by the resolution step).
 pub(crate) fn is_bare(e: &Expr) -> Option<&str> {
     match &e.kind {

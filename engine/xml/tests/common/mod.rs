@@ -3,29 +3,36 @@
 use bt_core::{NodeDef, SourceRef, TreeLibrary};
 
 /// A library as the comparison sees it: without source references (each loader numbers its
-/// own), and with each guard as its parsed condition, since the XML writer quotes a bare word
-/// (`{m} == insert` is written `{m} == 'insert'`: the same condition).
+/// own), and with each script in BT.CPP's notation, since the XML writer writes keys bare and
+/// the reader braces them back (`{m} == insert`, `m == 'insert'` and `{m} == 'insert'` are one
+/// condition; so are `w < 1` and `{w} < 1` when `w` is a key).
 pub fn comparable(lib: &TreeLibrary) -> TreeLibrary {
-    fn node(n: &mut NodeDef) {
+    let enums: Vec<String> = lib.enums.iter().map(|(n, _)| n.clone()).collect();
+    let btcpp = |text: &mut String| {
+        if let Ok(t) = bt_xml::scripts::to_btcpp(text, &|n| enums.iter().any(|e| e == n)) {
+            *text = t;
+        }
+    };
+    fn node(n: &mut NodeDef, btcpp: &dyn Fn(&mut String)) {
         n.source = SourceRef::default();
         for (_, text) in &mut n.guards {
-            *text = bt_core::expr::quote_legacy_bare_words(text);
+            btcpp(text);
         }
         for (port, value) in &mut n.ports {
             let script = matches!(
                 (n.kind.as_str(), port.as_str()),
-                ("Check", "expr") | ("Script" | "ScriptCondition", "code")
+                ("Check", "expr") | ("Script" | "ScriptCondition", "code") | ("Precondition", "if")
             );
             if script && let bt_core::Literal::Str(text) = value {
-                *text = bt_core::expr::quote_legacy_bare_words(text);
+                btcpp(text);
             }
         }
-        n.children.iter_mut().for_each(node);
+        n.children.iter_mut().for_each(|c| node(c, btcpp));
     }
     let mut lib = lib.clone();
     for t in &mut lib.trees {
         t.source = SourceRef::default();
-        node(&mut t.root);
+        node(&mut t.root, &btcpp);
     }
     lib
 }
