@@ -30,6 +30,11 @@
 //!       events: [...]     # (optional) the exact list of this step's events, enter events excluded
 //! ```
 //!
+//! `tests/btcpp/NAME.xml` are BT.CPP v4 XML trees (BT.CPP's tutorials, and one per node kind
+//! added for issue 11), each with its expectations in `NAME.yaml` (only the `expect:` part);
+//! `btcpp_trees` loads them through `bt_xml`, and `engine/xml/tools/btcpp_check.py tests/btcpp`
+//! loads them in BT.CPP.
+//!
 //! Counters are cumulative since load (`Tree::counters`). A failure names the case file, the tick
 //! and the node path. All failures are collected and reported together.
 
@@ -159,7 +164,28 @@ fn run_case(path: &Path) -> Result<usize, Vec<String>> {
     let name = path.display().to_string();
     let loaded = bt_yaml::load_str(tree_text, &name, &Registry::with_builtins())
         .map_err(|d| vec![format!("the tree does not load:\n{}", bt_yaml::render(&d))])?;
-    let mut tree = loaded.tree;
+    run_expect(loaded.tree, &expect)
+}
+
+/// A BT.CPP tree of `tests/btcpp/`: `NAME.xml`, loaded by the XML front end as `bt-run` loads
+/// it, and its expectations, `NAME.yaml` (an `expect:` section as a case's).
+fn run_btcpp_tree(xml: &Path) -> Result<usize, Vec<String>> {
+    let expect_path = xml.with_extension("yaml");
+    let text = std::fs::read_to_string(&expect_path)
+        .map_err(|e| vec![format!("{}: {e}", expect_path.display())])?;
+    let expect: ExpectFile =
+        serde_yaml_ng::from_str(&text).map_err(|e| vec![format!("bad expect file: {e}")])?;
+    let expect = expect.expect;
+    if expect.doc.trim().is_empty() {
+        return Err(vec!["`doc` is empty".into()]);
+    }
+    let loaded = bt_xml::load_file(xml, &Registry::with_builtins())
+        .map_err(|d| vec![format!("the tree does not load:\n{}", bt_yaml::render(&d))])?;
+    run_expect(loaded.tree, &expect)
+}
+
+/// Ticks the tree as the expectations say and checks each step.
+fn run_expect(mut tree: Tree, expect: &Expect) -> Result<usize, Vec<String>> {
     set_blackboard(&mut tree, &expect.set).map_err(|e| vec![format!("set: {e}")])?;
 
     let mut errors = Vec::new();
@@ -308,4 +334,35 @@ fn conformance_cases() {
             root.display()
         );
     }
+}
+
+#[test]
+fn btcpp_trees() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("btcpp");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&root)
+        .unwrap_or_else(|e| panic!("{}: {e}", root.display()))
+        .map(|e| e.expect("dir entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "xml"))
+        .collect();
+    files.sort();
+    let mut failures = Vec::new();
+    for f in &files {
+        if let Err(errs) = run_btcpp_tree(f) {
+            let rel = f.strip_prefix(&root).unwrap_or(f).display();
+            failures.push(format!("{rel}:\n  {}", errs.join("\n  ")));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {} BT.CPP trees failed:\n\n{}",
+        failures.len(),
+        files.len(),
+        failures.join("\n\n")
+    );
+    assert!(
+        files.len() >= 10,
+        "only {} trees under {}",
+        files.len(),
+        root.display()
+    );
 }

@@ -4,7 +4,9 @@
 Uses the `behaviortreepy` bindings (`pip install behaviortreepy`; they bundle BT.CPP 4.8.2).
 Not part of `cargo test`: run it by hand after changing the XML writer.
 
-    python3 engine/xml/tools/btcpp_check.py [--bt-run target/debug/bt-run] [FILE.xml ...]
+    python3 engine/xml/tools/btcpp_check.py [--bt-run target/debug/bt-run] [FILE.xml | DIR ...]
+
+A DIR stands for its *.xml files (`tests/btcpp`: BT.CPP trees that bt-run also runs).
 
 Without files, it exports every tree under trees/ and every conformance case under
 tests/conformance/ with bt-run, then checks each export:
@@ -185,7 +187,7 @@ def export_all(bt_run, out_dir):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bt-run", default=os.path.join(ROOT, "target", "debug", "bt-run"))
-    ap.add_argument("files", nargs="*")
+    ap.add_argument("files", nargs="*", help="XML files or directories of them")
     args = ap.parse_args()
     try:
         import behaviortreepy  # noqa: F401
@@ -193,7 +195,13 @@ def main():
         print("behaviortreepy is not installed: pip install behaviortreepy", file=sys.stderr)
         return 2
     with tempfile.TemporaryDirectory() as tmp:
-        pairs = [(f, f) for f in args.files] if args.files else export_all(args.bt_run, tmp)
+        files = []
+        for f in args.files:  # a directory stands for its *.xml files
+            if os.path.isdir(f):
+                files += sorted(os.path.join(f, x) for x in os.listdir(f) if x.endswith(".xml"))
+            else:
+                files.append(f)
+        pairs = [(f, f) for f in files] if files else export_all(args.bt_run, tmp)
         counts = {"ok": 0, "fail": 0, "skip": 0}
         for xml, name in pairs:
             if xml is None:

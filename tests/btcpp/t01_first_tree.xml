@@ -1,0 +1,11 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<root BTCPP_format="4" main_tree_to_execute="MainTree">
+  <BehaviorTree ID="MainTree">
+    <Sequence name="root_sequence">
+      <AlwaysSuccess name="CheckBattery"/>
+      <AlwaysSuccess name="OpenGripper"/>
+      <AlwaysSuccess name="ApproachObject"/>
+      <AlwaysSuccess name="CloseGripper"/>
+    </Sequence>
+  </BehaviorTree>
+</root>
