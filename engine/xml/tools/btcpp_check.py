@@ -4,7 +4,9 @@
 Uses the `behaviortreepy` bindings (`pip install behaviortreepy`; they bundle BT.CPP 4.8.2).
 Not part of `cargo test`: run it by hand after changing the XML writer.
 
-    python3 engine/xml/tools/btcpp_check.py [--bt-run target/debug/bt-run] [FILE.xml ...]
+    python3 engine/xml/tools/btcpp_check.py [--bt-run target/debug/bt-run] [FILE.xml | DIR ...]
+
+A DIR stands for its *.xml files (`tests/btcpp`: BT.CPP trees that bt-run also runs).
 
 Without files, it exports every tree under trees/ and every conformance case under
 tests/conformance/ with bt-run, then checks each export:
@@ -37,6 +39,10 @@ import xml.etree.ElementTree as ET
 MODEL_TAGS = ("Action", "Condition", "Control", "Decorator")
 # Built-ins of BT.CPP 4.10 (the semantics reference) that the bindings' 4.8.2 does not have.
 NEWER_BUILTINS = {"TryCatch": "4.10"}
+# Every tree created, never destroyed: BT.CPP's ~Tree halts the tree, which runs the
+# `_onHalted` scripts, and one that throws (`h += 1` before `h` exists) aborts the process.
+# The check is about loading; main() leaves with os._exit, past the destructors.
+KEEP = []
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", ".."))
 
 
@@ -141,7 +147,7 @@ def check(path):
         factory.register_behavior_tree_from_text(text)
         trees = factory.registered_behavior_trees()
         for tree_id in trees:
-            factory.create_tree(tree_id)
+            KEEP.append(factory.create_tree(tree_id))
     except Exception as e:  # BT.CPP throws RuntimeError / LogicError with its message
         first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
         return "fail", first
@@ -181,7 +187,7 @@ def export_all(bt_run, out_dir):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bt-run", default=os.path.join(ROOT, "target", "debug", "bt-run"))
-    ap.add_argument("files", nargs="*")
+    ap.add_argument("files", nargs="*", help="XML files or directories of them")
     args = ap.parse_args()
     try:
         import behaviortreepy  # noqa: F401
@@ -189,7 +195,13 @@ def main():
         print("behaviortreepy is not installed: pip install behaviortreepy", file=sys.stderr)
         return 2
     with tempfile.TemporaryDirectory() as tmp:
-        pairs = [(f, f) for f in args.files] if args.files else export_all(args.bt_run, tmp)
+        files = []
+        for f in args.files:  # a directory stands for its *.xml files
+            if os.path.isdir(f):
+                files += sorted(os.path.join(f, x) for x in os.listdir(f) if x.endswith(".xml"))
+            else:
+                files.append(f)
+        pairs = [(f, f) for f in files] if files else export_all(args.bt_run, tmp)
         counts = {"ok": 0, "fail": 0, "skip": 0}
         for xml, name in pairs:
             if xml is None:
@@ -203,4 +215,7 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    code = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
