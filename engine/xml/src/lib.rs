@@ -3,9 +3,10 @@
 //!
 //! BT.CPP's built-ins map to ours by name (our registry uses BT.CPP's node and port names);
 //! SubTree's `ID` and `_autoremap` become the `tree` and `autoremap` fields, `_skipIf` and the
-//! other preconditions become guards, `_description` the description. What BT.CPP has and this
-//! engine does not yet (scripts, post-condition hooks, async and loop nodes) is a located
-//! error that names the nearest thing it does have ([`btcpp`]).
+//! other preconditions become guards and `_onSuccess` and the other post-conditions hooks, in
+//! the one script language (in XML a bare name is an entry, as BT.CPP reads it: [`scripts`]),
+//! `_description` the description. A BT.CPP node this engine does not have is a located error
+//! that names the nearest thing it does have ([`btcpp`]).
 
 pub mod btcpp;
 mod read;
