@@ -111,7 +111,8 @@ pub struct Cli {
     /// Draw the paper's time-line figure (one lane per arm, one box per primitive) as SVG.
     #[arg(long, value_name = "FILE.svg")]
     pub timeline: Option<PathBuf>,
-    /// Print only errors and the summary.
+    /// Print only errors: no banner, no live view and, for one run, no summary (the exit code
+    /// is the outcome; with --trials the trials' summary is still printed).
     #[arg(long, short)]
     pub quiet: bool,
     /// Print every leaf result, also a condition re-checked with the same result every tick

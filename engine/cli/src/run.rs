@@ -409,86 +409,96 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
             .with_context(|| format!("cannot write {}", p.display()))?;
     }
 
-    // The summary.
-    if !timeline.runs.is_empty() {
+    // The summary; `-q` keeps stdout for the errors (and `--blackboard`): the exit code is the
+    // outcome, and a porter diffing `--events` files gets nothing else.
+    if !cli.quiet {
+        // The summary.
+        if !timeline.runs.is_empty() {
+            out!();
+            out!("primitives (the paper's Table II):");
+            outp!("{}", timeline.table());
+        }
+        let label = match (outcome, stopped_by) {
+            (Some(s), _) => s.as_str().to_string(),
+            (None, Some(why)) => format!("stopped by {why} before the root finished"),
+            (None, None) => "stopped".into(),
+        };
         out!();
-        out!("primitives (the paper's Table II):");
-        outp!("{}", timeline.table());
-    }
-    let label = match (outcome, stopped_by) {
-        (Some(s), _) => s.as_str().to_string(),
-        (None, Some(why)) => format!("stopped by {why} before the root finished"),
-        (None, None) => "stopped".into(),
-    };
-    out!();
-    out!("outcome    {label}");
-    if let Some(t) = &truth {
-        // The tree's verdict is its own; the simulator knows where the pin is.
-        out!("truth      {}", t.describe(" (simulator)"));
-    }
-    out!("cell       {}", cell.label);
-    for (role, why) in bt_host::lock_cell(&cell.shared).protective_stops() {
-        out!("protective stop on `{role}`: {why}");
-    }
-    if let Some(s) = &result.force_loop {
-        out!("force loop {}", s.summary());
-    }
-    if cell.wall_clock {
-        // How old the data was when used: the drivers stamp each datagram, frame and setpoint
-        // on arrival.
-        let c = bt_host::lock_cell(&cell.shared);
-        let l = c.latency();
-        if l.ft_to_control.count() > 0 {
-            out!(
-                "latency    F/T datagram → force loop: {}",
-                l.ft_to_control.summary_ms()
-            );
+        out!("outcome    {label}");
+        if let Some(t) = &truth {
+            // The tree's verdict is its own; the simulator knows where the pin is.
+            out!("truth      {}", t.describe(" (simulator)"));
         }
-        if l.tracker_to_tree.count() > 0 {
-            out!(
-                "latency    tracker frame → tree: {}",
-                l.tracker_to_tree.summary_ms()
-            );
+        out!("cell       {}", cell.label);
+        for (role, why) in bt_host::lock_cell(&cell.shared).protective_stops() {
+            out!("protective stop on `{role}`: {why}");
         }
-        for (role, h) in c.stream_latencies() {
-            if h.count() > 0 {
-                out!("latency    setpoint → slvMove ({role}): {}", h.summary_ms());
+        if let Some(s) = &result.force_loop {
+            out!("force loop {}", s.summary());
+        }
+        if cell.wall_clock {
+            // How old the data was when used: the drivers stamp each datagram, frame and setpoint
+            // on arrival.
+            let c = bt_host::lock_cell(&cell.shared);
+            let l = c.latency();
+            if l.ft_to_control.count() > 0 {
+                out!(
+                    "latency    F/T datagram → force loop: {}",
+                    l.ft_to_control.summary_ms()
+                );
+            }
+            if l.tracker_to_tree.count() > 0 {
+                out!(
+                    "latency    tracker frame → tree: {}",
+                    l.tracker_to_tree.summary_ms()
+                );
+            }
+            for (role, h) in c.stream_latencies() {
+                if h.count() > 0 {
+                    out!("latency    setpoint → slvMove ({role}): {}", h.summary_ms());
+                }
+            }
+        }
+        if let Some(s) = &result.tree_loop {
+            out!("tree loop  {}", s.summary());
+        }
+        out!("ticks      {ticks} at {} Hz", cli.rate);
+        if cell.wall_clock {
+            out!("run time   {:.3} s (wall clock)", now.as_secs_f64());
+        } else {
+            out!("sim time   {:.3} s", now.as_secs_f64());
+        }
+        let rtf = if wall.as_secs_f64() > 0.0 {
+            now.as_secs_f64() / wall.as_secs_f64()
+        } else {
+            f64::INFINITY
+        };
+        out!(
+            "wall time  {:.3} s ({rtf:.0}x real time)",
+            wall.as_secs_f64()
+        );
+        let (by_run, by_cpu) = stats.slowest(tree, 5);
+        if !by_run.is_empty() {
+            out!("longest-running leaves (clock time):");
+            for (p, d, runs) in by_run {
+                out!(
+                    "  {:>9.3} s  {p} ({runs} run{})",
+                    d.as_secs_f64(),
+                    if runs == 1 { "" } else { "s" }
+                );
+            }
+        }
+        if !by_cpu.is_empty() {
+            out!("most wall time per tick:");
+            for (p, d, n) in by_cpu {
+                out!("  {:>9.2} µs  {p} ({n} ticks)", d.as_secs_f64() * 1e6);
             }
         }
     }
-    if let Some(s) = &result.tree_loop {
-        out!("tree loop  {}", s.summary());
-    }
-    out!("ticks      {ticks} at {} Hz", cli.rate);
-    if cell.wall_clock {
-        out!("run time   {:.3} s (wall clock)", now.as_secs_f64());
-    } else {
-        out!("sim time   {:.3} s", now.as_secs_f64());
-    }
-    let rtf = if wall.as_secs_f64() > 0.0 {
-        now.as_secs_f64() / wall.as_secs_f64()
-    } else {
-        f64::INFINITY
-    };
-    out!(
-        "wall time  {:.3} s ({rtf:.0}x real time)",
-        wall.as_secs_f64()
-    );
-    let (by_run, by_cpu) = stats.slowest(tree, 5);
-    if !by_run.is_empty() {
-        out!("longest-running leaves (clock time):");
-        for (p, d, runs) in by_run {
-            out!(
-                "  {:>9.3} s  {p} ({runs} run{})",
-                d.as_secs_f64(),
-                if runs == 1 { "" } else { "s" }
-            );
-        }
-    }
-    if !by_cpu.is_empty() {
-        out!("most wall time per tick:");
-        for (p, d, n) in by_cpu {
-            out!("  {:>9.2} µs  {p} ({n} ticks)", d.as_secs_f64() * 1e6);
+    if cli.quiet {
+        // A protective stop is an error of the run, whatever the verbosity.
+        for (role, why) in bt_host::lock_cell(&cell.shared).protective_stops() {
+            out!("protective stop on `{role}`: {why}");
         }
     }
     if !stats.errors.is_empty() {

@@ -714,3 +714,28 @@ fn the_cells_perception_error_reaches_the_tree() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// `-q` on one run: nothing on stdout but what was asked for (the exit code is the outcome).
+#[test]
+fn quiet_prints_no_banner_and_no_summary() {
+    let tree = write_tree(
+        "quiet.yaml",
+        "main: T\ntrees:\n  T:\n    root:\n      AlwaysSuccess: {name: ok}\n",
+    );
+    let tree = tree.to_str().expect("utf-8");
+    let out = bt_run(&[tree, "-q"]);
+    assert_eq!(out.status.code(), Some(0));
+    assert!(
+        out.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert!(
+        !String::from_utf8_lossy(&out.stderr).contains("cell:"),
+        "no banner"
+    );
+    let out = bt_run(&[tree, "-q", "--blackboard"]);
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("blackboard:"));
+    let out = bt_run(&[tree]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("outcome    success"));
+}

@@ -50,7 +50,6 @@ fn a_silent_ft_stream_mid_run_is_a_protective_stop_and_exit_1() {
         .arg(&cell)
         .arg("--trace")
         .arg(&trace)
-        .arg("--quiet")
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
