@@ -254,6 +254,9 @@ trees:
                         angular_compliance: true
                         stall_ms: 3000
                         seated_depth: 0.008
+                        # A pin wedged at the mouth by high friction: back off 0.5 mm and push
+                        # again, twice, before the attempt is a jam (friction 0.6: 194 -> 196/200).
+                        unjam_tries: 2
                         kp_rotation: 3.0
                         compliance_centre: [0.0, -0.026, -0.004]
 

@@ -12,6 +12,9 @@
 //! With `seated_depth` set, a peg that stops for `seat_ms` after going in at least that far is
 //! seated and succeeds too: the paper pushes "until the pin bottoms out or the gripper touches
 //! the stick", and where the gripper touches depends on where along the pin it was grasped.
+//! With `unjam_tries`, a stall backs the peg off by `unjam_lift` with no push (the lateral and
+//! angular compliance let it settle back into line) and pushes again, up to that many times,
+//! before it is a jam: a peg wedged at the mouth by high friction frees that way.
 //!
 //! Fails with "jammed at X mm" when the force rises past `force_limit` before the depth, or when
 //! the peg makes no progress (less than 0.1 mm) for `stall_ms` (under force control a jam holds
@@ -29,6 +32,9 @@ use std::time::Duration;
 /// Progress below this is no progress (m).
 const PROGRESS: f64 = 0.0001;
 
+/// How fast a stalled peg is backed off, m/s.
+const UNJAM_SPEED: f64 = 0.002;
+
 /// The insert primitive.
 #[derive(Debug, Default)]
 pub struct Insert {
@@ -44,6 +50,11 @@ pub struct Run {
     stall: Duration,
     seated_depth: f64,
     seat: Duration,
+    force: f64,
+    unjam_tries: i64,
+    unjam_lift: f64,
+    /// Backing off to free a stall, until this time.
+    backing_off: Option<Duration>,
     timeout_ms: i64,
     deadline: Duration,
     best: f64,
@@ -72,6 +83,8 @@ impl StatefulAction for Insert {
         let stall_ms = ctx.input_i64("stall_ms").map_err(e)?;
         let seated_depth = ctx.input_f64("seated_depth").map_err(e)?;
         let seat_ms = ctx.input_i64("seat_ms").map_err(e)?;
+        let unjam_tries = ctx.input_i64("unjam_tries").map_err(e)?;
+        let unjam_lift = ctx.input_f64("unjam_lift").map_err(e)?;
         let approach_speed = ctx.input_f64("approach_speed").map_err(e)?;
         let lateral = ctx.input_bool("lateral_compliance").map_err(e)?;
         let angular = ctx.input_bool("angular_compliance").map_err(e)?;
@@ -130,6 +143,10 @@ impl StatefulAction for Insert {
             stall: Duration::from_millis(stall_ms.max(0) as u64),
             seated_depth,
             seat: Duration::from_millis(seat_ms.max(0) as u64),
+            force,
+            unjam_tries,
+            unjam_lift,
+            backing_off: None,
             timeout_ms,
             deadline: now + Duration::from_millis(timeout_ms.max(0) as u64),
             best: 0.0,
@@ -173,6 +190,19 @@ impl StatefulAction for Insert {
             Some(_) => return Err(stop_message(&s)),
         }
         let now = ctx.now();
+        if let Some(until) = r.backing_off {
+            if now >= until {
+                // Push again from here; progress is measured afresh.
+                ctx.force(&r.arm)
+                    .set_velocity([0.0; 6])
+                    .and_then(|_| ctx.force(&r.arm).set_setpoint(2, -r.force))
+                    .map_err(|e| format!("push refused: {e}"))?;
+                r.backing_off = None;
+                r.best = depth;
+                r.last_progress = now;
+            }
+            return Ok(Status::Running);
+        }
         if depth > r.best + PROGRESS {
             r.best = depth;
             r.last_progress = now;
@@ -191,6 +221,21 @@ impl StatefulAction for Insert {
                 s.contact_force
             ));
             return Ok(Status::Success);
+        } else if now.saturating_sub(r.last_progress) >= r.stall && r.unjam_tries > 0 {
+            r.unjam_tries -= 1;
+            ctx.force(&r.arm)
+                .set_setpoint(2, 0.0)
+                .and_then(|_| {
+                    ctx.force(&r.arm)
+                        .set_velocity([0.0, 0.0, UNJAM_SPEED, 0.0, 0.0, 0.0])
+                })
+                .map_err(|e| format!("back-off refused: {e}"))?;
+            r.backing_off = Some(now + Duration::from_secs_f64(r.unjam_lift / UNJAM_SPEED));
+            ctx.info(&format!(
+                "stalled at {:.2} mm: backing off {:.2} mm and pushing again",
+                mm(depth),
+                mm(r.unjam_lift)
+            ));
         } else if now.saturating_sub(r.last_progress) >= r.stall {
             return Err(format!(
                 "jammed at {:.1} mm of {:.1} mm: no progress for {} ms at {:.1} N",
@@ -226,6 +271,8 @@ impl Primitive for Insert {
             .port(PortDecl::input("stall_ms", PortType::Int).default(1000i64).positive().doc("jammed if the depth grows less than 0.1 mm in this long, ms"))
             .port(PortDecl::input("seated_depth", PortType::Float).default(0.0).non_negative().doc("also succeed when the peg stops after at least this depth (bottomed out, or the gripper on the part), m; 0: only `depth` succeeds"))
             .port(PortDecl::input("seat_ms", PortType::Int).default(300i64).positive().doc("with seated_depth: no progress for this long past it is seated, ms"))
+            .port(PortDecl::input("unjam_tries", PortType::Int).default(0i64).non_negative().max(10.0).doc("on a stall, back off and push again this many times before it is a jam"))
+            .port(PortDecl::input("unjam_lift", PortType::Float).default(0.0005).positive().max(0.005).doc("how far a stalled peg is backed off before pushing again, m"))
             .port(PortDecl::input("approach_speed", PortType::Float).default(0.002).positive().max(0.01).doc("speed while not in contact, m/s, at most 0.01"))
             .port(PortDecl::input("lateral_compliance", PortType::Bool).default(true).doc("zero-force control across the axis, so the hole centres the peg"))
             .port(PortDecl::input("angular_compliance", PortType::Bool).default(false).doc("zero-torque control about the two axes across the insertion axis, so the walls turn a tilted peg into line (with the fixed gains below)"))

@@ -114,6 +114,66 @@ fn stopping_before_the_seated_depth_is_a_jam() {
     assert!(force_released(&h));
 }
 
+/// A peg wedged at 0.3 mm: a hard stop there until the tool has backed off 0.2 mm above it,
+/// after which the hole is free (the peg settled back into line), 20 mm deep.
+fn wedge_at_the_mouth() -> WrenchScript {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let top = z0();
+    let (reached, freed) = (AtomicBool::new(false), AtomicBool::new(false));
+    WrenchScript::Custom(Box::new(move |i| {
+        let p = i.tool_pose.expect("coupled");
+        let z = p.translation.z;
+        let wedge = top - 0.0003;
+        if z < wedge + 0.00001 {
+            reached.store(true, Ordering::Relaxed);
+        }
+        if reached.load(Ordering::Relaxed) && z > wedge + 0.0002 {
+            freed.store(true, Ordering::Relaxed);
+        }
+        let mut f = 0.0;
+        if !freed.load(Ordering::Relaxed) && z < wedge {
+            f += 1e5 * (wedge - z);
+        }
+        if z < top - 0.02 {
+            f += 1e5 * (top - 0.02 - z);
+        }
+        Wrench::new(
+            p.rotation.inverse() * Vector3::new(0.0, 0.0, f),
+            Vector3::zeros(),
+        )
+    }))
+}
+
+#[test]
+fn backing_off_frees_a_wedged_peg() {
+    let (mock, mut h) = host(wedge_at_the_mouth());
+    let (out, ev) = h.run_node(
+        NodeDef::new("Insert")
+            .port("depth", Literal::Float(0.01))
+            .port("unjam_tries", Literal::Int(1)),
+    );
+    assert_eq!(out.status, Status::Success, "{:?}", TestHost::errors(&ev));
+    let z = mock.arm(Side::Left).current_pose().translation.z;
+    assert!((z0() - z - 0.01).abs() < 0.0003, "depth {}", z0() - z);
+    assert!(
+        ev.events.iter().any(|e| matches!(&e.kind,
+            bt_core::RecordedKind::Log { message, .. } if message.contains("backing off"))),
+        "it backed off"
+    );
+    assert!(force_released(&h));
+}
+
+#[test]
+fn without_backing_off_the_wedge_is_a_jam() {
+    let (_mock, mut h) = host(wedge_at_the_mouth());
+    fails_with(
+        &mut h,
+        NodeDef::new("Insert").port("depth", Literal::Float(0.01)),
+        "jammed at 0.3 mm of 10.0 mm",
+    );
+    assert!(force_released(&h));
+}
+
 #[test]
 fn a_force_spike_before_the_depth_is_a_jam() {
     let (_mock, mut h) = host(hole(0.02, Some(0.004)));
