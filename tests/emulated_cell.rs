@@ -270,7 +270,9 @@ fn drill_rc8_watchdog_expiry() {
     drill(
         "approach_pregrasp",
         Fault::ArmWatchdogExpiry { side: Side::Left },
-        "arm `left`: state read failed: device not connected",
+        // The watchdog's state read, or the motion's failure, whichever sees it first (both
+        // latch the stop, naming the arm).
+        "device not connected",
         true,
     );
 }
