@@ -27,7 +27,9 @@ macro_rules! outp {
 }
 
 mod formats;
+mod monitor;
 mod plugins;
+mod record;
 mod run;
 mod signals;
 mod sweep;
@@ -105,6 +107,24 @@ pub struct Cli {
     /// Write every event as one JSON object per line (format: docs/events.md).
     #[arg(long, value_name = "FILE.jsonl")]
     pub events: Option<PathBuf>,
+    /// Serve a live view of the run to a browser: the tree, the primitives' timeline, each
+    /// arm's force and position, the blackboard (docs/monitor.md). ADDR: PORT on 127.0.0.1, or
+    /// HOST:PORT (0: a free port); without it 127.0.0.1:8765. Put it after the tree file, or
+    /// write --monitor=ADDR.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = monitor::DEFAULT_ADDR)]
+    pub monitor: Option<String>,
+    /// Pace a simulated run: simulated seconds per wall-clock second (1: real time, 0.5: half
+    /// speed, 0: as fast as the CPU allows). Default 1 with --monitor, else 0.
+    #[arg(long, value_name = "FACTOR")]
+    pub speed: Option<f64>,
+    /// With --monitor: keep serving the page this many seconds after the run ends (default:
+    /// until Ctrl-C).
+    #[arg(long, value_name = "SECS", requires = "monitor")]
+    pub linger: Option<f64>,
+    /// How often --events and --monitor record each arm's force and tool position, and the
+    /// blackboard when it changed, in Hz of the run's clock (0: never).
+    #[arg(long, value_name = "HZ", default_value_t = 20.0)]
+    pub sample_rate: f64,
     /// Write a Chrome trace-event file (open it in Perfetto): one span per node run.
     #[arg(long, value_name = "FILE.json")]
     pub trace: Option<PathBuf>,
@@ -172,6 +192,19 @@ pub struct Cli {
 
 #[derive(Debug, clap::Subcommand)]
 pub enum Command {
+    /// Replay a recorded run (`--events FILE.jsonl`) in the browser monitor, with a time
+    /// slider (docs/monitor.md).
+    Replay {
+        /// The --events file.
+        #[arg(value_name = "FILE.jsonl")]
+        file: PathBuf,
+        /// Where to serve the page: PORT on 127.0.0.1, or HOST:PORT; without it 127.0.0.1:8765.
+        #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = monitor::DEFAULT_ADDR)]
+        monitor: Option<String>,
+        /// Keep serving this many seconds (default: until Ctrl-C).
+        #[arg(long, value_name = "SECS")]
+        linger: Option<f64>,
+    },
     /// One summary of the trials in --trials-out files, as if one run had made them all.
     ///
     /// For the shards of a sweep (docs/sweeps.md). A malformed line, or a seed in two lines,
@@ -219,8 +252,31 @@ fn main() -> ExitCode {
 }
 
 fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
-    if let Some(Command::Merge { files }) = &cli.command {
-        return sweep::merge(files);
+    match &cli.command {
+        Some(Command::Merge { files }) => return sweep::merge(files),
+        Some(Command::Replay {
+            file,
+            monitor: addr,
+            linger,
+        }) => {
+            let addr = addr.as_deref().unwrap_or(monitor::DEFAULT_ADDR);
+            return monitor::replay(file, addr, *linger);
+        }
+        None => {}
+    }
+    monitor::check_number("--speed", cli.speed)?;
+    monitor::check_number("--linger", cli.linger)?;
+    if !(cli.sample_rate.is_finite() && cli.sample_rate >= 0.0) {
+        anyhow::bail!(
+            "--sample-rate {}: expected a rate in Hz of at least 0",
+            cli.sample_rate
+        );
+    }
+    if cli.speed.is_some() && cli.clock == ClockKind::Wall {
+        anyhow::bail!("--speed paces the simulated clock; --clock wall runs in real time already");
+    }
+    if let Some(a) = &cli.monitor {
+        monitor::parse_addr(a)?;
     }
     if cli.cell_schema {
         outp!("{}", cell_assembly::cell_schema_text());
@@ -288,6 +344,7 @@ fn real_main(cli: &Cli) -> anyhow::Result<ExitCode> {
             (cli.trace.is_some(), "--trace"),
             (cli.timeline.is_some(), "--timeline"),
             (cli.clock == ClockKind::Wall, "--clock wall"),
+            (cli.monitor.is_some(), "--monitor"),
         ] {
             if set {
                 anyhow::bail!("{flag} records one run; it cannot be combined with --trials");

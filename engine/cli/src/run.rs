@@ -6,9 +6,7 @@ use anyhow::{Context, bail};
 use bt_core::event::Fanout;
 use bt_core::{EventSink, Registry, Status, TreeLibrary, Value, did_you_mean};
 use bt_observe::truth::Truth;
-use bt_observe::{
-    jsonl::JsonlSink, live::LiveView, stats::StatsSink, timeline::TimelineSink, trace::TraceSink,
-};
+use bt_observe::{live::LiveView, stats::StatsSink, timeline::TimelineSink, trace::TraceSink};
 use std::fs::File;
 use std::io::BufWriter;
 use std::process::ExitCode;
@@ -206,9 +204,11 @@ pub fn check_rate(rate: f64) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Between ticks: stop on a signal, pace wall-clock runs, sample the arms' signals for the trace.
+/// Between ticks: stop on a signal, pace the run (the wall clock, or `--speed`), sample the arms'
+/// signals for the trace and the recordings.
 struct Hooks {
-    clock: ClockKind,
+    /// Simulated seconds per wall-clock second to keep to (None: as fast as the CPU allows).
+    pace: Option<f64>,
     wall_start: Instant,
     world_start: Duration,
     /// With `--trace`: the cell to sample, and the samples (time, role, signals).
@@ -217,9 +217,16 @@ struct Hooks {
     /// With `--trace` on the wall clock: the force loop's missed deadlines, per tick.
     misses: Vec<(Duration, u64)>,
     wall_clock: bool,
+    /// `--events` and `--monitor`, and the cell they sample.
+    recordings: crate::record::Recordings,
+    cell: bt_host::SharedCell,
 }
 
 impl bt_host::RunHooks for Hooks {
+    fn observe(&mut self, tree: &bt_core::Tree, ticks: u64, now: Duration) {
+        self.recordings.observe(tree, &self.cell, ticks, now, false);
+    }
+
     fn after_tick(&mut self, _ticks: u64, now: Duration) -> bool {
         if let Some(cell) = &self.sample {
             let mut c = bt_host::lock_cell(cell);
@@ -232,8 +239,8 @@ impl bt_host::RunHooks for Hooks {
                 self.misses.push((now, c.deadline_misses()));
             }
         }
-        if self.clock == ClockKind::Wall {
-            let due = now.saturating_sub(self.world_start);
+        if let Some(speed) = self.pace {
+            let due = now.saturating_sub(self.world_start).div_f64(speed);
             // In slices, so that a signal during a long tick period is answered at once.
             loop {
                 let elapsed = self.wall_start.elapsed();
@@ -289,10 +296,8 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
         return Ok(ExitCode::from(2));
     }
     let period = Duration::from_secs_f64(1.0 / cli.rate);
-    let mut events = match &cli.events {
-        Some(p) => Some(JsonlSink::new(BufWriter::new(
-            File::create(p).with_context(|| format!("cannot create {}", p.display()))?,
-        ))),
+    let events_file = match &cli.events {
+        Some(p) => Some(File::create(p).with_context(|| format!("cannot create {}", p.display()))?),
         None => None,
     };
     let trace_file = match &cli.trace {
@@ -306,6 +311,41 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
     }
 
     let tree = &mut loaded.tree;
+    let mut recordings = crate::record::Recordings::new(cli.sample_rate);
+    if let Some(f) = events_file {
+        recordings.add(Box::new(BufWriter::new(f)), bt_core::EventMask::ALL, tree);
+    }
+    let monitor = match &cli.monitor {
+        Some(addr) => {
+            let feed = bt_monitor::Feed::new();
+            recordings.add(
+                Box::new(bt_monitor::FeedWriter::new(feed.clone())),
+                crate::record::MONITOR_EVENTS,
+                tree,
+            );
+            let title = format!(
+                "{} on {}",
+                cli.tree
+                    .as_ref()
+                    .map_or("tree".into(), |p| p.display().to_string()),
+                cell.label
+            );
+            let m = crate::monitor::start(addr, feed.clone(), bt_monitor::Mode::Live, &title)?;
+            Some((m, feed))
+        }
+        None => None,
+    };
+    // A monitored simulated run goes at real time unless told otherwise, so a person can watch.
+    let pace = if cell.wall_clock {
+        // Real devices: the realtime loop keeps the tick rate itself.
+        None
+    } else if cli.clock == ClockKind::Wall {
+        Some(1.0)
+    } else {
+        cli.speed
+            .or(monitor.as_ref().map(|_| 1.0))
+            .filter(|&s| s > 0.0)
+    };
     let mut live = LiveView::new(tree, cli.quiet, cli.verbose, crate::stderr_colour());
     let mut stats = StatsSink::new(tree);
     let mut trace = cli.trace.as_ref().map(|_| TraceSink::new(tree));
@@ -319,18 +359,22 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
         ..bt_host::RunConfig::default()
     };
     cell.runtime.apply(&mut config);
+    let event_sinks = recordings.event_sinks();
     let mut hooks = Hooks {
-        clock: cli.clock,
+        pace,
         wall_start,
         world_start: cell.world.now(),
         sample: cli.trace.as_ref().map(|_| cell.shared.clone()),
         samples: Vec::new(),
         misses: Vec::new(),
         wall_clock: cell.wall_clock,
+        recordings,
+        cell: cell.shared.clone(),
     };
     let result = {
+        let mut event_sinks = event_sinks;
         let mut sinks: Vec<&mut dyn EventSink> = vec![&mut live, &mut stats, &mut timeline];
-        if let Some(e) = events.as_mut() {
+        for e in event_sinks.iter_mut() {
             sinks.push(e);
         }
         if let Some(t) = trace.as_mut() {
@@ -359,12 +403,14 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
     };
 
     let truth = cell.sim.as_ref().map(Truth::of);
-    if let Some(mut e) = events {
-        if let Some(t) = &truth {
-            e.write_truth(ticks, now, t);
-        }
-        e.finish().context("writing the events file")?;
+    hooks
+        .recordings
+        .observe(tree, &cell.shared, ticks, now, true);
+    let written = hooks.recordings.finish(ticks, now, truth.as_ref());
+    if let Some((_, feed)) = &monitor {
+        feed.finish();
     }
+    written.context("writing the events file")?;
     if let Some(t) = trace.as_mut() {
         for (time, n) in &hooks.misses {
             t.counter(
@@ -515,6 +561,9 @@ pub fn run(cli: &Cli, mut loaded: Loaded, mut cell: Cell) -> anyhow::Result<Exit
                 None => out!("  {name} ({ty}) unset"),
             }
         }
+    }
+    if let Some((m, _)) = monitor {
+        crate::monitor::linger(m, cli.linger);
     }
     Ok(match outcome {
         // A skipped root did what its guard asked: nothing.

@@ -154,14 +154,35 @@ fn events_file_is_one_json_object_per_event() {
             assert!(v.get(field).is_some(), "missing {field}: {line}");
         }
         let kind = v["event"].as_str().unwrap().to_string();
-        if kind != "log" && kind != "enter" {
-            assert!(v["status"].is_string(), "{line}");
+        match kind.as_str() {
+            "log" | "enter" => {}
+            "tree" => assert!(v["nodes"].is_array(), "{line}"),
+            "sample" => {
+                assert!(v["arm"].is_string() && v["force"][2].is_number(), "{line}");
+                assert!(v["position"][2].is_number(), "{line}");
+            }
+            "blackboard" => assert!(v["entries"].is_array(), "{line}"),
+            _ => assert!(v["status"].is_string(), "{line}"),
         }
         kinds.insert(kind);
     }
+    for want in [
+        "tick",
+        "status",
+        "enter",
+        "tree",
+        "sample",
+        "blackboard",
+        "truth",
+    ] {
+        assert!(kinds.contains(want), "no {want}: {kinds:?}");
+    }
+    // The recording starts with the tree, so a replay can draw it.
     assert!(
-        kinds.contains("tick") && kinds.contains("status") && kinds.contains("enter"),
-        "{kinds:?}"
+        text.starts_with(
+            r#"{"tick":0,"time":0.0,"node":"","event":"tree","nodes":[{"path":"insert_or_retreat""#
+        ),
+        "{text}"
     );
     // Each `tick` line of a node follows its `enter` in the same tick.
     let lines: Vec<serde_json::Value> = text
@@ -345,13 +366,21 @@ fn max_ticks_0_ticks_nothing() {
         stdout.contains("stopped by --max-ticks") && stdout.contains("ticks      0 "),
         "{stdout}"
     );
-    // Not one node event: no node ticked, so no gripper or arm command was sent. The only line
-    // is the simulator's ground truth, which ends every simulated run's file.
+    // Not one node event: no node ticked, so no gripper or arm command was sent. The lines are
+    // the tree, the cell's state as it stands (samples, the blackboard) and the simulator's
+    // ground truth, which ends every simulated run's file.
     let events = std::fs::read_to_string(&ev).expect("events written");
     let lines: Vec<&str> = events.lines().collect();
-    assert_eq!(lines.len(), 1, "{events}");
     assert!(
-        lines[0].starts_with(
+        lines
+            .iter()
+            .all(|l| ["tree", "sample", "blackboard", "truth"]
+                .iter()
+                .any(|k| l.contains(&format!(r#""node":"","event":"{k}""#)))),
+        "{events}"
+    );
+    assert!(
+        lines[lines.len() - 1].starts_with(
             r#"{"tick":0,"time":0.0,"node":"","event":"truth","status":"failure","inserted":null,"#
         ),
         "{events}"

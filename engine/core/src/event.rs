@@ -61,6 +61,17 @@ pub struct EventMask {
 }
 
 impl EventMask {
+    /// Whether this mask selects events of `kind`.
+    pub fn selects(&self, kind: &EventKind<'_>) -> bool {
+        match kind {
+            EventKind::Enter => self.enter,
+            EventKind::Tick(_) => self.tick,
+            EventKind::Status { .. } => self.status,
+            EventKind::Halt => self.halt,
+            EventKind::Log { .. } => self.log,
+        }
+    }
+
     pub const ALL: EventMask = EventMask {
         enter: true,
         tick: true,

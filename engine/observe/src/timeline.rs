@@ -19,6 +19,14 @@ pub struct PrimitiveRun {
     pub outcome: &'static str,
 }
 
+/// The arm a node drives: its `arm` port's value, when bound to a literal.
+pub fn leaf_arm(info: &bt_core::NodeInfo) -> Option<&str> {
+    info.ports
+        .iter()
+        .find(|(k, _)| k == "arm")
+        .map(|(_, v)| v.as_str())
+}
+
 pub struct TimelineSink {
     tracked: Vec<bool>,
     start: Vec<Option<Duration>>,
@@ -31,12 +39,7 @@ impl TimelineSink {
         let info = tree
             .nodes()
             .map(|(_, i)| {
-                let arm = i
-                    .ports
-                    .iter()
-                    .find(|(k, _)| k == "arm")
-                    .map(|(_, v)| v.clone())
-                    .unwrap_or_else(|| "-".into());
+                let arm = leaf_arm(i).unwrap_or("-").to_string();
                 let action = i
                     .description
                     .clone()

@@ -124,7 +124,12 @@ impl RunOutcome {
 
 /// What a caller may do between ticks: draw a live view, pace a wall-clock run, ask to stop.
 pub trait RunHooks {
-    /// Called after every root tick; returning `false` halts the tree and ends the run.
+    /// Called after every root tick, the last one too, with the tree as that tick left it: for
+    /// observers of state that events do not carry (the blackboard, the arms' signals).
+    fn observe(&mut self, _tree: &Tree, _ticks: u64, _now: Duration) {}
+
+    /// Called after every root tick that left the root running; returning `false` halts the
+    /// tree and ends the run.
     fn after_tick(&mut self, _ticks: u64, _now: Duration) -> bool {
         true
     }
@@ -167,6 +172,7 @@ pub fn run_with_hooks(
         let now = world.now();
         let status = tree.tick(now, sink);
         ticks += 1;
+        hooks.observe(tree, ticks, now);
         // Success, Failure, or Skipped (a root whose guard skipped it): the run is over.
         if status != Status::Running {
             return RunOutcome {

@@ -108,6 +108,7 @@ fn tree_loop(
         }
         let status = tree.tick(now, sink);
         ticks += 1;
+        hooks.observe(tree, ticks, now);
         if status != Status::Running {
             return (status, ticks, now, EndReason::Finished, stats);
         }
