@@ -80,22 +80,30 @@ pub enum IkError {
         /// The model's reach bound (m).
         max_reach: f64,
     },
-    /// A solution exists (the unconstrained solver converged) but only outside the joint limits,
-    /// even after shifting revolute joints by multiples of 2π.
+    /// Solutions exist, but none within the joint limits, even with joints shifted by multiples
+    /// of 2π. With `exhaustive`, every closed-form branch was checked, so none exists; without
+    /// (an arm with no closed form), the free solves from the attempts' seeds found only these.
     #[error(
-        "target reachable only outside the joint limits: joint {index} (`{name}`) would be at {value:.4} rad, limits [{lower:.4}, {upper:.4}]"
+        "{}: joint {index} (`{name}`) would be at {value:.4} rad, limits [{lower:.4}, {upper:.4}]",
+        if *exhaustive {
+            "target reachable only outside the joint limits (every IK branch checked)"
+        } else {
+            "no solution within the joint limits found (the solutions found lie outside them)"
+        }
     )]
     WouldViolateLimits {
         /// 0-based joint index.
         index: usize,
         /// Joint name.
         name: String,
-        /// The joint value of the unconstrained solution.
+        /// The joint's value in the branch nearest the seed, shifted by 2π nearest its range.
         value: f64,
         /// Lower limit.
         lower: f64,
         /// Upper limit.
         upper: f64,
+        /// Whether every solution branch was checked (see above).
+        exhaustive: bool,
     },
     /// No attempt converged.
     #[error(
@@ -147,13 +155,59 @@ fn radical_inverse(mut i: u32, base: u32) -> f64 {
     r
 }
 
+/// The state of one IK search: the attempts so far and the best one.
+struct Search<'a> {
+    model: &'a ArmModel,
+    target: &'a Pose,
+    params: &'a IkParams,
+    iterations: u32,
+    attempts: u32,
+    best: Option<Attempt>,
+}
+
+impl Search<'_> {
+    /// One constrained (or, with `respect_limits` off, free) attempt from `q0`.
+    fn attempt(&mut self, q0: JointVector) -> Option<IkSolution> {
+        let a = self
+            .model
+            .dls(self.target, q0, self.params, self.params.respect_limits);
+        self.iterations += a.iterations;
+        self.attempts += 1;
+        if a.converged {
+            return Some(IkSolution {
+                q: a.q,
+                iterations: self.iterations,
+                attempts: self.attempts,
+                position_residual: a.pos,
+                orientation_residual: a.rot,
+            });
+        }
+        if self
+            .best
+            .as_ref()
+            .is_none_or(|b| a.pos + a.rot < b.pos + b.rot)
+        {
+            self.best = Some(a);
+        }
+        None
+    }
+}
+
+/// A closed-form branch that no 2π shift brings into the limits: its first offending joint.
+struct Violation {
+    index: usize,
+    value: f64,
+    distance: f64,
+}
+
 impl ArmModel {
     /// Solves for joint values putting the tool point at `target`, starting from `seed`.
     ///
-    /// Attempt 1 starts from `seed` (clamped into the limits). Attempt 2 starts from the seed's
-    /// wrist-flipped twin `(q4 + π, −q5, q6 + π)` (wrapped into the limits), which has the same
-    /// flange pose on a spherical wrist; later attempts start from a Halton sequence over the
-    /// joint ranges (J4 and J6 limited to ±π). Every attempt is deterministic.
+    /// Attempt 1 starts from `seed` (clamped into the limits). If it fails and the arm has
+    /// closed-form branches ([`ArmModel::has_closed_form_branches`]), every branch (shoulder,
+    /// elbow, wrist) is shifted by 2π per joint into the limits, nearest the seed, and refined,
+    /// nearest first. Then `restarts` more attempts: the seed's wrist-flipped twin
+    /// `(q4 + π, −q5, q6 + π)` and a Halton sequence over the joint ranges. Deterministic.
     pub fn inverse_kinematics(
         &self,
         target: &Pose,
@@ -172,74 +226,174 @@ impl ArmModel {
                 max_reach: self.max_reach,
             });
         }
-        let mut total = 0;
-        let mut best: Option<Attempt> = None;
-        let attempts = params.restarts + 1;
-        for k in 0..attempts {
-            let q0 = self.restart_seed(seed, k);
-            let a = self.dls(target, q0, params, params.respect_limits);
-            total += a.iterations;
-            if a.converged {
-                return Ok(IkSolution {
-                    q: a.q,
-                    iterations: total,
-                    attempts: k + 1,
-                    position_residual: a.pos,
-                    orientation_residual: a.rot,
-                });
-            }
-            if best.as_ref().is_none_or(|b| a.pos + a.rot < b.pos + b.rot) {
-                best = Some(a);
-            }
+        let mut search = Search {
+            model: self,
+            target,
+            params,
+            iterations: 0,
+            attempts: 0,
+            best: None,
+        };
+        if let Some(sol) = search.attempt(self.restart_seed(seed, 0)) {
+            return Ok(sol);
         }
-        let best = best.expect("at least one attempt");
-        if params.respect_limits {
-            // Diagnose: is there a solution outside the limits?
-            let free = self.dls(target, *seed, params, false);
-            total += free.iterations;
-            if free.converged {
-                let mut q = free.q;
-                let mut violation = None;
-                for i in 0..DOF {
-                    match self.wrap_into_limits(i, q[i], seed[i]) {
-                        Some(v) => q[i] = v,
-                        None => {
-                            violation.get_or_insert(i);
+
+        // Closed-form branches: in-limit ones refined nearest first; the others kept to say
+        // why, if nothing else converges.
+        let mut nearest_violation: Option<Violation> = None;
+        let mut in_limit_branches = 0;
+        if let Some(decoupled) = &self.decoupled {
+            let branches = decoupled.solve(&(target * self.tool.inverse()));
+            let mut candidates = [(0.0, JointVector::zeros()); crate::analytic::MAX_BRANCHES];
+            let mut n = 0;
+            for raw in branches.as_slice() {
+                // Round-off at the workspace's edge can make a branch that does not exist.
+                let free = self.dls(target, *raw, params, false);
+                search.iterations += free.iterations;
+                if !free.converged {
+                    continue;
+                }
+                match self.shift_into_limits(&free.q, seed, params.respect_limits) {
+                    Ok(q) => {
+                        candidates[n] = ((q - seed).abs().sum(), q);
+                        n += 1;
+                    }
+                    Err(v) => {
+                        if nearest_violation
+                            .as_ref()
+                            .is_none_or(|b| v.distance < b.distance)
+                        {
+                            nearest_violation = Some(v);
                         }
                     }
                 }
-                match violation {
-                    None => {
-                        return Ok(IkSolution {
-                            q,
-                            iterations: total,
-                            attempts: attempts + 1,
-                            position_residual: free.pos,
-                            orientation_residual: free.rot,
-                        });
-                    }
-                    Some(i) => {
-                        let l = &self.limits[i];
-                        return Err(IkError::WouldViolateLimits {
-                            index: i,
-                            name: self.specs[i].name.clone(),
-                            value: free.q[i],
-                            lower: l.lower,
-                            upper: l.upper,
-                        });
-                    }
+            }
+            in_limit_branches = n;
+            let candidates = &mut candidates[..n];
+            candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+            for (_, q) in candidates.iter() {
+                if let Some(sol) = search.attempt(*q) {
+                    return Ok(sol);
                 }
             }
         }
+
+        for k in 1..=params.restarts {
+            if let Some(sol) = search.attempt(self.restart_seed(seed, k)) {
+                return Ok(sol);
+            }
+        }
+
+        if params.respect_limits {
+            // Every branch that exists lies outside the limits.
+            if let Some(v) = nearest_violation.filter(|_| in_limit_branches == 0) {
+                let l = &self.limits[v.index];
+                return Err(IkError::WouldViolateLimits {
+                    index: v.index,
+                    name: self.specs[v.index].name.clone(),
+                    value: v.value,
+                    lower: l.lower,
+                    upper: l.upper,
+                    exhaustive: true,
+                });
+            }
+            if self.decoupled.is_none()
+                && let Some(result) = self.free_diagnosis(&mut search, seed)
+            {
+                return result;
+            }
+        }
+        let best = search.best.expect("at least one attempt");
         Err(IkError::NotConverged {
-            iterations: total,
-            attempts,
+            iterations: search.iterations,
+            attempts: search.attempts,
             position_residual: best.pos,
             orientation_residual: best.rot,
             position_tolerance: params.position_tolerance,
             orientation_tolerance: params.orientation_tolerance,
             best: best.q,
         })
+    }
+
+    /// Without closed-form branches: free (unconstrained) solves from the same seeds as the
+    /// attempts. The first one that 2π shifts bring into the limits is the answer; if some
+    /// converge but none fits, the nearest one's offending joint is reported, as not exhaustive.
+    fn free_diagnosis(
+        &self,
+        search: &mut Search<'_>,
+        seed: &JointVector,
+    ) -> Option<Result<IkSolution, IkError>> {
+        let params = search.params;
+        let mut nearest: Option<Violation> = None;
+        for k in 0..=params.restarts {
+            let free = self.dls(search.target, self.restart_seed(seed, k), params, false);
+            search.iterations += free.iterations;
+            search.attempts += 1;
+            if !free.converged {
+                continue;
+            }
+            match self.shift_into_limits(&free.q, seed, true) {
+                Ok(q) => {
+                    return Some(Ok(IkSolution {
+                        q,
+                        iterations: search.iterations,
+                        attempts: search.attempts,
+                        position_residual: free.pos,
+                        orientation_residual: free.rot,
+                    }));
+                }
+                Err(v) => {
+                    if nearest.as_ref().is_none_or(|b| v.distance < b.distance) {
+                        nearest = Some(v);
+                    }
+                }
+            }
+        }
+        let v = nearest?;
+        let l = &self.limits[v.index];
+        Some(Err(IkError::WouldViolateLimits {
+            index: v.index,
+            name: self.specs[v.index].name.clone(),
+            value: v.value,
+            lower: l.lower,
+            upper: l.upper,
+            exhaustive: false,
+        }))
+    }
+
+    /// `q` with each joint shifted by a multiple of 2π into its limits, nearest `seed`; without
+    /// `respect_limits`, only nearest `seed`. Else the first joint that does not fit, with its
+    /// value shifted nearest its range.
+    fn shift_into_limits(
+        &self,
+        q: &JointVector,
+        seed: &JointVector,
+        respect_limits: bool,
+    ) -> Result<JointVector, Violation> {
+        let tau = std::f64::consts::TAU;
+        let mut out = *q;
+        for i in 0..DOF {
+            let near_seed = q[i] + tau * ((seed[i] - q[i]) / tau).round();
+            if !respect_limits {
+                out[i] = near_seed;
+                continue;
+            }
+            match self.wrap_into_limits(i, q[i], seed[i]) {
+                Some(v) => out[i] = v,
+                None => {
+                    let l = &self.limits[i];
+                    let value = q[i] + tau * ((l.mid() - q[i]) / tau).round();
+                    let shifted =
+                        JointVector::from_fn(|j, _| q[j] + tau * ((seed[j] - q[j]) / tau).round());
+                    return Err(Violation {
+                        index: i,
+                        value,
+                        distance: (shifted - seed).abs().sum(),
+                    });
+                }
+            }
+        }
+        Ok(out)
     }
 
     /// `q + 2πk` inside joint `i`'s limits, the one closest to `near`, if any.

@@ -5,7 +5,8 @@
 //!   a flange → tool transform ([`ToolStack`]); [`ArmModel::vs060`] is the Denso VS060.
 //! - Forward kinematics ([`ArmModel::flange_pose`], [`ArmModel::tool_pose`],
 //!   [`ArmModel::joint_frames`]) and the geometric Jacobian ([`ArmModel::jacobian`]).
-//! - Inverse kinematics by damped least squares ([`ArmModel::inverse_kinematics`]).
+//! - Inverse kinematics by damped least squares ([`ArmModel::inverse_kinematics`]), seeded by
+//!   every closed-form branch when the arm has a spherical wrist and meeting shoulder axes.
 //! - Yoshikawa manipulability and the paper's Dubey joint-limit penalty ([`index`]).
 //! - Joint-space limit checks and a limited step ([`step_toward`]).
 //!
@@ -24,6 +25,7 @@
 //! assert!(arm.manipulability(&sol.q) > 0.0);
 //! ```
 
+mod analytic;
 pub mod dh;
 mod fk;
 mod ik;

@@ -192,6 +192,8 @@ pub struct ArmModel {
     pub(crate) reach_anchor: Vector3<f64>,
     /// An upper bound on the distance from `reach_anchor` to the tool point.
     pub(crate) max_reach: f64,
+    /// The closed-form branch decomposition, when the geometry has one (the VS060 does).
+    pub(crate) decoupled: Option<crate::analytic::Decoupled>,
 }
 
 impl ArmModel {
@@ -244,8 +246,10 @@ impl ArmModel {
             tool,
             reach_anchor: Vector3::zeros(),
             max_reach: 0.0,
+            decoupled: None,
         };
         model.update_reach();
+        model.decoupled = crate::analytic::Decoupled::of(&model);
         Ok(model)
     }
 
@@ -296,6 +300,12 @@ impl ArmModel {
     /// the reach is measured.
     pub fn shoulder(&self) -> Vector3<f64> {
         self.reach_anchor
+    }
+
+    /// Whether IK can enumerate every solution branch in closed form (axes 1 and 2 meet and the
+    /// wrist is spherical), which also makes [`crate::IkError::WouldViolateLimits`] exhaustive.
+    pub fn has_closed_form_branches(&self) -> bool {
+        self.decoupled.is_some()
     }
 
     /// The midpoint of every joint range (a neutral seed).

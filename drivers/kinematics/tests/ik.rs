@@ -226,3 +226,149 @@ fn non_finite_input_is_an_error() {
         Err(IkError::NonFiniteTarget)
     );
 }
+
+/// Issue 13 §6: this pose, an FK pose inside the limits, was refused from the mid configuration
+/// as "reachable only outside the joint limits" (J4 = −3.30 lies beyond the ±π of the restarts,
+/// and the one free solve landed on another shoulder branch).
+#[test]
+fn the_issue_13_pose_inside_the_limits_is_solved_from_the_mid_configuration() {
+    let q = JointVector::new(0.6188, 0.6152, 2.2721, -3.2967, -0.5387, -2.7065);
+    for m in [
+        lab_arm(),
+        ArmModel::vs060_with_limits(Vs060Limits::Lab).with_tool_stack(&ToolStack::lab_default()),
+    ] {
+        assert!(m.check_position(&q).is_ok());
+        let target = m.tool_pose(&q);
+        let sol = m
+            .inverse_kinematics(&target, &m.mid_configuration(), &IkParams::default())
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert!(m.check_position(&sol.q).is_ok(), "{:?}", sol.q);
+        let (dp, dr) = pose_gap(&m.tool_pose(&sol.q), &target);
+        assert!(dp < 1e-6 && dr < 1e-6, "{dp:e} m, {dr:e} rad");
+    }
+}
+
+#[test]
+fn the_vs060_has_closed_form_branches_and_every_branch_is_a_solution() {
+    let m = lab_arm();
+    assert!(m.has_closed_form_branches());
+    // Free solves (no limits) from far seeds still land on a branch of the pose.
+    let params = IkParams {
+        respect_limits: false,
+        ..IkParams::default()
+    };
+    let mut rng = common::rng(33);
+    for _ in 0..200 {
+        let q = common::random_q(&m, &mut rng, 0.0);
+        let target = m.tool_pose(&q);
+        let seed = common::random_q(&m, &mut rng, 0.0);
+        let sol = m.inverse_kinematics(&target, &seed, &params).unwrap();
+        let (dp, dr) = pose_gap(&m.tool_pose(&sol.q), &target);
+        assert!(dp < 1e-6 && dr < 1e-6, "{dp:e} m, {dr:e} rad");
+    }
+}
+
+/// Property: every configuration inside the limits is found again, within the limits, from the
+/// mid configuration. No singular configurations are filtered out.
+#[test]
+fn every_in_limit_pose_is_solved_within_the_limits_from_the_mid_configuration() {
+    for (m, seed) in [
+        (lab_arm(), 34),
+        (
+            ArmModel::vs060_with_limits(Vs060Limits::Lab)
+                .with_tool_stack(&ToolStack::lab_default()),
+            35,
+        ),
+        (ArmModel::vs060(), 36),
+    ] {
+        let mut rng = common::rng(seed);
+        let n = 2000;
+        let mut failures = Vec::new();
+        let mut attempts = 0;
+        for _ in 0..n {
+            let q = common::random_q(&m, &mut rng, 0.0);
+            let target = m.tool_pose(&q);
+            match m.inverse_kinematics(&target, &m.mid_configuration(), &IkParams::default()) {
+                Ok(sol) => {
+                    let (dp, dr) = pose_gap(&m.tool_pose(&sol.q), &target);
+                    assert!(dp < 1e-6 && dr < 1e-6, "{q:?}: {dp:e} m, {dr:e} rad");
+                    assert!(m.check_position(&sol.q).is_ok(), "{q:?} → {:?}", sol.q);
+                    attempts += sol.attempts;
+                }
+                Err(e) => failures.push((q, e)),
+            }
+        }
+        println!(
+            "seed {seed}: {}/{n} solved, mean attempts {:.2}",
+            n - failures.len(),
+            attempts as f64 / (n - failures.len()).max(1) as f64
+        );
+        assert!(
+            failures.is_empty(),
+            "{} failed: {:?}",
+            failures.len(),
+            &failures[..failures.len().min(3)]
+        );
+    }
+}
+
+/// Beyond the lab's J5 limit on every branch: the wrist flip and the other shoulder and elbow
+/// branches all put |J5| past 1.6581 rad, so the error is exhaustive, from any seed.
+#[test]
+fn a_pose_outside_the_limits_on_every_branch_is_refused_exhaustively() {
+    let lab =
+        ArmModel::vs060_with_limits(Vs060Limits::Lab).with_tool_stack(&ToolStack::lab_default());
+    let target = lab_arm().tool_pose(&JointVector::new(0.0, 0.2, 1.0, 0.0, 1.9, 0.0));
+    for seed in [
+        lab.mid_configuration(),
+        JointVector::new(0.5, -0.3, 0.8, 2.0, -1.0, 1.0),
+    ] {
+        match lab.inverse_kinematics(&target, &seed, &IkParams::default()) {
+            Err(e @ IkError::WouldViolateLimits { .. }) => {
+                let IkError::WouldViolateLimits {
+                    exhaustive,
+                    value,
+                    lower,
+                    upper,
+                    ..
+                } = &e
+                else {
+                    unreachable!()
+                };
+                assert!(*exhaustive);
+                assert!(*value < *lower || *value > *upper, "{e}");
+                assert!(e.to_string().contains("every IK branch checked"), "{e}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}
+
+/// An arm with no closed form (J6 offset sideways, so the wrist is not spherical) still reports
+/// a pose beyond its J5 limit, but says the search was not exhaustive.
+#[test]
+fn without_a_closed_form_the_limit_error_says_it_is_not_exhaustive() {
+    let offset = |limits| {
+        let mut joints = arm_kinematics::vs060_joints(limits);
+        joints[5].origin.xyz = [0.02, 0.0, 0.07];
+        ArmModel::from_joints(joints, ToolStack::lab_default().transform()).unwrap()
+    };
+    let (wide, lab) = (offset(Vs060Limits::Urdf), offset(Vs060Limits::Lab));
+    assert!(!lab.has_closed_form_branches());
+    let target = wide.tool_pose(&JointVector::new(0.0, 0.2, 1.0, 0.0, 1.9, 0.0));
+    let seed = JointVector::new(0.0, 0.2, 1.0, 0.0, 1.6, 0.0);
+    match lab.inverse_kinematics(&target, &seed, &IkParams::default()) {
+        Err(
+            e @ IkError::WouldViolateLimits {
+                exhaustive: false, ..
+            },
+        ) => {
+            assert!(
+                e.to_string()
+                    .contains("no solution within the joint limits found"),
+                "{e}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}
