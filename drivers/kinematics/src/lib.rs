@@ -9,6 +9,8 @@
 //!   every closed-form branch when the arm has a spherical wrist and meeting shoulder axes.
 //! - Yoshikawa manipulability and the paper's Dubey joint-limit penalty ([`index`]).
 //! - Joint-space limit checks and a limited step ([`step_toward`]).
+//! - Models from URDF ([`ArmModel::from_urdf`], [`UrdfArm`], with the links' collision
+//!   elements); the VS060's is [`VS060_URDF`].
 //!
 //! Units: metres, radians, seconds. Poses are `nalgebra::Isometry3<f64>` in the arm's base
 //! frame. Jacobians are 6×6, linear rows first, in the base frame. See `docs/kinematics.md`.
@@ -32,6 +34,7 @@ mod ik;
 pub mod index;
 mod joint_space;
 mod model;
+pub mod urdf;
 
 pub use fk::{JointFrames, jacobian_from_frames};
 pub use ik::{IkError, IkParams, IkSolution, pose_error};
@@ -41,6 +44,7 @@ pub use model::{
     ArmModel, JointLimits, JointSpec, ModelError, Origin, ToolSegment, ToolStack, Vs060Limits,
     vs060_joints,
 };
+pub use urdf::{UrdfArm, UrdfError, VS060_URDF};
 
 /// Number of joints.
 pub const DOF: usize = 6;

@@ -200,35 +200,7 @@ impl ArmModel {
     /// Builds a model from URDF-style joint data (base → flange) and a flange → tool transform.
     pub fn from_joints(joints: [JointSpec; DOF], tool: Pose) -> Result<Self, ModelError> {
         for j in &joints {
-            let a = Vector3::from(j.axis);
-            if !a.iter().all(|x| x.is_finite()) || a.norm() < 1e-12 {
-                return Err(ModelError::BadAxis {
-                    name: j.name.clone(),
-                    axis: j.axis,
-                });
-            }
-            let l = &j.limits;
-            let finite = l.lower.is_finite()
-                && l.upper.is_finite()
-                && l.velocity.is_finite()
-                && l.acceleration.is_finite();
-            if !finite || l.lower > l.upper || l.velocity <= 0.0 || l.acceleration <= 0.0 {
-                return Err(ModelError::BadLimits {
-                    name: j.name.clone(),
-                    limits: *l,
-                });
-            }
-            if !j
-                .origin
-                .xyz
-                .iter()
-                .chain(&j.origin.rpy)
-                .all(|x| x.is_finite())
-            {
-                return Err(ModelError::BadOrigin {
-                    name: j.name.clone(),
-                });
-            }
+            Self::check_joint(j)?;
         }
         if !tool.to_homogeneous().iter().all(|x| x.is_finite()) {
             return Err(ModelError::BadOrigin {
@@ -251,6 +223,41 @@ impl ArmModel {
         model.update_reach();
         model.decoupled = crate::analytic::Decoupled::of(&model);
         Ok(model)
+    }
+
+    /// Checks one joint's data: a finite non-zero axis, finite limits with `lower <= upper` and
+    /// positive velocity and acceleration, a finite origin.
+    pub(crate) fn check_joint(j: &JointSpec) -> Result<(), ModelError> {
+        let a = Vector3::from(j.axis);
+        if !a.iter().all(|x| x.is_finite()) || a.norm() < 1e-12 {
+            return Err(ModelError::BadAxis {
+                name: j.name.clone(),
+                axis: j.axis,
+            });
+        }
+        let l = &j.limits;
+        let finite = l.lower.is_finite()
+            && l.upper.is_finite()
+            && l.velocity.is_finite()
+            && l.acceleration.is_finite();
+        if !finite || l.lower > l.upper || l.velocity <= 0.0 || l.acceleration <= 0.0 {
+            return Err(ModelError::BadLimits {
+                name: j.name.clone(),
+                limits: *l,
+            });
+        }
+        if !j
+            .origin
+            .xyz
+            .iter()
+            .chain(&j.origin.rpy)
+            .all(|x| x.is_finite())
+        {
+            return Err(ModelError::BadOrigin {
+                name: j.name.clone(),
+            });
+        }
+        Ok(())
     }
 
     /// The Denso VS060 from the public URDF (`vs060_description`), URDF limits, no tool.
