@@ -192,41 +192,15 @@ pub struct ArmModel {
     pub(crate) reach_anchor: Vector3<f64>,
     /// An upper bound on the distance from `reach_anchor` to the tool point.
     pub(crate) max_reach: f64,
+    /// The closed-form branch decomposition, when the geometry has one (the VS060 does).
+    pub(crate) decoupled: Option<crate::analytic::Decoupled>,
 }
 
 impl ArmModel {
     /// Builds a model from URDF-style joint data (base → flange) and a flange → tool transform.
     pub fn from_joints(joints: [JointSpec; DOF], tool: Pose) -> Result<Self, ModelError> {
         for j in &joints {
-            let a = Vector3::from(j.axis);
-            if !a.iter().all(|x| x.is_finite()) || a.norm() < 1e-12 {
-                return Err(ModelError::BadAxis {
-                    name: j.name.clone(),
-                    axis: j.axis,
-                });
-            }
-            let l = &j.limits;
-            let finite = l.lower.is_finite()
-                && l.upper.is_finite()
-                && l.velocity.is_finite()
-                && l.acceleration.is_finite();
-            if !finite || l.lower > l.upper || l.velocity <= 0.0 || l.acceleration <= 0.0 {
-                return Err(ModelError::BadLimits {
-                    name: j.name.clone(),
-                    limits: *l,
-                });
-            }
-            if !j
-                .origin
-                .xyz
-                .iter()
-                .chain(&j.origin.rpy)
-                .all(|x| x.is_finite())
-            {
-                return Err(ModelError::BadOrigin {
-                    name: j.name.clone(),
-                });
-            }
+            Self::check_joint(j)?;
         }
         if !tool.to_homogeneous().iter().all(|x| x.is_finite()) {
             return Err(ModelError::BadOrigin {
@@ -244,9 +218,46 @@ impl ArmModel {
             tool,
             reach_anchor: Vector3::zeros(),
             max_reach: 0.0,
+            decoupled: None,
         };
         model.update_reach();
+        model.decoupled = crate::analytic::Decoupled::of(&model);
         Ok(model)
+    }
+
+    /// Checks one joint's data: a finite non-zero axis, finite limits with `lower <= upper` and
+    /// positive velocity and acceleration, a finite origin.
+    pub(crate) fn check_joint(j: &JointSpec) -> Result<(), ModelError> {
+        let a = Vector3::from(j.axis);
+        if !a.iter().all(|x| x.is_finite()) || a.norm() < 1e-12 {
+            return Err(ModelError::BadAxis {
+                name: j.name.clone(),
+                axis: j.axis,
+            });
+        }
+        let l = &j.limits;
+        let finite = l.lower.is_finite()
+            && l.upper.is_finite()
+            && l.velocity.is_finite()
+            && l.acceleration.is_finite();
+        if !finite || l.lower > l.upper || l.velocity <= 0.0 || l.acceleration <= 0.0 {
+            return Err(ModelError::BadLimits {
+                name: j.name.clone(),
+                limits: *l,
+            });
+        }
+        if !j
+            .origin
+            .xyz
+            .iter()
+            .chain(&j.origin.rpy)
+            .all(|x| x.is_finite())
+        {
+            return Err(ModelError::BadOrigin {
+                name: j.name.clone(),
+            });
+        }
+        Ok(())
     }
 
     /// The Denso VS060 from the public URDF (`vs060_description`), URDF limits, no tool.
@@ -296,6 +307,12 @@ impl ArmModel {
     /// the reach is measured.
     pub fn shoulder(&self) -> Vector3<f64> {
         self.reach_anchor
+    }
+
+    /// Whether IK can enumerate every solution branch in closed form (axes 1 and 2 meet and the
+    /// wrist is spherical), which also makes [`crate::IkError::WouldViolateLimits`] exhaustive.
+    pub fn has_closed_form_branches(&self) -> bool {
+        self.decoupled.is_some()
     }
 
     /// The midpoint of every joint range (a neutral seed).
