@@ -359,6 +359,7 @@ fn a_person_watching_the_pin_insertion_sees_it_happen() {
     let mut seen_running = std::collections::BTreeSet::new();
     let mut seen_finished = std::collections::BTreeSet::new();
     let mut current_primitives = std::collections::BTreeSet::new();
+    let mut mid_shot = false;
     loop {
         let look = browser.run(LOOK);
         for n in look["nodes"].as_array().unwrap() {
@@ -371,6 +372,14 @@ fn a_person_watching_the_pin_insertion_sees_it_happen() {
         }
         current_primitives.insert(look["current"].as_str().unwrap_or("").to_string());
         let ended = look["ended"].as_bool().unwrap();
+        // Mid-run, for docs/monitor.md and the README (UPDATE_SCREENSHOT=1 writes it there).
+        if !mid_shot && look["rows"].as_array().unwrap().len() >= 22 && !ended {
+            mid_shot = true;
+            browser.screenshot(&screenshot_path("live-mid-run.png"));
+            if std::env::var_os("UPDATE_SCREENSHOT").is_some() {
+                browser.screenshot(&root().join("docs/images/monitor.png"));
+            }
+        }
         looks.push(look);
         if ended {
             break;
@@ -444,10 +453,8 @@ fn a_person_watching_the_pin_insertion_sees_it_happen() {
             .contains("truth: pin inserted in hole"),
         "{last}"
     );
-    browser.screenshot(&screenshot_path("live.png"));
-    if std::env::var_os("UPDATE_SCREENSHOT").is_some() {
-        browser.screenshot(&root().join("docs/images/monitor.png"));
-    }
+    assert!(mid_shot, "no look with 22 rows before the end: {counts:?}");
+    browser.screenshot(&screenshot_path("live-end.png"));
 
     // The same run replayed from its --events file, with the slider moved back to the middle.
     let (_replay, replay_url) = start_bt_run(&[

@@ -301,6 +301,9 @@ function drawTables() {
     row.textContent = "";
     cells.forEach((c, j) => row.append(el("td", j < 2 ? { class: "num" } : {}, c)));
   });
+  // Live, the newest rows are the news: keep them in view unless the person scrolled up.
+  const wrap = body.closest(".table-wrap");
+  if (!scrubbing && wrap.scrollHeight - wrap.scrollTop - wrap.clientHeight < 60) wrap.scrollTop = wrap.scrollHeight;
   const bb = $("blackboard").tBodies[0];
   bb.textContent = "";
   for (const [k, ty, v] of state.blackboard) {

@@ -8,6 +8,9 @@ use std::time::Duration;
 struct Lines {
     lines: Vec<Arc<str>>,
     finished: bool,
+    /// Readers blocked in `wait_from`: a push wakes someone only when there is someone to wake
+    /// (a run pushes thousands of lines a second; a futex wake each would cost it).
+    waiting: usize,
 }
 
 /// An append-only list of JSON lines, and whether the run has ended. Cloning shares it.
@@ -50,8 +53,12 @@ impl Feed {
 
     /// Appends one line (no newline) and wakes the readers.
     pub fn push(&self, line: impl Into<Arc<str>>) {
-        self.lock().lines.push(line.into());
-        self.inner.1.notify_all();
+        let mut l = self.lock();
+        l.lines.push(line.into());
+        if l.waiting > 0 {
+            drop(l);
+            self.inner.1.notify_all();
+        }
     }
 
     /// The run has ended: readers get what is left, then the end.
@@ -77,12 +84,14 @@ impl Feed {
     pub fn wait_from(&self, cursor: usize, timeout: Duration) -> (Vec<Arc<str>>, bool) {
         let mut l = self.lock();
         if l.lines.len() <= cursor && !l.finished {
+            l.waiting += 1;
             l = self
                 .inner
                 .1
                 .wait_timeout_while(l, timeout, |l| l.lines.len() <= cursor && !l.finished)
                 .unwrap_or_else(|p| p.into_inner())
                 .0;
+            l.waiting -= 1;
         }
         let new = l.lines.get(cursor..).map(<[_]>::to_vec).unwrap_or_default();
         (new, l.finished)

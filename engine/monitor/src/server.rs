@@ -17,6 +17,9 @@ const MONITOR_CSS: &str = include_str!("../assets/monitor.css");
 const MAX_STREAMS: usize = 32;
 /// How long a stream waits for new lines before it looks at the stop flag again.
 const POLL: Duration = Duration::from_millis(500);
+/// A stream sends at most this often: a page draws at about this rate anyway, and waking per
+/// line would take CPU from the run it watches.
+const BATCH: Duration = Duration::from_millis(50);
 /// A comment line this often keeps proxies from closing an idle stream, and finds a closed tab.
 const KEEPALIVE: Duration = Duration::from_secs(15);
 
@@ -250,6 +253,7 @@ fn send(out: &mut dyn Write, shared: &Shared, mut cursor: usize) -> std::io::Res
         if finished {
             break;
         }
+        std::thread::sleep(BATCH);
     }
     Ok(())
 }
