@@ -15,6 +15,7 @@
 
 mod compensation;
 mod controller;
+mod dynamics;
 mod error;
 mod filter;
 mod task;
@@ -24,6 +25,9 @@ pub use compensation::{
 };
 pub use controller::{
     ControlOutput, ControlState, Fault, ForceController, Phase, StopReason, apply_perturbation,
+};
+pub use dynamics::{
+    INERTIAL_PARAMETERS, InertialParameters, PARAMETER_NAMES, Regressor, SensorMotion, regressor,
 };
 pub use error::ConfigError;
 pub use filter::{Butterworth2, Differentiator, MAX_CUTOFF_FRACTION};
