@@ -344,10 +344,7 @@ fn netft_host_cell_with_mock(
         let t = file.devices.left.tool.expect("the file has a tool");
         cell.configure_force("left", |fc| {
             fc.tcp_in_sensor = t.tcp_in_sensor.pose();
-            fc.compensator.payload = force_control::Payload {
-                mass: t.mass,
-                com_in_sensor: Vector3::from(t.com),
-            };
+            fc.compensator.payload = force_control::Payload::point(t.mass, Vector3::from(t.com));
         })
         .expect("tool");
     }

@@ -77,6 +77,7 @@ sim:
     sensor_offset: 0.024         # m along the flange z
     end_effector_mass: 0.9       # kg hanging on the sensor
     end_effector_com: [0.0, 0.0, 0.07]   # m, sensor frame
+    end_effector_inertia: [2.08e-3, 1.89e-3, 1.03e-3, 0.0, 0.0, 0.0]   # kg m² about the com, sensor axes: Ixx, Iyy, Izz, Ixy, Ixz, Iyz
     noise_force: [0.01, 0.01, 0.02]      # N, Gaussian sigma per sample
     noise_torque: [0.0003, 0.0003, 0.0002]  # N m
     offset_force_max: 0.5        # N: raw offset drawn once per trial in ±this

@@ -174,6 +174,9 @@ pub struct FtConfig {
     pub end_effector_mass: f64,
     /// Its centre of mass in the sensor frame, m.
     pub end_effector_com: [f64; 3],
+    /// Its inertia about the centre of mass, sensor axes: `[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]`,
+    /// kg·m². With the arm's motion it makes the inertial part of the sensor's reading.
+    pub end_effector_inertia: [f64; 6],
     /// Gaussian noise σ per force axis, N.
     pub noise_force: [f64; 3],
     /// Gaussian noise σ per torque axis, N·m.
@@ -523,6 +526,9 @@ impl SimConfig {
                 sensor_offset: 0.024,
                 end_effector_mass: 0.9,
                 end_effector_com: [0.0, 0.0, 0.07],
+                // A 0.9 kg box of 75 x 90 x 140 mm (the 2F-85 and its coupling; Robotiq gives
+                // no inertia): m (b² + h²) / 12 per axis.
+                end_effector_inertia: [2.08e-3, 1.89e-3, 1.03e-3, 0.0, 0.0, 0.0],
                 noise_force: [0.01, 0.01, 0.02],
                 noise_torque: [3.0e-4, 3.0e-4, 2.0e-4],
                 offset_force_max: 0.5,
@@ -630,6 +636,27 @@ impl SimConfig {
                 }),
             }
         };
+        // A body's inertia: finite, not negative, and each principal moment at most the sum of
+        // the other two (a physical body; the identification refuses others too).
+        let check_inertia = |field: &'static str, i: &[f64; 6]| -> Result<(), ConfigError> {
+            let bad = |reason: String| Err(ConfigError::Invalid { field, reason });
+            if let Some(k) = i.iter().position(|x| !(x.is_finite() && x.abs() <= 10.0)) {
+                return bad(format!(
+                    "element {k} is {}, not a finite value within 10 kg m²",
+                    i[k]
+                ));
+            }
+            let m = nalgebra::Matrix3::new(i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2]);
+            let mut p: Vec<f64> = m.symmetric_eigenvalues().iter().copied().collect();
+            p.sort_by(f64::total_cmp);
+            if p[0] < -1e-12 || p[2] > p[0] + p[1] + 1e-12 {
+                return bad(format!(
+                    "principal moments {:.3e}, {:.3e}, {:.3e} kg m² are not a physical body's (each must be positive and at most the sum of the other two)",
+                    p[0], p[1], p[2]
+                ));
+            }
+            Ok(())
+        };
         pose("left.base", &self.left.base)?;
         pose("left.home_tool", &self.left.home_tool)?;
         pos("left.servo_lag", self.left.servo_lag)?;
@@ -709,6 +736,7 @@ impl SimConfig {
         nonneg("ft.sensor_offset", f.sensor_offset)?;
         nonneg("ft.end_effector_mass", f.end_effector_mass)?;
         finite3("ft.end_effector_com", &f.end_effector_com, 1.0)?;
+        check_inertia("ft.end_effector_inertia", &f.end_effector_inertia)?;
         for v in f.noise_force.iter().chain(f.noise_torque.iter()) {
             nonneg("ft.noise", *v)?;
         }
@@ -871,6 +899,7 @@ overlay_by_replacing!(
     u32,
     bool,
     [f64; 3],
+    [f64; 6],
     [f64; 4],
     Vec<HoleConfig>,
     Vec<ToolSegment>
@@ -892,8 +921,8 @@ overlay_struct!(GripperConfig, "the gripper" {
     advance_peak, advance_peak_width
 });
 overlay_struct!(FtConfig, "the F/T sensor" {
-    sensor_offset, end_effector_mass, end_effector_com, noise_force, noise_torque,
-    offset_force_max, offset_torque_max
+    sensor_offset, end_effector_mass, end_effector_com, end_effector_inertia, noise_force,
+    noise_torque, offset_force_max, offset_torque_max
 });
 overlay_struct!(TrackerConfig, "the tracker" {
     rate_hz, position_error_max, orientation_error_max, position_jitter, orientation_jitter

@@ -209,8 +209,10 @@ fn fingerprint(config: &SimConfig, seed: u64) -> u64 {
 /// The fingerprints of `SimConfig::paper()` with no tolerances, on x86_64 Linux, seeds 1 and 2.
 /// First pinned at commit 1172384, before the scene could vary; re-pinned when the wrist sensor
 /// began to measure the contacts' couple and held objects began to pivot in the pads (issue
-/// 9 §2), which changes the physics of every contact on purpose.
-const BEFORE_TOLERANCES: [(u64, u64); 2] = [(1, 0xd338_f77c_d0b0_110a), (2, 0x9a6a_8037_48e3_cbed)];
+/// 9 §2), which changes the physics of every contact on purpose; and again when the sensor
+/// began to measure the end-effector's inertial load as the arm moves (issue 14 §1), which
+/// changes every reading in motion and so the force controller's path.
+const BEFORE_TOLERANCES: [(u64, u64); 2] = [(1, 0xf4bc_e7d2_5de5_eca0), (2, 0xb994_38e1_5645_2ece)];
 
 fn without_tolerances() -> SimConfig {
     let mut c = SimConfig::paper_varied();

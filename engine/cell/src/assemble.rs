@@ -120,10 +120,7 @@ impl CellFile {
             if let Some(t) = a.tool {
                 cell.configure_force(role, |fc| {
                     fc.tcp_in_sensor = t.tcp_in_sensor.pose();
-                    fc.compensator.payload = Payload {
-                        mass: t.mass,
-                        com_in_sensor: Vector3::from(t.com),
-                    };
+                    fc.compensator.payload = Payload::point(t.mass, Vector3::from(t.com));
                 })
                 .map_err(|e| format!("{}: {e}", what("tool")))?;
             }

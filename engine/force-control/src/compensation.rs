@@ -7,9 +7,10 @@
 //! `raw = bias + gravity(end-effector) + external`, where `external` is the wrench the
 //! environment applies to the tool. [`WrenchCompensator::compensate`] returns `external`.
 
+use crate::dynamics::{InertialParameters, SensorMotion};
 use crate::error::{ConfigError, finite, non_negative, positive};
 use driver_api::{Pose, Wrench};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 /// Standard gravity (m/s^2).
 pub const STANDARD_GRAVITY: f64 = 9.80665;
@@ -66,13 +67,17 @@ impl Default for SensorRange {
     }
 }
 
-/// Identified static inertial parameters of what hangs below the sensor.
+/// The inertial parameters of what hangs below the sensor (given, or identified by
+/// `bt-cell identify`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Payload {
     /// Mass (kg).
     pub mass: f64,
     /// Centre of mass in the sensor frame (m).
     pub com_in_sensor: Vector3<f64>,
+    /// Inertia about the centre of mass, sensor axes (kg·m²); zero when only the weight is
+    /// known.
+    pub inertia: Matrix3<f64>,
 }
 
 impl Payload {
@@ -80,7 +85,36 @@ impl Payload {
     pub const NONE: Payload = Payload {
         mass: 0.0,
         com_in_sensor: Vector3::new(0.0, 0.0, 0.0),
+        inertia: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
     };
+
+    /// A mass at a point: the weight alone.
+    pub fn point(mass: f64, com_in_sensor: Vector3<f64>) -> Payload {
+        Payload {
+            mass,
+            com_in_sensor,
+            ..Payload::NONE
+        }
+    }
+
+    pub fn inertial_parameters(&self) -> InertialParameters {
+        InertialParameters {
+            mass: self.mass,
+            com: self.com_in_sensor,
+            inertia_at_com: self.inertia,
+        }
+    }
+}
+
+/// Which of the end-effector's loads the compensation removes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CompensationModel {
+    /// The weight only, at the current orientation.
+    Gravity,
+    /// The whole Newton–Euler wrench: the weight, and the inertial load of the arm's
+    /// acceleration and rotation (needs the sensor's motion).
+    #[default]
+    Dynamic,
 }
 
 impl Default for Payload {
@@ -98,6 +132,8 @@ pub struct WrenchCompensator {
     pub payload: Payload,
     /// Gravity acceleration in the base frame (default `[0, 0, -g]`).
     pub gravity_in_base: Vector3<f64>,
+    /// Gravity only, or the full dynamic model (the default).
+    pub model: CompensationModel,
 }
 
 impl Default for WrenchCompensator {
@@ -106,6 +142,7 @@ impl Default for WrenchCompensator {
             bias: Wrench::ZERO,
             payload: Payload::NONE,
             gravity_in_base: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
+            model: CompensationModel::Dynamic,
         }
     }
 }
@@ -131,9 +168,33 @@ impl WrenchCompensator {
         Wrench::new(force, torque)
     }
 
-    /// `raw − bias − gravity`: the external wrench on the tool, sensor frame, about the sensor origin.
+    /// `raw − bias − gravity`: the external wrench on the tool, sensor frame, about the sensor
+    /// origin, for a sensor at rest.
     pub fn compensate(&self, raw: &Wrench, sensor_pose: &Pose) -> Wrench {
         *raw - self.bias - self.gravity_wrench(sensor_pose)
+    }
+
+    /// The end-effector's whole wrench on the sensor under `motion` (sensor frame): with
+    /// [`CompensationModel::Gravity`], or a non-finite motion, the weight alone.
+    pub fn end_effector_wrench(&self, sensor_pose: &Pose, motion: &SensorMotion) -> Wrench {
+        if self.model == CompensationModel::Gravity || !motion.is_finite() {
+            return self.gravity_wrench(sensor_pose);
+        }
+        let g = sensor_pose
+            .rotation
+            .inverse_transform_vector(&self.gravity_in_base);
+        self.payload.inertial_parameters().wrench(&g, motion)
+    }
+
+    /// `raw − bias − the end-effector's wrench under motion`: the external wrench on a moving
+    /// tool.
+    pub fn compensate_moving(
+        &self,
+        raw: &Wrench,
+        sensor_pose: &Pose,
+        motion: &SensorMotion,
+    ) -> Wrench {
+        *raw - self.bias - self.end_effector_wrench(sensor_pose, motion)
     }
 
     /// Tare: takes `raw` (read with no contact, at `sensor_pose`) as the new bias, so that
@@ -152,6 +213,9 @@ impl WrenchCompensator {
 
     pub(crate) fn validate(&self) -> Result<(), ConfigError> {
         non_negative("payload.mass", self.payload.mass)?;
+        for v in self.payload.inertia.iter() {
+            finite("payload.inertia", *v)?;
+        }
         for i in 0..3 {
             finite("payload.com_in_sensor", self.payload.com_in_sensor[i])?;
             finite("gravity_in_base", self.gravity_in_base[i])?;
@@ -181,10 +245,7 @@ mod tests {
     use std::f64::consts::FRAC_PI_2;
 
     fn gripper() -> Payload {
-        Payload {
-            mass: 0.9,
-            com_in_sensor: Vector3::new(0.0, 0.01, 0.07),
-        }
+        Payload::point(0.9, Vector3::new(0.0, 0.01, 0.07))
     }
 
     #[test]

@@ -1,8 +1,10 @@
 //! The position-based explicit force controller.
 
 use crate::compensation::{pose_is_finite, wrench_is_finite};
+use crate::dynamics::SensorMotion;
 use crate::error::ConfigError;
 use crate::filter::{Butterworth2, Differentiator};
+use crate::motion::MotionEstimator;
 use crate::task::{
     AdaptiveGains, Axis, AxisMode, ControllerConfig, DropAmount, DropReference, ForceGains,
     ForceTask,
@@ -164,6 +166,9 @@ pub struct ForceController {
     derivative: [Differentiator; 6],
     running: Option<Running>,
     last_commanded: Option<Pose>,
+    /// The sensor's motion, for the dynamic compensation; fed every period by
+    /// [`observe_pose`](Self::observe_pose), with or without a task.
+    motion: MotionEstimator,
 }
 
 impl ForceController {
@@ -180,7 +185,19 @@ impl ForceController {
             derivative: [d; 6],
             running: None,
             last_commanded: None,
+            motion: MotionEstimator::new(dt)?,
         })
+    }
+
+    /// The sensor's pose (base frame) this period, from the arm's joint state: call it every
+    /// period, whether a task runs or not, so the sensor's motion is known when one starts.
+    pub fn observe_pose(&mut self, now: Timestamp, sensor_pose: &Pose) {
+        self.motion.observe(now, sensor_pose);
+    }
+
+    /// The sensor's motion as last estimated (sensor frame).
+    pub fn sensor_motion(&self) -> SensorMotion {
+        self.motion.motion()
     }
 
     /// The per-arm configuration.
@@ -252,9 +269,13 @@ impl ForceController {
         self.config.compensator.tare(raw, sensor_pose)
     }
 
-    /// The compensated external wrench (sensor frame, about the sensor origin) for a raw reading.
+    /// The compensated external wrench (sensor frame, about the sensor origin) for a raw
+    /// reading: bias, weight and, with the dynamic model, the inertial load of the sensor's
+    /// motion as last observed.
     pub fn compensate(&self, raw: &Wrench, sensor_pose: &Pose) -> Wrench {
-        self.config.compensator.compensate(raw, sensor_pose)
+        self.config
+            .compensator
+            .compensate_moving(raw, sensor_pose, &self.motion.motion())
     }
 
     /// One control period.
@@ -395,7 +416,9 @@ impl ForceController {
 
         // Compensation chain: raw -> bias -> gravity -> about the centre of compliance (the
         // TCP unless the task moves it) -> task frame -> filter.
-        let external = cfg.compensator.compensate(raw, sensor_pose);
+        let external = cfg
+            .compensator
+            .compensate_moving(raw, sensor_pose, &self.motion.motion());
         let r = cfg.tcp_in_sensor.translation.vector
             + cfg.tcp_in_sensor.rotation * run.task.compliance_centre;
         let torque_centre = external.torque - r.cross(&external.force);

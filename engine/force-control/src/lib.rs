@@ -18,10 +18,12 @@ mod controller;
 mod dynamics;
 mod error;
 mod filter;
+mod motion;
 mod task;
 
 pub use compensation::{
-    Payload, STANDARD_GRAVITY, SensorRange, WrenchCompensator, pose_is_finite, wrench_is_finite,
+    CompensationModel, Payload, STANDARD_GRAVITY, SensorRange, WrenchCompensator, pose_is_finite,
+    wrench_is_finite,
 };
 pub use controller::{
     ControlOutput, ControlState, Fault, ForceController, Phase, StopReason, apply_perturbation,
@@ -31,6 +33,7 @@ pub use dynamics::{
 };
 pub use error::ConfigError;
 pub use filter::{Butterworth2, Differentiator, MAX_CUTOFF_FRACTION};
+pub use motion::{MOTION_DERIVATIVE_TAU, MOTION_FILTER_HZ, MotionEstimator};
 pub use task::{
     AXIS_NAMES, AdaptiveGains, Admittance, Axis, AxisMode, ContactDetection, ControllerConfig,
     DisplacementReached, DropAmount, DropReference, ForceDrop, ForceGains, ForceReached, ForceTask,

@@ -40,10 +40,7 @@ fn bad_configuration_is_an_error_value() {
         Err(ConfigError::BadCutoff { .. })
     ));
     let nan_mass = ControllerConfig {
-        compensator: WrenchCompensator::new(Payload {
-            mass: f64::NAN,
-            com_in_sensor: Vector3::zeros(),
-        }),
+        compensator: WrenchCompensator::new(Payload::point(f64::NAN, Vector3::zeros())),
         ..Default::default()
     };
     assert!(ForceController::new(nan_mass).is_err());
@@ -477,10 +474,7 @@ fn perturbation_limit_holds_and_flags() {
 #[test]
 fn gravity_compensated_when_the_tool_tilts() {
     // A 1 kg tool, tared pointing down, then tilted: no spurious contact.
-    let payload = Payload {
-        mass: 1.0,
-        com_in_sensor: Vector3::new(0.0, 0.0, 0.08),
-    };
+    let payload = Payload::point(1.0, Vector3::new(0.0, 0.0, 0.08));
     let mut c = ForceController::new(ControllerConfig {
         compensator: WrenchCompensator::new(payload),
         ..Default::default()

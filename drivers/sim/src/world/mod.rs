@@ -198,6 +198,8 @@ pub(crate) struct World {
     pub pending_grasp_turn: [Option<GPose>; 2],
     /// Per object: where the pads hold it (meaningful while it is held).
     pub pad_contact: [PadContact; 2],
+    /// Each sensor frame's motion, for the end-effector's inertial load on it.
+    sensor_kin: [sensors::SensorKinematics; 2],
     pub clock: SimClock,
     period_ns: u64,
     pub periods: u64,
@@ -455,7 +457,12 @@ impl World {
                 pivot: V3::ZERO,
                 radius: 1e-4,
             }; 2],
+            sensor_kin: [sensors::SensorKinematics::default(); 2],
         };
+        for s in 0..2 {
+            let p = w.sensor_pose(s);
+            w.sensor_kin[s].update(&p, w.period());
+        }
         w.sample_tracker();
         w.sample_sensors();
         Ok(w)
@@ -510,6 +517,10 @@ impl World {
                 b.rot = p.rotation;
             }
             b.vn = (b.xn - b.xn0) / dt;
+        }
+        for s in 0..2 {
+            let p = self.sensor_pose(s);
+            self.sensor_kin[s].update(&p, dt);
         }
         for s in 0..2 {
             self.step_gripper(s, dt);

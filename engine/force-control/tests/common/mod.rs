@@ -28,6 +28,7 @@ pub const RESOLUTION: [f64; 6] = [
 pub const GRIPPER: Payload = Payload {
     mass: 0.9,
     com_in_sensor: Vector3::new(0.002, -0.003, 0.07),
+    ..Payload::NONE
 };
 
 /// TCP 150 mm below the sensor along the sensor's z (the sensor's z points down, at the table).

@@ -274,6 +274,13 @@ impl Cell {
     /// stop reason. Allocates nothing unless something fails.
     pub fn step(&mut self, now: Duration) {
         for k in 0..self.arms.len() {
+            // Every period, task or not: the dynamic compensation needs the sensor's motion
+            // as soon as a task starts, and the signals need it for the logs.
+            let slot = &mut self.arms[k];
+            if let Ok(tool) = slot.arm.tool_pose() {
+                let sensor_pose = tool * slot.controller.config().tcp_in_sensor.inverse();
+                slot.controller.observe_pose(now, &sensor_pose);
+            }
             let reading = self.arms[k].sensor.map(|i| self.sensors[i].1.read());
             self.watch_arm(k, now, reading.as_ref());
             self.control_arm(k, now, reading);
