@@ -159,6 +159,8 @@ pub struct Bound {
 /// - `one_of`: the allowed strings of a `string` port.
 /// - `non_zero`: a `vec3` that is finite and not (near) zero; `unit`: a `vec3` of length 1
 ///   (within 1e-6).
+/// - `names_arm`: not a check but metadata: this `string` input's value is the role of the arm
+///   the leaf drives (Table II's arm, `NodeInfo::arm`). At most one port of a kind has it.
 ///
 /// A constraint that does not apply to the port's type is refused when the kind is registered.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -168,6 +170,7 @@ pub struct PortConstraints {
     pub one_of: Vec<String>,
     pub non_zero: bool,
     pub unit: bool,
+    pub names_arm: bool,
 }
 
 /// A number for messages: `1e308` rather than its 309 digits.
@@ -192,6 +195,7 @@ impl PortConstraints {
         one_of: Vec::new(),
         non_zero: false,
         unit: false,
+        names_arm: false,
     };
 
     pub fn is_empty(&self) -> bool {
@@ -200,6 +204,7 @@ impl PortConstraints {
             && self.one_of.is_empty()
             && !self.non_zero
             && !self.unit
+            && !self.names_arm
     }
 
     /// `>= v`.
@@ -263,6 +268,12 @@ impl PortConstraints {
         self
     }
 
+    /// The port's value names the arm the leaf drives.
+    pub fn names_arm(mut self) -> Self {
+        self.names_arm = true;
+        self
+    }
+
     /// The range as text: `in (0, 0.01]`, `>= 0`, `< 1`.
     pub fn range_text(&self) -> Option<String> {
         let lo = |b: &Bound| format!("{}{}", if b.exclusive { "(" } else { "[" }, num(b.value));
@@ -283,7 +294,8 @@ impl PortConstraints {
         }
     }
 
-    /// Every constraint as text, `; `-separated (for docs and listings); empty if none.
+    /// Every constraint on values as text, `; `-separated (for docs and listings); empty if none.
+    /// `names_arm` is not one: it says what the value means, not which values are accepted.
     pub fn describe(&self) -> String {
         let mut parts = Vec::new();
         if let Some(r) = self.range_text() {
@@ -329,6 +341,9 @@ impl PortConstraints {
         }
         if (self.non_zero || self.unit) && scalar != Some(S::Vec3) {
             return Err(format!("non-zero and unit apply to vec3 ports, not {ty}"));
+        }
+        if self.names_arm && ty != ValueType::STRING {
+            return Err(format!("only a string port can name the arm, not {ty}"));
         }
         Ok(())
     }

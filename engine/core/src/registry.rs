@@ -1,7 +1,7 @@
 //! Node kinds: the built-in controls, decorators and leaves, plus registered leaf kinds.
 
 use crate::leaf::LeafFactory;
-use crate::ports::{PortConstraints, PortDefault, PortSpec};
+use crate::ports::{PortConstraints, PortDefault, PortDirection, PortSpec};
 use crate::value::{Literal, ScalarType, Value, ValueType};
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -306,6 +306,17 @@ impl Registry {
             p.constraints
                 .applies_to(p.ty)
                 .map_err(|e| bad(&p.name, e))?;
+            if p.constraints.names_arm {
+                if p.direction == PortDirection::Output {
+                    return Err(bad(&p.name, "an output port cannot name the arm".into()));
+                }
+                if let Some(q) = decl.ports[..i].iter().find(|q| q.constraints.names_arm) {
+                    return Err(bad(
+                        &p.name,
+                        format!("port `{}` already names the arm", q.name),
+                    ));
+                }
+            }
             if let PortDefault::Literal(lit) = &p.default {
                 let v = Value::from_literal(lit, p.ty).map_err(|e| bad(&p.name, e.to_string()))?;
                 p.constraints

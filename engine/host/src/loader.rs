@@ -613,16 +613,15 @@ pub fn leaf_decl(info: &PrimitiveInfo) -> LeafKindDecl {
     }
 }
 
-/// A manifest's port constraints as bt-core's, checked: known flag bits, no NaN bound, UTF-8
-/// strings, and only constraints that apply to the port's type.
+/// A manifest's port constraints as bt-core's, checked: known check bits (an unknown metadata
+/// bit, from a newer SDK, is ignored), no NaN bound, UTF-8 strings, and only constraints that
+/// apply to the port's type.
 fn constraints_of(c: &BtPortConstraints, ty: PortType) -> Result<PortConstraints, String> {
     use BtConstraintFlags as F;
     let known = F::ALL.iter().fold(0, |a, (_, f)| a | f.0);
-    if c.flags.0 & !known != 0 {
-        return Err(format!(
-            "unknown constraint flags {:#x}",
-            c.flags.0 & !known
-        ));
+    let unknown = c.flags.0 & !known & !F::METADATA.0;
+    if unknown != 0 {
+        return Err(format!("unknown constraint flags {unknown:#x}"));
     }
     let bound = |has: F, exclusive: F, value: f64| {
         c.flags.has(has).then_some(Bound {
@@ -636,6 +635,7 @@ fn constraints_of(c: &BtPortConstraints, ty: PortType) -> Result<PortConstraints
         one_of: Vec::new(),
         non_zero: c.flags.has(F::NON_ZERO),
         unit: c.flags.has(F::UNIT),
+        names_arm: c.flags.has(F::NAMES_ARM),
     };
     if c.one_of_len > 0 {
         if c.one_of.is_null() {

@@ -250,6 +250,48 @@ fn an_abi_v1_c_plugin_still_loads_and_ticks_without_constraints() {
     );
 }
 
+#[test]
+fn a_c_plugins_names_arm_port_sets_the_nodes_arm_and_an_unknown_metadata_bit_is_ignored() {
+    let dir = temp_dir("arm");
+    let lib = build_c_plugin(&dir, "libbt_c_doubler_arm.so", &["ARM_PORT"]);
+    let set = PluginSearch::only(&[]).file(&lib).load().expect("load");
+    let side = &set.list_primitives()[0].ports[2];
+    assert!(side.constraints.names_arm, "{side:?}");
+    assert_eq!(side.constraints.describe(), "", "metadata is not a check");
+    let mut registry = Registry::with_builtins();
+    set.register_into(&mut registry, None).expect("register");
+    let lib_def = TreeLibrary {
+        trees: vec![TreeDef {
+            name: "main".into(),
+            ports: None,
+            root: NodeDef::new("CDouble").port("side", Literal::Str("right".into())),
+            source: Default::default(),
+        }],
+        main: "main".into(),
+        enums: Vec::new(),
+    };
+    let tree = bt_core::build(&registry, &lib_def)
+        .unwrap_or_else(|e| panic!("build: {e:?}"))
+        .tree;
+    assert_eq!(tree.nodes().next().unwrap().1.arm.as_deref(), Some("right"));
+    // Built without the flag (v1 here, or v2 without it): no declared arm.
+    let v1 = build_c_plugin(&dir, "libbt_c_doubler_v1_arm.so", &["ABI_V1"]);
+    let set = PluginSearch::only(&[]).file(&v1).load().expect("load v1");
+    let (_, _, tree) = run_doubler(&set, Literal::Float(1.0), &[]);
+    assert!(tree.nodes().all(|(_, i)| i.arm.is_none()));
+}
+
+#[test]
+fn an_unknown_check_bit_is_a_load_error() {
+    let dir = temp_dir("unknown_check");
+    let lib = build_c_plugin(&dir, "libbt_c_doubler_unknown.so", &["UNKNOWN_CHECK"]);
+    let e = load_err(PluginSearch::only(&[]).file(&lib).load()).to_string();
+    assert!(
+        e.contains("port `x`: unknown constraint flags 0x400"),
+        "{e}"
+    );
+}
+
 /// Calls the C plugin's own counter of entry-point calls (a second dlopen of one file is the
 /// same mapping, so this reads the loader's copy).
 fn entry_calls(lib: &Path) -> i32 {

@@ -161,7 +161,7 @@ pub fn tree_line(tree: &Tree) -> String {
             taxonomy: &i.taxonomy,
             primitive: (!i.taxonomy.is_empty()).then(|| bt_core::taxonomy_label(&i.taxonomy)),
             mode: i.control_mode.as_deref(),
-            arm: crate::timeline::leaf_arm(i),
+            arm: i.arm.as_deref(),
             description: i.description.as_deref(),
         })
         .collect();

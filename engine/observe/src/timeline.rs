@@ -19,14 +19,6 @@ pub struct PrimitiveRun {
     pub outcome: &'static str,
 }
 
-/// The arm a node drives: its `arm` port's value, when bound to a literal.
-pub fn leaf_arm(info: &bt_core::NodeInfo) -> Option<&str> {
-    info.ports
-        .iter()
-        .find(|(k, _)| k == "arm")
-        .map(|(_, v)| v.as_str())
-}
-
 pub struct TimelineSink {
     tracked: Vec<bool>,
     start: Vec<Option<Duration>>,
@@ -39,7 +31,8 @@ impl TimelineSink {
         let info = tree
             .nodes()
             .map(|(_, i)| {
-                let arm = leaf_arm(i).unwrap_or("-").to_string();
+                // A kind that declares no arm port (a plugin built before `names_arm`): lane `-`.
+                let arm = i.arm.clone().unwrap_or_else(|| "-".into());
                 let action = i
                     .description
                     .clone()

@@ -151,6 +151,9 @@ typedef uint32_t BtConstraintFlags;
 #define BT_CONSTRAINT_FLAGS_MAX_EXCLUSIVE ((BtConstraintFlags)8u)
 #define BT_CONSTRAINT_FLAGS_NON_ZERO ((BtConstraintFlags)16u)
 #define BT_CONSTRAINT_FLAGS_UNIT ((BtConstraintFlags)32u)
+#define BT_CONSTRAINT_FLAGS_NAMES_ARM ((BtConstraintFlags)65536u)
+/* Bits 16-31 are metadata: a host ignores one it does not know (it refuses an unknown check bit). */
+#define BT_CONSTRAINT_FLAGS_METADATA ((BtConstraintFlags)4294901760u)
 
 
 
@@ -552,5 +555,7 @@ typedef struct {
   BtStr default_key;
   BtStr doc;
 } BtPortDeclV1;
+
+
 
 #endif  /* BT_PLUGIN_H */

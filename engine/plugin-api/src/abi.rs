@@ -628,6 +628,10 @@ code_type!(
 
 code_type!(
     /// Bits of [`BtPortConstraints::flags`]; combine with `|`. No bit set: no constraint.
+    ///
+    /// Bits 0-15 are checks: a host refuses a manifest with one it does not know (it could not
+    /// enforce it). Bits 16-31 are metadata ([`METADATA_FLAGS`]): a host ignores one it does not
+    /// know, so a plugin using a newer one still loads ([`BtConstraintFlags::METADATA`]).
     BtConstraintFlags {
         /// `min` applies: the value must be `>= min` (`> min` with `MIN_EXCLUSIVE`).
         MIN = 1,
@@ -639,10 +643,16 @@ code_type!(
         NON_ZERO = 16,
         /// A vec3 port: of length 1.
         UNIT = 32,
+        /// Metadata (bit 16): this string input's value is the role of the arm the primitive
+        /// drives (Table II's arm column, the timeline's lane). At most one port per primitive.
+        NAMES_ARM = 65536,
     }
 );
 
 impl BtConstraintFlags {
+    /// The bits that are metadata, not checks (16-31).
+    pub const METADATA: BtConstraintFlags = BtConstraintFlags(0xffff_0000);
+
     pub fn has(self, bit: BtConstraintFlags) -> bool {
         self.0 & bit.0 != 0
     }

@@ -236,6 +236,9 @@ fn port_constraints(c: &crate::primitive::Constraints, one_of: &[BtStr]) -> BtPo
     if c.unit {
         out.flags = out.flags | BtConstraintFlags::UNIT;
     }
+    if c.names_arm {
+        out.flags = out.flags | BtConstraintFlags::NAMES_ARM;
+    }
     if !one_of.is_empty() {
         out.one_of = one_of.as_ptr();
         out.one_of_len = one_of.len();

@@ -221,6 +221,8 @@ pub struct Constraints {
     pub non_zero: bool,
     /// A vec3 of length 1.
     pub unit: bool,
+    /// Not a check: the value is the role of the arm the primitive drives.
+    pub names_arm: bool,
 }
 
 impl Constraints {
@@ -338,6 +340,13 @@ impl PortDecl {
     /// A vector of length 1 (vec3 ports).
     pub fn unit(mut self) -> Self {
         self.constraints.unit = true;
+        self
+    }
+
+    /// The value is the role of the arm the primitive drives (string inputs; at most one port):
+    /// Table II and the timeline put the primitive's runs in that arm's lane.
+    pub fn names_arm(mut self) -> Self {
+        self.constraints.names_arm = true;
         self
     }
 }

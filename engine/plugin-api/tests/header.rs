@@ -39,6 +39,16 @@ fn codes() -> String {
     one(&mut out, "BtConstraintFlags", BtConstraintFlags::ALL, |v| {
         v.0
     });
+    out.pop();
+    let _ = writeln!(
+        out,
+        "/* Bits 16-31 are metadata: a host ignores one it does not know (it refuses an unknown check bit). */"
+    );
+    let _ = writeln!(
+        out,
+        "#define BT_CONSTRAINT_FLAGS_METADATA ((BtConstraintFlags){}u)\n",
+        BtConstraintFlags::METADATA.0
+    );
     out
 }
 

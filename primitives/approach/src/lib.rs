@@ -145,7 +145,7 @@ impl Primitive for Approach {
             .doc("Moves the tool to a pose given in a tracked object's frame (position mode); succeeds within tolerance.")
             .taxonomy(&[2, 10, 11])
             .control_mode(ControlMode::Position)
-            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).doc("arm role: left or right"))
+            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).names_arm().doc("arm role: left or right"))
             .port(PortDecl::input("object", PortType::String).default("").doc("tracked body whose frame `offset` is in; empty = the arm's base frame"))
             .port(PortDecl::input("offset", PortType::Pose).default(Pose::IDENTITY).doc("target tool pose in the object's frame (e.g. 50 mm above the pin)"))
             .port(PortDecl::input("object_orientation", PortType::Bool).default(true).doc("use the tracked orientation; false = only the tracked position, `offset` in base-frame axes at it"))

@@ -174,7 +174,7 @@ impl Primitive for ContactHold {
             .doc("Moves along an axis under force control until contact, then holds a set force for a set time, or until halted (compliant).")
             .taxonomy(&[5, 13])
             .control_mode(ControlMode::Compliant)
-            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).doc("arm role: left or right"))
+            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).names_arm().doc("arm role: left or right"))
             .port(PortDecl::input("axis", PortType::Vec3).default(Vec3::new(0.0, 0.0, -1.0)).non_zero().doc("direction of motion and push, arm base frame (default down)"))
             .port(PortDecl::input("force", PortType::Float).default(5.0).positive().max(500.0).doc("contact force to hold along `axis`, N (within the sensor range and the cell limit)"))
             .port(PortDecl::input("contact_threshold", PortType::Float).default(1.0).positive().doc("contact is declared above this force, N (released below half of it)"))

@@ -138,7 +138,7 @@ impl Primitive for Extract {
             .doc("Pulls along an axis in admittance mode until a displacement is reached (impedance).")
             .taxonomy(&[15])
             .control_mode(ControlMode::Impedance)
-            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).doc("arm role: left or right"))
+            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).names_arm().doc("arm role: left or right"))
             .port(PortDecl::input("axis", PortType::Vec3).default(Vec3::new(0.0, 0.0, 1.0)).non_zero().doc("pull direction, arm base frame (default up)"))
             .port(PortDecl::input("distance", PortType::Float).default(0.01).positive().doc("success when the tool has moved this far along the axis, m"))
             .port(PortDecl::input("speed", PortType::Float).default(0.005).positive().max(0.01).doc("speed of the reference along the axis, m/s, at most 0.01"))

@@ -113,7 +113,7 @@ impl Primitive for Grasp {
             .doc("Closes the gripper to a width with a speed and force; succeeds only when the gripper reports the object (position mode).")
             .taxonomy(&[9])
             .control_mode(ControlMode::Position)
-            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).doc("arm role whose gripper closes: left or right"))
+            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).names_arm().doc("arm role whose gripper closes: left or right"))
             .port(PortDecl::input("width", PortType::Float).default(0.0).non_negative().doc("target width, m (0 = fully closed; the object stops the fingers)"))
             .port(PortDecl::input("speed", PortType::Float).default(0.05).positive().doc("finger speed, m/s (2F-85: 0.02-0.15)"))
             .port(PortDecl::input("force", PortType::Float).default(40.0).positive().max(235.0).doc("grip force, N (2F-85: 20-235; the lab uses 40-100)"))

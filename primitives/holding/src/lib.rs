@@ -18,7 +18,7 @@ impl Primitive for Holding {
     fn manifest() -> Manifest {
         Manifest::condition("Holding")
             .doc("True while the gripper holds an object; use it as the first child of a ReactiveSequence around a transport or an insertion.")
-            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).doc("arm role whose gripper is checked: left or right"))
+            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).names_arm().doc("arm role whose gripper is checked: left or right"))
             .port(PortDecl::input("min_width", PortType::Float).default(0.0).non_negative().doc("fail if the fingers are closed narrower than this, m (the object slipped out sideways)"))
             .port(PortDecl::input("max_width", PortType::Float).default(0.085).non_negative().doc("fail if the fingers are open wider than this, m"))
     }

@@ -263,7 +263,7 @@ impl Primitive for Insert {
             .doc("Pushes along the hole axis under force control until a depth is reached; fails if it jams first (compliant).")
             .taxonomy(&[14])
             .control_mode(ControlMode::Compliant)
-            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).doc("arm role: left or right"))
+            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).names_arm().doc("arm role: left or right"))
             .port(PortDecl::input("axis", PortType::Vec3).default(Vec3::new(0.0, 0.0, -1.0)).non_zero().doc("insertion direction (the hole axis, into the hole), arm base frame"))
             .port(PortDecl::input("force", PortType::Float).default(5.0).positive().max(500.0).doc("push force f_z along the axis, N"))
             .port(PortDecl::input("depth", PortType::Float).default(0.01).positive().doc("success when the tool has moved this far along the axis, m"))

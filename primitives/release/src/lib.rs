@@ -144,7 +144,7 @@ impl Primitive for Release {
             .doc("Opens the gripper and retracts along the approach axis (position mode).")
             .taxonomy(&[3])
             .control_mode(ControlMode::Position)
-            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).doc("arm role: left or right"))
+            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).names_arm().doc("arm role: left or right"))
             .port(PortDecl::input("width", PortType::Float).default(0.085).non_negative().doc("opening width, m (2F-85: up to 0.085)"))
             .port(PortDecl::input("speed", PortType::Float).default(0.05).positive().doc("finger speed, m/s (2F-85: 0.02-0.15)"))
             .port(PortDecl::input("distance", PortType::Float).default(0.05).non_negative().doc("retract distance after opening, m"))

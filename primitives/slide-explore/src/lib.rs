@@ -395,7 +395,7 @@ impl Primitive for SlideExplore {
             .doc("Slides along a direction holding a normal force until an edge or a hole; writes where it happened (compliant).")
             .taxonomy(&[16])
             .control_mode(ControlMode::Compliant)
-            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).doc("arm role: left or right"))
+            .port(PortDecl::input("arm", PortType::String).default("left").one_of(&["left", "right"]).names_arm().doc("arm role: left or right"))
             .port(PortDecl::input("direction", PortType::Vec3).default(Vec3::new(1.0, 0.0, 0.0)).non_zero().doc("sliding direction in `frame` (its x-y part; z is the surface normal)"))
             .port(PortDecl::input("frame", PortType::String).default("").doc("tracked body whose frame `direction` and the normal are in; empty = the arm's base frame"))
             .port(PortDecl::input("normal_force", PortType::Float).default(3.0).min(1.0).max(5.0).doc("force pressing on the surface along -z of the frame, N (1-5)"))

@@ -94,7 +94,21 @@ impl Builder<'_> {
                 }
             });
         }
-        self.tree.info[id.index()].ports = shown;
+        let arm = kind
+            .ports
+            .iter()
+            .find(|p| p.constraints.names_arm)
+            .and_then(|p| match shown.iter().find(|(name, _)| *name == p.name) {
+                Some((_, text)) => Some(text.clone()),
+                None => match &p.default {
+                    PortDefault::Literal(l) => Some(literal_text(l)),
+                    PortDefault::Key(k) => Some(format!("{{{k}}}")),
+                    PortDefault::Optional | PortDefault::Required => None,
+                },
+            });
+        let info = &mut self.tree.info[id.index()];
+        info.ports = shown;
+        info.arm = arm;
         self.tree
             .bindings
             .extend(bound.into_iter().map(|b| b.unwrap_or(PortBinding::Unset)));

@@ -343,6 +343,7 @@ impl Builder<'_> {
             depth,
             children: Vec::new(),
             ports: Vec::new(),
+            arm: None,
         });
         self.tree.specs.push(kind.ports.clone());
         self.tree.nodes.push(Node {

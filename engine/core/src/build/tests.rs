@@ -202,3 +202,96 @@ fn errors_stop_after_max_errors_and_say_how_many_more() {
     );
     assert_eq!(last.path, format!("Sequence/l{MAX_ERRORS}"));
 }
+
+/// A leaf kind with these ports.
+fn kind(name: &str, ports: Vec<crate::ports::PortSpec>) -> crate::registry::LeafKindDecl {
+    crate::registry::LeafKindDecl {
+        name: name.into(),
+        category: NodeCategory::Action,
+        ports,
+        doc: String::new(),
+        meta: Default::default(),
+    }
+}
+
+/// Leaves that succeed.
+fn no_leaf() -> Arc<dyn crate::leaf::LeafFactory> {
+    struct Done;
+    impl crate::leaf::Leaf for Done {
+        fn tick(&mut self, _: &mut crate::leaf::LeafContext<'_>) -> Status {
+            Status::Success
+        }
+    }
+    Arc::new(|_: &LeafConfig<'_>| Ok(Box::new(Done) as Box<dyn crate::leaf::Leaf>))
+}
+
+#[test]
+fn the_arm_is_the_port_declared_names_arm_not_a_port_called_arm() {
+    use crate::ports::{PortConstraints, PortSpec};
+    let mut reg = Registry::with_builtins();
+    let side = PortSpec::input("side", ValueType::STRING)
+        .default(Literal::Str("left".into()))
+        .constraints(PortConstraints::default().names_arm());
+    reg.register_leaf(kind("Slide", vec![side]), no_leaf())
+        .unwrap();
+    let arm = PortSpec::input("arm", ValueType::STRING).default(Literal::Str("left".into()));
+    reg.register_leaf(kind("Probe", vec![arm]), no_leaf())
+        .unwrap();
+    let s = |x: &str| Literal::Str(x.into());
+    let root = NodeDef::new("Sequence").children([
+        NodeDef::new("Slide")
+            .named("written")
+            .port("side", s("right")),
+        NodeDef::new("Slide").named("defaulted"),
+        NodeDef::new("Slide")
+            .named("keyed")
+            .port("side", s("{which}")),
+        NodeDef::new("Probe")
+            .named("unflagged")
+            .port("arm", s("right")),
+    ]);
+    let out = build(&reg, &lib(root)).expect("builds");
+    let arm_of = |name: &str| {
+        let (_, info) = out
+            .tree
+            .nodes()
+            .find(|(_, i)| i.name.as_deref() == Some(name))
+            .expect("node");
+        info.arm.clone()
+    };
+    assert_eq!(arm_of("written").as_deref(), Some("right"));
+    assert_eq!(arm_of("defaulted").as_deref(), Some("left"));
+    assert_eq!(arm_of("keyed").as_deref(), Some("{which}"));
+    assert_eq!(arm_of("unflagged"), None);
+}
+
+#[test]
+fn names_arm_is_refused_on_a_second_port_an_output_or_a_non_string() {
+    use crate::ports::{PortConstraints, PortSpec};
+    let flagged = |p: PortSpec| p.constraints(PortConstraints::default().names_arm());
+    let cases = [
+        (
+            vec![
+                flagged(PortSpec::input("a", ValueType::STRING)),
+                flagged(PortSpec::input("b", ValueType::STRING)),
+            ],
+            "port `b`: port `a` already names the arm",
+        ),
+        (
+            vec![flagged(PortSpec::output("a", ValueType::STRING))],
+            "an output port cannot name the arm",
+        ),
+        (
+            vec![flagged(PortSpec::input("a", ValueType::INT))],
+            "only a string port can name the arm, not int",
+        ),
+    ];
+    for (ports, want) in cases {
+        let mut reg = Registry::with_builtins();
+        let e = reg
+            .register_leaf(kind("Bad", ports), no_leaf())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(want), "{e}");
+    }
+}

@@ -52,6 +52,9 @@ pub struct NodeInfo {
     pub children: Vec<NodeId>,
     /// Port values as bound, for display (`{key}` or the literal).
     pub ports: Vec<(String, String)>,
+    /// The arm the leaf drives: the value of the port its kind declares `names_arm`, as written
+    /// or defaulted (a literal, or `{key}`); `None` if the kind declares none or it is unset.
+    pub arm: Option<String>,
 }
 
 /// A node's guards (checked before its tick) and post-condition scripts (run after it).

@@ -5,7 +5,10 @@
  *   ZERO_LEAF  the primitive's LeafVTable is left zero-filled;
  *   NULL_TICK  only its `tick` entry is null;
  *   NO_ENTRY   the entry symbol has another name;
- *   ABI_V1     an ABI v1 plugin: `bt_plugin_entry_v1`, `BtPortDeclV1` ports, no constraints. */
+ *   ABI_V1     an ABI v1 plugin: `bt_plugin_entry_v1`, `BtPortDeclV1` ports, no constraints;
+ *   ARM_PORT   a third port, the string `side`, flagged NAMES_ARM and with a metadata bit no host
+ *              knows yet (bit 20), which the host ignores;
+ *   UNKNOWN_CHECK  `x` has a check bit no host knows (bit 10), which the host refuses. */
 #include "bt_plugin.h"
 
 #include <stdio.h>
@@ -91,10 +94,15 @@ static void halt(void *leaf, const HostVTable *host, BtHostCtx *ctx) {
 static void drop_leaf(void *leaf) { free(leaf); }
 
 static uint32_t taxonomy[1] = {99};
-#ifdef ABI_V1
-static BtPortDeclV1 ports[2];
+#ifdef ARM_PORT
+#define N_PORTS 3
 #else
-static BtPortDecl ports[2];
+#define N_PORTS 2
+#endif
+#ifdef ABI_V1
+static BtPortDeclV1 ports[N_PORTS];
+#else
+static BtPortDecl ports[N_PORTS];
 #endif
 static LeafVTable leaves[1];
 static BtPluginTable table;
@@ -121,12 +129,25 @@ const BtPluginTable *bt_plugin_entry_v2(void)
                                  BT_CONSTRAINT_FLAGS_MAX_EXCLUSIVE;
     ports[0].constraints.min = 0.0;
     ports[0].constraints.max = 100.0;
+#ifdef UNKNOWN_CHECK
+    ports[0].constraints.flags |= 1u << 10;
+#endif
 #endif
     ports[1].name = str("y");
     ports[1].ty = BT_PORT_TYPE_FLOAT;
     ports[1].direction = BT_DIRECTION_OUTPUT;
     ports[1].default_kind = BT_DEFAULT_KIND_OPTIONAL;
     ports[1].doc = str("2 x");
+#ifdef ARM_PORT
+    ports[2].name = str("side");
+    ports[2].ty = BT_PORT_TYPE_STRING;
+    ports[2].direction = BT_DIRECTION_INPUT;
+    ports[2].default_kind = BT_DEFAULT_KIND_VALUE;
+    ports[2].default_value.tag = BT_VALUE_TAG_STRING;
+    ports[2].default_value.s = str("left");
+    ports[2].doc = str("the arm");
+    ports[2].constraints.flags = BT_CONSTRAINT_FLAGS_NAMES_ARM | (1u << 20);
+#endif
 
     memset(leaves, 0, sizeof leaves);
 #ifdef ZERO_LEAF
@@ -143,7 +164,7 @@ const BtPluginTable *bt_plugin_entry_v2(void)
     leaves[0].manifest.control_mode = BT_CONTROL_MODE_NONE;
     leaves[0].manifest.category = BT_CATEGORY_ACTION;
     leaves[0].manifest.ports = (const BtPortDecl *)ports;
-    leaves[0].manifest.ports_len = 2;
+    leaves[0].manifest.ports_len = N_PORTS;
     leaves[0].create = create;
 #ifdef NULL_TICK
     (void)tick;
