@@ -3,9 +3,9 @@
 //! The format and worked examples: docs/sweeps.md.
 
 use crate::Cli;
-use crate::trials::{Tally, TrialResult};
 use anyhow::{Context, bail};
 use bt_core::Status;
+use bt_observe::trials::{Tally, TrialResult};
 use bt_observe::truth::Truth;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -430,13 +430,13 @@ pub fn merge(files: &[PathBuf]) -> anyhow::Result<ExitCode> {
         }
         _ => out!("sweep      several (see the warning)"),
     }
-    tally.print_figures();
+    outp!("{}", tally.figures_text());
     out!(
         "sim time   {:.0} s simulated in all (the wall time is each run's own)",
         tally.sim_total
     );
-    tally.print_failures();
-    Ok(tally.exit_code())
+    outp!("{}", tally.failures_text());
+    Ok(crate::trials::exit_code(&tally))
 }
 
 /// A line's record; `None` for a blank line. The error starts with `:col: ` or `: `, to follow

@@ -6,6 +6,7 @@
 //! - `timeline`: the paper's Table II and the timeline SVG;
 //! - `trace`: a Chrome trace (Perfetto) with force and position counters;
 //! - `jsonl`: the stable `--events` JSON lines (`docs/events.md`);
+//! - `trials`: the statistics of many trials (`--trials`, `merge`) and their summary's text;
 //! - `truth`: the simulator's ground truth at the end of a run, for the summary and the events.
 
 pub mod jsonl;
@@ -13,4 +14,5 @@ pub mod live;
 pub mod stats;
 pub mod timeline;
 pub mod trace;
+pub mod trials;
 pub mod truth;
