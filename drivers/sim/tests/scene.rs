@@ -211,8 +211,10 @@ fn fingerprint(config: &SimConfig, seed: u64) -> u64 {
 /// began to measure the contacts' couple and held objects began to pivot in the pads (issue
 /// 9 §2), which changes the physics of every contact on purpose; and again when the sensor
 /// began to measure the end-effector's inertial load as the arm moves (issue 14 §1), which
-/// changes every reading in motion and so the force controller's path.
-const BEFORE_TOLERANCES: [(u64, u64); 2] = [(1, 0xf4bc_e7d2_5de5_eca0), (2, 0xb994_38e1_5645_2ece)];
+/// changes every reading in motion and so the force controller's path, with the tool body's
+/// spring anchored at the start of each substep (it had settled one substep ahead of the tool
+/// and read a drag of k·v·h).
+const BEFORE_TOLERANCES: [(u64, u64); 2] = [(1, 0x9705_df07_c952_96fd), (2, 0x513f_e73a_22e7_df0b)];
 
 fn without_tolerances() -> SimConfig {
     let mut c = SimConfig::paper_varied();

@@ -213,6 +213,7 @@ impl World {
         let eye = Matrix3::<f64>::identity();
         for k in 1..=nsub {
             let f = k as f64 / nsub as f64;
+            let f_start = (k - 1) as f64 / nsub as f64;
             let mut xn = [V3::ZERO; 2];
             // Per body: damping matrix (spring + contacts) and explicit force; coupling block.
             let mut dmat = [Matrix3::<f64>::zeros(); 2];
@@ -222,8 +223,12 @@ impl World {
                 let b = &self.bodies[s];
                 xn[s] = b.xn0 + (b.xn - b.xn0) * f;
                 if dynamic[s] {
+                    // The spring's anchor where the body is, at the substep's start: with the
+                    // anchor at its end the body settled one substep ahead of the tool, and
+                    // the sensor read a drag of k·v·h (4 N at 0.2 m/s) in free motion.
+                    let anchor = b.xn0 + (b.xn - b.xn0) * f_start;
                     dmat[s] = cw[s];
-                    fexp[s] = kw[s] * n(xn[s] - b.x) + cw[s] * n(b.vn);
+                    fexp[s] = kw[s] * n(anchor - b.x) + cw[s] * n(b.vn);
                 }
             }
             let obst = [

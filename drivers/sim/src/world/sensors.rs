@@ -132,7 +132,13 @@ impl World {
             sp.rotation,
             &inertia_matrix(&self.cfg.ft.end_effector_inertia),
         );
-        let (f_in, t_in) = k.inertial_load(sp.translation, ee, com_ee, &ee_inertia);
+        // A dynamic tool body's own inertia reaches the sensor through its spring already.
+        let rigid_mass = if b.free {
+            ee
+        } else {
+            (ee - self.cfg.compliance.mass).max(0.0)
+        };
+        let (f_in, t_in) = k.inertial_load(sp.translation, rigid_mass, com_ee, &ee_inertia);
         force += f_in;
         torque += t_in;
         if let Some(id) = self.grippers[s].held {
