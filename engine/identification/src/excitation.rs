@@ -111,13 +111,17 @@ impl FourierTrajectory {
     }
 
     /// Every coefficient zero: the arm holds `q0`.
-    pub fn constant(base_frequency_hz: f64, harmonics: usize, q0: &JointVector) -> Self {
+    pub fn constant(
+        base_frequency_hz: f64,
+        harmonics: usize,
+        q0: &JointVector,
+    ) -> Result<Self, SeriesError> {
         let joints = std::array::from_fn(|j| JointSeries {
             a: vec![0.0; harmonics],
             b: vec![0.0; harmonics],
             q0: q0[j],
         });
-        Self::new(base_frequency_hz, harmonics, joints).expect("a constant trajectory is valid")
+        Self::new(base_frequency_hz, harmonics, joints)
     }
 
     pub fn base_frequency_hz(&self) -> f64 {

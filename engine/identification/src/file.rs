@@ -330,7 +330,8 @@ mod tests {
 
     fn example() -> ExcitationFile {
         let mut tr =
-            FourierTrajectory::constant(0.1, 5, &JointVector::new(0.0, 0.3, 1.4, 0.0, 1.2, 0.0));
+            FourierTrajectory::constant(0.1, 5, &JointVector::new(0.0, 0.3, 1.4, 0.0, 1.2, 0.0))
+                .unwrap();
         let mut x = tr.to_parameters();
         for (i, v) in x.iter_mut().enumerate() {
             if i % 11 != 10 {

@@ -5,11 +5,20 @@
 //!   the sensor frame: the inputs of [`force_control::regressor`].
 //! - [`excitation`]: the paper's per-joint Fourier series, rest to rest.
 //! - [`file`]: its JSON file, `bt-excitation-v1`.
+//! - [`design`]: the d-optimality criterion (16 unknowns: 10 inertial parameters and the
+//!   sensor's 6 biases), the constraints, the condition number and the predicted errors.
+//! - [`optimize`]: the planner, a seeded (1+1) evolution strategy with restarts.
 
+pub mod design;
 pub mod excitation;
 pub mod file;
 pub mod motion;
+pub mod optimize;
 
+pub use design::{
+    DesignReport, DesignSetup, Evaluation, FloorPlane, Information, ParameterError, SensorNoise,
+    UNKNOWN_NAMES, UNKNOWNS, Usage, nominal_payload,
+};
 pub use excitation::{
     DEFAULT_BASE_FREQUENCY_HZ, DEFAULT_HARMONICS, FourierTrajectory, JointSample, JointSeries,
     SeriesError,
@@ -21,3 +30,4 @@ pub use file::{
 pub use motion::{
     GRAVITY_IN_BASE, gravity_in_sensor, sensor_motion, sensor_on_flange_axis, sensor_velocity,
 };
+pub use optimize::{PlannerError, PlannerOutcome, PlannerSettings, plan};
