@@ -8,12 +8,14 @@
 //! - [`design`]: the d-optimality criterion (16 unknowns: 10 inertial parameters and the
 //!   sensor's 6 biases), the constraints, the condition number and the predicted errors.
 //! - [`optimize`]: the planner, a seeded (1+1) evolution strategy with restarts.
+//! - [`svg`]: the paper's Fig. 4, the joint trajectories over one period.
 
 pub mod design;
 pub mod excitation;
 pub mod file;
 pub mod motion;
 pub mod optimize;
+pub mod svg;
 
 pub use design::{
     DesignReport, DesignSetup, Evaluation, FloorPlane, Information, ParameterError, SensorNoise,
