@@ -1,5 +1,5 @@
-//! `bt-cell`: check a cell file against its devices (`probe`), or stand in for its real devices
-//! on loopback (`emulate`).
+//! `bt-cell`: check a cell file against its devices (`probe`), stand in for its real devices
+//! on loopback (`emulate`), or plan an arm's identification trajectory (`identify plan`).
 //!
 //! Exit codes: see [`PROBE_EXIT_CODES`] and [`EMULATE_HELP`] (also shown by `--help`).
 
@@ -14,6 +14,7 @@ macro_rules! out {
 mod devices;
 mod emulate;
 mod emulate_sim;
+mod identify;
 mod probe;
 
 use clap::{Parser, Subcommand};
@@ -73,7 +74,7 @@ Exit codes:
 #[command(
     name = "bt-cell",
     version,
-    about = "Check a cell file against its devices, or emulate its devices on loopback"
+    about = "Check a cell file against its devices, emulate its devices on loopback, or plan an identification trajectory"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -114,6 +115,68 @@ enum Command {
         #[arg(long, value_name = "N", default_value_t = 1)]
         seed: u64,
     },
+    /// Identify the end-effector's inertial parameters: `plan` the excitation trajectory.
+    Identify {
+        #[command(subcommand)]
+        command: IdentifyCommand,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum IdentifyCommand {
+    /// Optimise the excitation trajectory of one arm (d-optimal for the end-effector's ten
+    /// inertial parameters and the sensor's bias) and write it as a bt-excitation-v1 file.
+    #[command(after_help = IDENTIFY_HELP)]
+    Plan {
+        /// The cell file (see trees/cells/).
+        cell: PathBuf,
+        /// The arm's role: `left` or `right`.
+        #[arg(long, value_name = "ROLE")]
+        arm: String,
+        /// The planner's seed (the same seed gives the same trajectory).
+        #[arg(long, value_name = "N", default_value_t = 1)]
+        seed: u64,
+        /// Where to write the trajectory (default: excitation_<ROLE>.json).
+        #[arg(short = 'o', long = "output", value_name = "FILE")]
+        output: Option<PathBuf>,
+        /// Also draw the joint trajectories over one period (the paper's Fig. 4) as SVG.
+        #[arg(long, value_name = "FILE.svg")]
+        plot: Option<PathBuf>,
+        /// Bound the tool point's speed, m/s (0 < V <= 5). Without it only the joint limits
+        /// bound the motion.
+        #[arg(long, value_name = "V", value_parser = parse_tool_speed)]
+        max_tool_speed: Option<f64>,
+        /// The rate the trajectory is streamed and the sensor recorded at, Hz (1..=10000): the
+        /// predicted errors assume one period of samples at this rate.
+        #[arg(long, value_name = "HZ", default_value = "1000", value_parser = parse_rate)]
+        sample_rate: f64,
+    },
+}
+
+const IDENTIFY_HELP: &str =
+    "The trajectory: per joint five harmonics of 0.1 Hz, from rest to rest (docs/force-control.md,
+\"Excitation trajectories\"). Constraints: joint limits less 0.05 rad, the arm's speed and
+acceleration limits, flange and tool point 5 cm above the table. Printed: log det of the
+information matrix, the condition number, each parameter's predicted standard error, the
+joint speeds and accelerations used against the limits.
+
+Exit codes:
+  0  planned, the file written
+  1  no trajectory meets the constraints, or a file could not be written
+  2  invalid input: the cell file (file:line:col), the arm's role, or an option";
+
+fn parse_tool_speed(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 5.0 => Ok(v),
+        _ => Err(format!("must be a speed in (0, 5] m/s, got `{s}`")),
+    }
+}
+
+fn parse_rate(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && (1.0..=10_000.0).contains(&v) => Ok(v),
+        _ => Err(format!("must be a rate in [1, 10000] Hz, got `{s}`")),
+    }
 }
 
 fn parse_seconds(s: &str, max: f64) -> Result<f64, String> {
@@ -149,6 +212,26 @@ fn main() -> ExitCode {
             sim,
             seed,
         } => emulate_sim::emulate(cell, *pty, *for_seconds, *sim, *seed),
+        Command::Identify {
+            command:
+                IdentifyCommand::Plan {
+                    cell,
+                    arm,
+                    seed,
+                    output,
+                    plot,
+                    max_tool_speed,
+                    sample_rate,
+                },
+        } => identify::plan_command(&identify::PlanRequest {
+            cell,
+            arm,
+            seed: *seed,
+            output: output.as_deref(),
+            plot: plot.as_deref(),
+            max_tool_speed: *max_tool_speed,
+            sample_rate_hz: *sample_rate,
+        }),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,332 @@
+//! `bt-cell identify plan CELL --arm ROLE`: the d-optimal excitation trajectory for identifying
+//! the end-effector on one arm (issue 14 §2; `payload-identification`).
+//!
+//! The arm as the cell file gives it:
+//! - `sim` arm: the `sim` section over the paper's cell (tool stack, sensor offset, base, table
+//!   top, sensor noise); its `lab_wrist_limits` picks the VS060's limits when the file has a
+//!   `sim` section, else the paper's (the lab's);
+//! - `bcap` arm: its `flange_to_tcp`, the sensor from `devices.ROLE.tool.tcp_in_sensor`;
+//! - otherwise, and for what the file does not say: the paper's lab arm (VS060 with the lab's
+//!   limits, `ArmLimits::denso_vs060_lab()`, the sensor 24 mm along the flange z, the table top
+//!   through the arm's base, the Gamma's noise).
+
+use anyhow::bail;
+use arm_kinematics::{ArmModel, Pose, ToolStack};
+use cell_assembly::{ArmBackend, ArmDevices, CellFile};
+use driver_api::ArmLimits;
+use driver_sim::SimConfig;
+use payload_identification::design::{self, DesignSetup, SensorNoise};
+use payload_identification::{
+    ArmDescription, ArmModelName, DesignSummary, ExcitationFile, JointLimitSet, PlannerSettings,
+    PoseJson, nominal_payload, plan, sensor_on_flange_axis, svg,
+};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// What `identify plan` was asked.
+#[derive(Debug)]
+pub struct PlanRequest<'a> {
+    pub cell: &'a Path,
+    pub arm: &'a str,
+    pub seed: u64,
+    pub output: Option<&'a Path>,
+    pub plot: Option<&'a Path>,
+    pub max_tool_speed: Option<f64>,
+    pub sample_rate_hz: f64,
+}
+
+/// The arm to plan for, from the cell file.
+struct ArmSetup {
+    setup: DesignSetup,
+    limit_set: JointLimitSet,
+    /// Where each figure came from, for the printout.
+    source: String,
+    table_top_z: f64,
+}
+
+pub fn plan_command(req: &PlanRequest) -> anyhow::Result<ExitCode> {
+    let cell = crate::load(req.cell)?;
+    let devices = match req.arm {
+        "left" => &cell.devices.left,
+        "right" => &cell.devices.right,
+        other => bail!("--arm: no arm `{other}` in a cell (the roles are `left` and `right`)"),
+    };
+    let mut arm = arm_setup(&cell, req.arm, devices);
+    arm.setup.max_tool_speed = req.max_tool_speed;
+    let settings = PlannerSettings::paper(req.seed);
+    out!(
+        "{}: arm `{}` ({}); the table top is z = {:.3} m in the world, {:.3} m along the vertical in the arm's base frame",
+        req.cell.display(),
+        req.arm,
+        arm.source,
+        arm.table_top_z,
+        arm.setup.floor.height
+    );
+    out!(
+        "planning: {} harmonics of {} Hz, {} samples per period, seed {}, {} restarts of at most {} evaluations",
+        settings.harmonics,
+        settings.base_frequency_hz,
+        arm.setup.samples,
+        settings.seed,
+        settings.restarts,
+        settings.evaluations_per_restart
+    );
+    let started = Instant::now();
+    let outcome = match plan(&arm.setup, &settings) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: the planner: {e}");
+            return Ok(ExitCode::from(1));
+        }
+    };
+    let took = started.elapsed();
+    let setup = &arm.setup;
+    let best = &outcome.best;
+    let m = design::information(setup, best, setup.samples);
+    let report = design::report(
+        &m,
+        setup.samples,
+        best.period(),
+        req.sample_rate_hz,
+        &nominal_payload(),
+    );
+    // Checked at 4x the planner's sampling, against the constraints as stated.
+    let fine = design::usage(setup, best, 4 * setup.samples);
+    if let Some(v) = fine.first_violation(setup) {
+        eprintln!("error: the plan breaks a constraint between the planner's samples: {v}");
+        return Ok(ExitCode::from(1));
+    }
+
+    out!(
+        "done in {:.2} s ({} evaluations): log det M = {:.3} (the first start: {:.3}; restarts: {})",
+        took.as_secs_f64(),
+        outcome.evaluations,
+        outcome.best_evaluation.log_det,
+        outcome.initial_evaluation.log_det,
+        outcome
+            .restart_bests
+            .iter()
+            .map(|e| format!("{:.3}", e.log_det))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    out!(
+        "condition number of the stacked weighted regressor ({} x 16): {:.2} with unit-norm columns, {:.3e} in SI units",
+        6 * setup.samples,
+        report.condition_scaled,
+        report.condition_raw
+    );
+    out!(
+        "predicted standard errors, one period recorded at {} Hz ({} samples, white noise σ = {:?} N, {:?} N·m), nominal payload 0.9 kg, com (0, 0, 0.07) m, 85x75x140 mm box:",
+        req.sample_rate_hz,
+        report.recorded_samples,
+        setup.noise.force.as_slice(),
+        setup.noise.torque.as_slice()
+    );
+    let worst = report
+        .errors
+        .iter()
+        .filter_map(|e| e.relative.map(|r| (r, e.name)))
+        .fold((0.0, ""), |a, b| if b.0 > a.0 { b } else { a });
+    for e in &report.errors {
+        let rel = match e.relative {
+            Some(r) if e.of_nominal => format!("{:>9.3e} of |nominal|", r),
+            Some(r) => format!(
+                "{:>9.3e} of {}",
+                r,
+                if e.name.starts_with("m*") {
+                    "m|c|"
+                } else {
+                    "mean diag I_o"
+                }
+            ),
+            None => "(absolute)".into(),
+        };
+        out!(
+            "  {:8} nominal {:>+11.4e}  std error {:>10.3e}  relative {}{}",
+            e.name,
+            e.nominal,
+            e.std_error,
+            rel,
+            if e.name == worst.1 {
+                "   <- weakest"
+            } else {
+                ""
+            }
+        );
+    }
+    out!(
+        "joint usage over one period (checked at {} samples):",
+        4 * setup.samples
+    );
+    for j in 0..6 {
+        let l = &setup.limits[j];
+        out!(
+            "  joint {}: q in [{:+.3}, {:+.3}] of [{:+.3}, {:+.3}] rad; |q̇| {:.3} of {:.3} rad/s ({:.0} %); |q̈| {:.3} of {:.3} rad/s² ({:.0} %)",
+            j + 1,
+            fine.min_position[j],
+            fine.max_position[j],
+            l.lower,
+            l.upper,
+            fine.max_speed[j],
+            l.velocity,
+            100.0 * fine.max_speed[j] / l.velocity,
+            fine.max_acceleration[j],
+            l.acceleration,
+            100.0 * fine.max_acceleration[j] / l.acceleration
+        );
+    }
+    out!(
+        "lowest flange {:.3} m and tool point {:.3} m above the table (clearance {:.3} m); fastest tool point {:.3} m/s, sensor {:.3} m/s{}",
+        fine.min_flange_height,
+        fine.min_tool_height,
+        setup.clearance,
+        fine.max_tool_speed,
+        fine.max_sensor_speed,
+        match setup.max_tool_speed {
+            Some(v) => format!(" (bounded at {v} m/s)"),
+            None => " (not bounded: --max-tool-speed)".into(),
+        }
+    );
+
+    let file = ExcitationFile {
+        trajectory: best.clone(),
+        sample_rate_hz: req.sample_rate_hz,
+        arm: ArmDescription {
+            role: req.arm.into(),
+            model: ArmModelName::Vs060,
+            joint_limits: arm.limit_set,
+            flange_to_tool: PoseJson::from_pose(setup.model.tool()),
+            sensor_in_flange: PoseJson::from_pose(&setup.sensor_in_flange),
+        },
+        design: Some(DesignSummary {
+            seed: req.seed,
+            samples: setup.samples,
+            log_det: outcome.best_evaluation.log_det,
+            condition_number: report.condition_scaled,
+        }),
+    };
+    let output: PathBuf = req
+        .output
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from(format!("excitation_{}.json", req.arm)));
+    if let Err(e) = std::fs::write(&output, file.to_json()) {
+        eprintln!("error: writing {}: {e}", output.display());
+        return Ok(ExitCode::from(1));
+    }
+    out!("trajectory: {}", output.display());
+    if let Some(p) = req.plot {
+        let title = format!(
+            "Excitation trajectory, arm {} (seed {}, log det {:.1}, cond {:.2})",
+            req.arm, req.seed, outcome.best_evaluation.log_det, report.condition_scaled
+        );
+        if let Err(e) = std::fs::write(p, svg::joint_trajectories_svg(best, &title)) {
+            eprintln!("error: writing {}: {e}", p.display());
+            return Ok(ExitCode::from(1));
+        }
+        out!("figure: {}", p.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn arm_setup(cell: &CellFile, role: &str, devices: &ArmDevices) -> ArmSetup {
+    let paper = SimConfig::paper();
+    let paper_arm = if role == "left" {
+        &paper.left
+    } else {
+        &paper.right
+    };
+    let lab = JointLimitSet::Lab;
+    let (model, limit_set, sensor, base, table_top_z, noise, source) = match &devices.arm {
+        ArmBackend::Sim => {
+            let sim = cell.sim.as_ref().unwrap_or(&paper);
+            let arm = if role == "left" {
+                &sim.left
+            } else {
+                &sim.right
+            };
+            let set = if cell.sim.is_some() && !arm.lab_wrist_limits {
+                JointLimitSet::Urdf
+            } else {
+                lab
+            };
+            let noise = SensorNoise {
+                force: sim.ft.noise_force.into(),
+                torque: sim.ft.noise_torque.into(),
+            };
+            let model = ArmModel::vs060_with_limits(set.vs060()).with_tool_stack(&sim.tool);
+            (
+                model,
+                set,
+                sensor_on_flange_axis(sim.ft.sensor_offset),
+                arm.base.pose(),
+                sim.table.top_z,
+                noise,
+                "simulated: the cell's sim section over the paper's",
+            )
+        }
+        ArmBackend::Bcap(s) => {
+            let tool = *s.model().tool();
+            let sensor = sensor_from_tool(&tool, devices);
+            (
+                ArmModel::vs060_with_limits(lab.vs060()).with_tool(tool),
+                lab,
+                sensor,
+                base(devices, paper_arm),
+                paper.table.top_z,
+                SensorNoise::GAMMA,
+                "RC8 over b-CAP: its flange_to_tcp, the lab's limits, the paper's table",
+            )
+        }
+        ArmBackend::Mock => {
+            let tool = ToolStack::lab_default().transform();
+            let sensor = sensor_from_tool(&tool, devices);
+            (
+                ArmModel::vs060_with_limits(lab.vs060()).with_tool(tool),
+                lab,
+                sensor,
+                base(devices, paper_arm),
+                paper.table.top_z,
+                SensorNoise::GAMMA,
+                "mock: the paper's lab arm and table",
+            )
+        }
+    };
+    let arm_limits = match limit_set {
+        JointLimitSet::Lab => ArmLimits::denso_vs060_lab(),
+        JointLimitSet::Urdf => ArmLimits::denso_vs060(),
+    };
+    let setup = DesignSetup {
+        noise,
+        ..DesignSetup::new(model, &arm_limits, sensor).placed(&base, table_top_z)
+    };
+    ArmSetup {
+        setup,
+        limit_set,
+        source: format!(
+            "{source}; VS060 {} limits",
+            match limit_set {
+                JointLimitSet::Lab => "lab",
+                JointLimitSet::Urdf => "URDF",
+            }
+        ),
+        table_top_z,
+    }
+}
+
+fn base(devices: &ArmDevices, paper_arm: &driver_sim::ArmConfig) -> Pose {
+    devices
+        .base
+        .as_ref()
+        .map_or_else(|| paper_arm.base.pose(), |b| b.pose())
+}
+
+/// The sensor in the flange: the tool point less the tool's `tcp_in_sensor`, else the paper's
+/// 24 mm along the flange z.
+fn sensor_from_tool(flange_to_tool: &Pose, devices: &ArmDevices) -> Pose {
+    match &devices.tool {
+        Some(t) => flange_to_tool * t.tcp_in_sensor.pose().inverse(),
+        None => sensor_on_flange_axis(0.024),
+    }
+}
