@@ -1,0 +1,35 @@
+//! `payload-identification`: excitation trajectories for identifying the end-effector's inertial
+//! parameters at the wrist sensor (paper, Section III-D; issue 14 §2).
+//!
+//! - [`motion`]: the sensor frame's motion from the joints' ([`sensor_motion`]), and gravity in
+//!   the sensor frame: the inputs of [`force_control::regressor`].
+//! - [`excitation`]: the paper's per-joint Fourier series, rest to rest.
+//! - [`file`]: its JSON file, `bt-excitation-v1`.
+//! - [`design`]: the d-optimality criterion (16 unknowns: 10 inertial parameters and the
+//!   sensor's 6 biases), the constraints, the condition number and the predicted errors.
+//! - [`optimize`]: the planner, a seeded (1+1) evolution strategy with restarts.
+//! - [`svg`]: the paper's Fig. 4, the joint trajectories over one period.
+
+pub mod design;
+pub mod excitation;
+pub mod file;
+pub mod motion;
+pub mod optimize;
+pub mod svg;
+
+pub use design::{
+    DesignReport, DesignSetup, Evaluation, FloorPlane, Information, ParameterError, SensorNoise,
+    UNKNOWN_NAMES, UNKNOWNS, Usage, nominal_payload,
+};
+pub use excitation::{
+    DEFAULT_BASE_FREQUENCY_HZ, DEFAULT_HARMONICS, FourierTrajectory, JointSample, JointSeries,
+    SeriesError,
+};
+pub use file::{
+    ArmDescription, ArmModelName, DesignSummary, ExcitationFile, FORMAT, JointLimitSet, PoseJson,
+    TrajectoryFileError,
+};
+pub use motion::{
+    GRAVITY_IN_BASE, gravity_in_sensor, sensor_motion, sensor_on_flange_axis, sensor_velocity,
+};
+pub use optimize::{PlannerError, PlannerOutcome, PlannerSettings, plan};
