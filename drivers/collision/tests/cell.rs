@@ -1,0 +1,228 @@
+use arm_collision::{
+    ARM_BASE_DISTANCE, CellCollisionModel, CellModelError, FixedObject, HeldPart, PartShape,
+    ToolPart, Where,
+};
+use arm_kinematics::{JointVector, Pose};
+use driver_mock::{MockCell, Side};
+use nalgebra::{Translation3, UnitQuaternion};
+
+/// A tool-point pose in the world, pointing down (the home orientation).
+fn down_at(x: f64, y: f64, z: f64) -> Pose {
+    Pose::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0),
+    )
+}
+
+/// A tool-point pose in the world, pointing along world −y (`toward_minus_y`) or +y: the left
+/// arm's tool facing the right arm, or the other way.
+fn sideways_at(x: f64, y: f64, z: f64, toward_minus_y: bool) -> Pose {
+    let roll = if toward_minus_y { 1.0 } else { -1.0 } * std::f64::consts::FRAC_PI_2;
+    Pose::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(roll, 0.0, 0.0),
+    )
+}
+
+fn solve(cell: &CellCollisionModel, arm: usize, target: Pose) -> JointVector {
+    let seed = cell.paper_home().unwrap();
+    let q = cell.inverse_kinematics(arm, &target, &seed).unwrap();
+    let got = cell.arms()[arm].tool_pose_world(&q).translation.vector;
+    assert!((got - target.translation.vector).norm() < 1e-6);
+    q
+}
+
+#[test]
+fn the_arms_stand_where_the_simulated_and_mock_cells_put_them() {
+    let cell = CellCollisionModel::paper();
+    assert_eq!(ARM_BASE_DISTANCE, driver_mock::ARM_BASE_DISTANCE);
+    for (i, side) in [(0, Side::Left), (1, Side::Right)] {
+        let ours = cell.arms()[i].base();
+        let theirs = MockCell::base_pose(side);
+        assert!((ours.to_homogeneous() - theirs.to_homogeneous()).norm() < 1e-12);
+    }
+}
+
+#[test]
+fn both_arms_at_home_are_free() {
+    let cell = CellCollisionModel::paper();
+    let home = cell.paper_home().unwrap();
+    assert_eq!(cell.collision(&[home, home]).unwrap(), None);
+    for arm in 0..2 {
+        let s = cell.self_distance(arm, &home).unwrap();
+        let e = cell.environment_distance(arm, &home).unwrap();
+        println!("arm {arm}: self {s:?}, environment {e:?}");
+        assert!(s.distance > 0.01 && e.distance > 0.1, "{s:?} {e:?}");
+    }
+    let d = cell.arm_arm_distance(0, &home, 1, &home).unwrap();
+    println!("arm-arm at home: {d:?}");
+    // Two tools 1.042 m apart: their nearest shapes are most of that apart.
+    assert!(d.distance > 0.8, "{d:?}");
+}
+
+#[test]
+fn tools_meeting_in_the_middle_collide_arm_against_arm() {
+    let cell = CellCollisionModel::paper();
+    // Pointing down, neither arm reaches the middle; facing each other, both do.
+    let left = solve(&cell, 0, sideways_at(0.35, 0.0, 0.3, true));
+    let right = solve(&cell, 1, sideways_at(0.35, 0.0, 0.3, false));
+    let hit = cell.arm_arm_collision(0, &left, 1, &right).unwrap();
+    println!("tools together: {hit:?}");
+    let c = hit.expect("the two tools overlap");
+    assert!(matches!(c.a, Where::Tool { arm: 0, .. }), "{c:?}");
+    assert!(matches!(c.b, Where::Tool { arm: 1, .. }), "{c:?}");
+    assert_eq!(
+        cell.arm_arm_distance(0, &left, 1, &right).unwrap().distance,
+        0.0
+    );
+    assert!(cell.collision(&[left, right]).unwrap().is_some());
+
+    // Tool points 0.3 m apart, they are clear, and the distance says by how much: the
+    // fingertips reach 17.5 mm past each tool point.
+    let left = solve(&cell, 0, sideways_at(0.35, 0.15, 0.3, true));
+    let right = solve(&cell, 1, sideways_at(0.35, -0.15, 0.3, false));
+    assert_eq!(cell.arm_arm_collision(0, &left, 1, &right).unwrap(), None);
+    let d = cell.arm_arm_distance(0, &left, 1, &right).unwrap();
+    println!("0.3 m apart: {d:?}");
+    assert!((d.distance - (0.3 - 0.035)).abs() < 1e-4, "{d:?}");
+}
+
+#[test]
+fn a_tool_pushed_into_the_table_collides() {
+    let cell = CellCollisionModel::paper();
+    let y = 0.5 * ARM_BASE_DISTANCE;
+    let above = solve(&cell, 0, down_at(0.4, y, 0.10));
+    assert_eq!(cell.environment_collision(0, &above).unwrap(), None);
+    let d = cell.environment_distance(0, &above).unwrap();
+    // The fingers reach half a pad (17.5 mm) past the tool point.
+    assert!((d.distance - (0.10 - 0.0175)).abs() < 1e-4, "{d:?}");
+    assert_eq!(d.between.unwrap().b, Where::Table);
+
+    let pushed = solve(&cell, 0, down_at(0.4, y, 0.005));
+    let hit = cell
+        .environment_collision(0, &pushed)
+        .unwrap()
+        .expect("fingers in the table");
+    assert!(
+        matches!(
+            hit.a,
+            Where::Tool {
+                arm: 0,
+                part: ToolPart::Finger(_)
+            }
+        ),
+        "{hit:?}"
+    );
+    assert_eq!(hit.b, Where::Table);
+    // The arm's own base stands on the table: never reported.
+    assert_eq!(
+        cell.environment_collision(0, &cell.paper_home().unwrap())
+            .unwrap(),
+        None
+    );
+}
+
+#[test]
+fn the_finger_opening_changes_the_fingers_reach() {
+    let mut cell = CellCollisionModel::paper();
+    let y = 0.5 * ARM_BASE_DISTANCE;
+    let q = solve(&cell, 0, down_at(0.4, y, 0.20));
+    // A post beside the fingertips, 50 mm off the tool point across the closing direction:
+    // open fingers (outer face at 42.5 + 12 mm) reach it; closed ones (12 mm) do not; the
+    // housing is 45 mm wide each side, and ends above the post.
+    cell.add_obstacle(FixedObject::aabb(
+        "post",
+        [0.38, y + 0.05, 0.0],
+        [0.42, y + 0.09, 0.20],
+    ))
+    .unwrap();
+    let hit = cell.environment_collision(0, &q).unwrap();
+    assert!(
+        matches!(hit, Some(c) if c.b == Where::Obstacle(0) && matches!(c.a, Where::Tool { part: ToolPart::Finger(_), .. })),
+        "{hit:?}"
+    );
+    cell.set_finger_opening(0, 0.0).unwrap();
+    assert_eq!(cell.environment_collision(0, &q).unwrap(), None);
+    let d = cell.environment_distance(0, &q).unwrap();
+    assert!((d.distance - (0.05 - 0.012)).abs() < 1e-4, "{d:?}");
+}
+
+#[test]
+fn a_held_part_moves_with_the_gripper() {
+    let mut cell = CellCollisionModel::paper();
+    let y = 0.5 * ARM_BASE_DISTANCE;
+    let q = solve(&cell, 0, down_at(0.4, y, 0.15));
+    assert_eq!(cell.environment_collision(0, &q).unwrap(), None);
+    // A 0.3 m rod held at its middle by the fingers: it reaches 0.15 m below the tool point.
+    let tool_z = cell.arms()[0].tool().tool_point_z();
+    cell.set_held_part(
+        0,
+        Some(HeldPart {
+            name: "rod".into(),
+            shape: PartShape::Cylinder {
+                radius: 0.004,
+                length: 0.31,
+            },
+            in_flange: Pose::translation(0.0, 0.0, tool_z),
+        }),
+    )
+    .unwrap();
+    let hit = cell.environment_collision(0, &q).unwrap();
+    assert_eq!(
+        hit.map(|c| (c.a, c.b)),
+        Some((Where::Held { arm: 0 }, Where::Table))
+    );
+    // Higher up the rod is clear, 0.05 m above the table less its 5 mm overhang.
+    let q_high = solve(&cell, 0, down_at(0.4, y, 0.20));
+    let d = cell.environment_distance(0, &q_high).unwrap();
+    assert!((d.distance - 0.045).abs() < 1e-4, "{d:?}");
+    cell.set_held_part(0, None).unwrap();
+    assert_eq!(cell.environment_collision(0, &q).unwrap(), None);
+}
+
+#[test]
+fn bad_queries_and_descriptions_are_errors() {
+    let mut cell = CellCollisionModel::paper();
+    let home = cell.paper_home().unwrap();
+    let mut nan = home;
+    nan[2] = f64::NAN;
+    assert!(matches!(
+        cell.self_collision(0, &nan),
+        Err(CellModelError::NonFiniteJoints { arm: 0, .. })
+    ));
+    assert!(matches!(
+        cell.arm_arm_distance(0, &home, 1, &nan),
+        Err(CellModelError::NonFiniteJoints { arm: 1, .. })
+    ));
+    assert_eq!(
+        cell.self_collision(2, &home),
+        Err(CellModelError::NoSuchArm { index: 2, arms: 2 })
+    );
+    assert_eq!(
+        cell.collision(&[home]),
+        Err(CellModelError::WrongArmCount { given: 1, arms: 2 })
+    );
+    assert!(matches!(
+        cell.set_finger_opening(0, 0.2),
+        Err(CellModelError::BadOpening { .. })
+    ));
+    assert!(matches!(
+        cell.set_finger_opening(0, f64::NAN),
+        Err(CellModelError::BadOpening { .. })
+    ));
+    assert!(matches!(
+        cell.add_obstacle(FixedObject::aabb("flat", [0.0; 3], [1.0, 1.0, 0.0])),
+        Err(CellModelError::BadShape { .. })
+    ));
+    let bad = HeldPart {
+        name: "bad".into(),
+        shape: PartShape::Box {
+            size: [0.1, f64::NAN, 0.1],
+        },
+        in_flange: Pose::identity(),
+    };
+    assert!(cell.set_held_part(0, Some(bad)).is_err());
+    // A refused part leaves the arm as it was.
+    assert!(cell.arms()[0].held().is_none());
+    assert_eq!(cell.collision(&[home, home]).unwrap(), None);
+}
