@@ -11,12 +11,16 @@
 
 use arm_kinematics::{ArmModel, IkParams, JointVector, Pose, ToolStack};
 use nalgebra::{Translation3, UnitQuaternion};
-use parry3d_f64::math::{Pose as GPose, Rotation as GRot, Vector as GVec};
+use parry3d_f64::math::{Pose as GPose, Vector as GVec};
 use parry3d_f64::query;
-use parry3d_f64::shape::{Cuboid, Cylinder, SharedShape};
+use parry3d_f64::shape::SharedShape;
 
+use crate::BODIES;
 use crate::arm::ArmCollisionModel;
-use crate::tool::{ToolGeometry, ToolPart};
+use crate::parts::{
+    CellModelError, Contact, FixedObject, HeldPart, PartShape, Proximity, Scope, Where, finite_pose,
+};
+use crate::tool::ToolGeometry;
 
 /// The distance between the paper's two arm bases (m); the same figure as
 /// `driver_sim::ARM_BASE_DISTANCE` and `driver_mock::ARM_BASE_DISTANCE` (drift-tested).
@@ -26,196 +30,6 @@ pub const ARM_BASE_DISTANCE: f64 = 1.042;
 /// 0.35 m in front, 0.30 m up, pointing down. Position (m) and roll-pitch-yaw (rad).
 pub const PAPER_HOME_TOOL: ([f64; 3], [f64; 3]) =
     ([0.35, 0.0, 0.30], [std::f64::consts::PI, 0.0, 0.0]);
-
-/// A bad cell description or query.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum CellModelError {
-    /// An arm index past the arms of the cell.
-    #[error("arm {index} does not exist; the cell has {arms} arms")]
-    NoSuchArm {
-        /// The index asked for.
-        index: usize,
-        /// How many arms there are.
-        arms: usize,
-    },
-    /// A query gave a joint vector per arm, but not as many as there are arms.
-    #[error("{given} joint vectors given for {arms} arms")]
-    WrongArmCount {
-        /// How many were given.
-        given: usize,
-        /// How many arms there are.
-        arms: usize,
-    },
-    /// A joint value is NaN or infinite.
-    #[error("arm {arm}: joint vector {q:?} is not finite")]
-    NonFiniteJoints {
-        /// The arm.
-        arm: usize,
-        /// The joint values.
-        q: [f64; 6],
-    },
-    /// A finger opening outside the gripper's stroke.
-    #[error("finger opening {opening} m is outside the gripper's stroke 0 ..= {max} m")]
-    BadOpening {
-        /// The opening asked for.
-        opening: f64,
-        /// The stroke.
-        max: f64,
-    },
-    /// A shape with a size that is not positive and finite, or a pose that is not finite.
-    #[error("`{name}`: {what}")]
-    BadShape {
-        /// The object.
-        name: String,
-        /// What is wrong.
-        what: String,
-    },
-    /// A tool stack the tool geometry cannot be built from.
-    #[error("tool: {0}")]
-    BadTool(String),
-    /// An inverse-kinematics failure while placing an arm.
-    #[error("arm {arm}: {reason}")]
-    Ik {
-        /// The arm.
-        arm: usize,
-        /// Why.
-        reason: String,
-    },
-}
-
-/// A part's shape, in its own frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum PartShape {
-    /// A box of this full size, centred on the frame.
-    Box {
-        /// Full edge lengths along x, y, z (m).
-        size: [f64; 3],
-    },
-    /// A cylinder along z, centred on the frame.
-    Cylinder {
-        /// Radius (m).
-        radius: f64,
-        /// Length along z (m).
-        length: f64,
-    },
-}
-
-impl PartShape {
-    fn build(&self, name: &str) -> Result<(SharedShape, GPose), CellModelError> {
-        let bad = |what: String| CellModelError::BadShape {
-            name: name.to_string(),
-            what,
-        };
-        let positive = |v: f64| v.is_finite() && v > 0.0;
-        match *self {
-            PartShape::Box { size } => {
-                if !size.iter().all(|&v| positive(v)) {
-                    return Err(bad(format!("box size {size:?} must be positive")));
-                }
-                let half = GVec::new(0.5 * size[0], 0.5 * size[1], 0.5 * size[2]);
-                Ok((SharedShape::new(Cuboid::new(half)), GPose::IDENTITY))
-            }
-            PartShape::Cylinder { radius, length } => {
-                if !(positive(radius) && positive(length)) {
-                    return Err(bad(format!(
-                        "cylinder radius {radius} and length {length} must be positive"
-                    )));
-                }
-                // parry's cylinder is along y; ours along z.
-                Ok((
-                    SharedShape::new(Cylinder::new(0.5 * length, radius)),
-                    GPose::from_rotation(GRot::from_rotation_x(std::f64::consts::FRAC_PI_2)),
-                ))
-            }
-        }
-    }
-}
-
-/// A part held by a gripper: it moves with the flange.
-#[derive(Clone, Debug, PartialEq)]
-pub struct HeldPart {
-    /// For reports.
-    pub name: String,
-    /// Its shape.
-    pub shape: PartShape,
-    /// The part's frame in the flange frame.
-    pub in_flange: Pose,
-}
-
-/// A fixed box in the world (the table is one).
-#[derive(Clone, Debug, PartialEq)]
-pub struct FixedObject {
-    /// For reports.
-    pub name: String,
-    /// Full edge lengths (m).
-    pub size: [f64; 3],
-    /// The box centre's pose in the world.
-    pub pose: Pose,
-}
-
-impl FixedObject {
-    /// An axis-aligned box from its world corners.
-    pub fn aabb(name: &str, min: [f64; 3], max: [f64; 3]) -> Self {
-        FixedObject {
-            name: name.into(),
-            size: std::array::from_fn(|i| max[i] - min[i]),
-            pose: Pose::from_parts(
-                Translation3::new(
-                    0.5 * (min[0] + max[0]),
-                    0.5 * (min[1] + max[1]),
-                    0.5 * (min[2] + max[2]),
-                ),
-                UnitQuaternion::identity(),
-            ),
-        }
-    }
-}
-
-/// Which shape of the cell.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Where {
-    /// A link body of an arm (0 the base, `i + 1` joint `i`'s child).
-    Link {
-        /// The arm.
-        arm: usize,
-        /// The body.
-        body: usize,
-    },
-    /// A piece of an arm's tool.
-    Tool {
-        /// The arm.
-        arm: usize,
-        /// Which piece.
-        part: ToolPart,
-    },
-    /// The part an arm holds.
-    Held {
-        /// The arm.
-        arm: usize,
-    },
-    /// The table.
-    Table,
-    /// A fixed obstacle, by index in the order added.
-    Obstacle(usize),
-}
-
-/// Two shapes that intersect.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Contact {
-    /// One shape.
-    pub a: Where,
-    /// The other.
-    pub b: Where,
-}
-
-/// The smallest distance over a set of pairs, and the pair.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Proximity {
-    /// Metres; 0 when touching or overlapping; `f64::INFINITY` when no pair was checked.
-    pub distance: f64,
-    /// The nearest pair.
-    pub between: Option<Contact>,
-}
 
 /// A shape's world pose and its bounding sphere's world centre.
 type PosedShape = (GPose, GVec);
@@ -259,6 +73,9 @@ pub struct CellArm {
     /// The kinematics with the tool point as the tool.
     kinematics: ArmModel,
     shapes: Vec<Placed>,
+    /// `reach[k][b]`: the largest distance from joint k's axis to a point of body b (0 when
+    /// joint k does not move body b).
+    reach: [[f64; BODIES]; 6],
 }
 
 impl std::fmt::Debug for CellArm {
@@ -327,8 +144,32 @@ impl CellArm {
                 GPose::from(h.in_flange) * local,
             ));
         }
+        // A point of body b is reached from joint k's frame origin (on its axis) through the
+        // joint origins k+1 .. b-1 and then its place on the body: the sum bounds the distance.
+        let offsets: Vec<f64> = self
+            .kinematics
+            .joints()
+            .iter()
+            .map(|j| nalgebra::Vector3::from(j.origin.xyz).norm())
+            .collect();
+        let mut reach = [[0.0f64; BODIES]; 6];
+        for sh in &shapes {
+            let far = sh.local.transform_point(sh.centre).length() + sh.radius;
+            for (k, row) in reach.iter_mut().enumerate().take(sh.body) {
+                let chain: f64 = offsets[k + 1..sh.body].iter().sum();
+                row[sh.body] = row[sh.body].max(chain + far);
+            }
+        }
+        self.reach = reach;
         self.shapes = shapes;
         Ok(())
+    }
+
+    fn motion(&self, step: &JointVector) -> Motion {
+        Motion {
+            reach: self.reach,
+            step: std::array::from_fn(|i| step[i].abs()),
+        }
     }
 
     /// Every shape's world pose and bounding-sphere centre at `q`.
@@ -342,17 +183,6 @@ impl CellArm {
                 (pose, pose.transform_point(s.centre))
             })
             .collect()
-    }
-}
-
-fn finite_pose(name: &str, pose: &Pose) -> Result<(), CellModelError> {
-    if pose.to_homogeneous().iter().all(|v| v.is_finite()) {
-        Ok(())
-    } else {
-        Err(CellModelError::BadShape {
-            name: name.into(),
-            what: "pose is not finite".into(),
-        })
     }
 }
 
@@ -372,15 +202,52 @@ impl std::fmt::Debug for Placed {
     }
 }
 
-/// One side of a pair in a query: the posed shapes of an arm or the fixed objects.
+/// One side of a pair in a query: the posed shapes of an arm or the fixed objects, and how far
+/// each body may move (for swept queries; all 0 for a plain one).
 struct Side<'a> {
     shapes: &'a [Placed],
     posed: &'a [(GPose, GVec)],
+    motion: Motion,
 }
 
-fn pair_intersects(a: &Placed, pa: &(GPose, GVec), b: &Placed, pb: &(GPose, GVec)) -> bool {
-    if (pa.1 - pb.1).length() > a.radius + b.radius {
+/// A bound on how far an arm's bodies move during a joint step of `step` (|Δq| per joint):
+/// `reach[k][b]` is the largest distance from joint k's axis to a point of body b.
+#[derive(Clone, Copy)]
+struct Motion {
+    reach: [[f64; BODIES]; 6],
+    step: [f64; 6],
+}
+
+impl Motion {
+    const NONE: Motion = Motion {
+        reach: [[0.0; BODIES]; 6],
+        step: [0.0; 6],
+    };
+
+    /// How far a point of body `b` moves in the world.
+    fn body(&self, b: usize) -> f64 {
+        (0..b).map(|k| self.reach[k][b] * self.step[k]).sum()
+    }
+
+    /// How far a point of body `b` moves relative to body `a < b` (only joints a..b move it).
+    fn relative(&self, a: usize, b: usize) -> f64 {
+        (a..b).map(|k| self.reach[k][b] * self.step[k]).sum()
+    }
+}
+
+/// Whether two shapes are nearer than `margin` (intersect, for a margin of 0).
+fn pair_within(
+    a: &Placed,
+    pa: &(GPose, GVec),
+    b: &Placed,
+    pb: &(GPose, GVec),
+    margin: f64,
+) -> bool {
+    if (pa.1 - pb.1).length() > a.radius + b.radius + margin {
         return false;
+    }
+    if margin > 0.0 {
+        return pair_distance(a, pa, b, pb) < margin;
     }
     query::intersection_test(&pa.0, &*a.shape, &pb.0, &*b.shape)
         .map(|r| r.intersecting)
@@ -447,6 +314,7 @@ impl CellCollisionModel {
             held: None,
             kinematics,
             shapes: Vec::new(),
+            reach: [[0.0; BODIES]; 6],
         };
         arm.rebuild(index)?;
         self.arms.push(arm);
@@ -622,10 +490,25 @@ impl CellCollisionModel {
         }
     }
 
+    /// The first checked pair nearer than half the bound on how far the two shapes move
+    /// relative to each other during the sides' steps (0 for plain queries): a state that
+    /// passes is free, and so is every state within half a step of it.
     fn first_contact(&self, a: &Side<'_>, b: &Side<'_>, same: bool, env: bool) -> Option<Contact> {
         let mut hit = None;
         self.each_pair(a, b, same, env, |i, j| {
-            let found = pair_intersects(&a.shapes[i], &a.posed[i], &b.shapes[j], &b.posed[j]);
+            let (ba, bb) = (a.shapes[i].body, b.shapes[j].body);
+            let moved = if same {
+                a.motion.relative(ba.min(bb), ba.max(bb))
+            } else {
+                a.motion.body(ba) + b.motion.body(bb)
+            };
+            let found = pair_within(
+                &a.shapes[i],
+                &a.posed[i],
+                &b.shapes[j],
+                &b.posed[j],
+                0.5 * moved,
+            );
             if found {
                 hit = Some(Contact {
                     a: a.shapes[i].what,
@@ -668,12 +551,7 @@ impl CellCollisionModel {
         arm: usize,
         q: &JointVector,
     ) -> Result<Option<Contact>, CellModelError> {
-        let (a, p) = self.posed(arm, q)?;
-        let side = Side {
-            shapes: &a.shapes,
-            posed: &p,
-        };
-        Ok(self.first_contact(&side, &side, true, false))
+        self.arm_collision_swept(arm, q, &JointVector::zeros(), &[], Scope::SelfOnly)
     }
 
     /// The first intersecting pair between an arm and the table or an obstacle, if any.
@@ -682,20 +560,7 @@ impl CellCollisionModel {
         arm: usize,
         q: &JointVector,
     ) -> Result<Option<Contact>, CellModelError> {
-        let (a, p) = self.posed(arm, q)?;
-        let fixed = self.fixed_posed();
-        Ok(self.first_contact(
-            &Side {
-                shapes: &a.shapes,
-                posed: &p,
-            },
-            &Side {
-                shapes: &self.fixed,
-                posed: &fixed,
-            },
-            false,
-            true,
-        ))
+        self.arm_collision_swept(arm, q, &JointVector::zeros(), &[], Scope::EnvironmentOnly)
     }
 
     /// The first intersecting pair between two arms, if any.
@@ -706,41 +571,87 @@ impl CellCollisionModel {
         arm_b: usize,
         qb: &JointVector,
     ) -> Result<Option<Contact>, CellModelError> {
-        let (a, pa) = self.posed(arm_a, qa)?;
-        let (b, pb) = self.posed(arm_b, qb)?;
-        Ok(self.first_contact(
-            &Side {
-                shapes: &a.shapes,
-                posed: &pa,
-            },
-            &Side {
-                shapes: &b.shapes,
-                posed: &pb,
-            },
-            false,
-            false,
-        ))
+        let zero = JointVector::zeros();
+        self.arm_collision_swept(arm_a, qa, &zero, &[(arm_b, *qb, zero)], Scope::OthersOnly)
     }
 
     /// One arm at `q` against itself, the environment and the other arms at the given
-    /// configurations: the first contact, if any. What a planner asks of each state.
+    /// configurations: the first contact, if any.
     pub fn arm_collision(
         &self,
         arm: usize,
         q: &JointVector,
         others: &[(usize, JointVector)],
     ) -> Result<Option<Contact>, CellModelError> {
-        if let Some(c) = self.self_collision(arm, q)? {
+        let zero = JointVector::zeros();
+        let others: Vec<_> = others.iter().map(|&(o, qo)| (o, qo, zero)).collect();
+        self.arm_collision_swept(arm, q, &zero, &others, Scope::All)
+    }
+
+    /// [`Self::arm_collision`] for a state of a motion that advances by `step` (|Δq| per
+    /// joint) between checked states, the other arms by theirs (`(arm, q, step)`): a pair
+    /// counts as a contact when nearer than half the bound on how far its two shapes move
+    /// relative to each other in one step. So `None` means `q` is free and so is every state
+    /// within half a step of it, and a motion whose checked states all pass is free all along
+    /// (up to parry's ~1e-5 m accuracy). The bound adds, per joint, the step times the largest
+    /// distance from that joint's axis to the body; it is conservative, and 0 steps make this
+    /// the exact boolean query.
+    pub fn arm_collision_swept(
+        &self,
+        arm: usize,
+        q: &JointVector,
+        step: &JointVector,
+        others: &[(usize, JointVector, JointVector)],
+        scope: Scope,
+    ) -> Result<Option<Contact>, CellModelError> {
+        if !step.iter().all(|v| v.is_finite()) {
+            return Err(CellModelError::NonFiniteJoints {
+                arm,
+                q: std::array::from_fn(|i| step[i]),
+            });
+        }
+        let (a, p) = self.posed(arm, q)?;
+        let side = Side {
+            shapes: &a.shapes,
+            posed: &p,
+            motion: a.motion(step),
+        };
+        if matches!(scope, Scope::All | Scope::SelfOnly)
+            && let Some(c) = self.first_contact(&side, &side, true, false)
+        {
             return Ok(Some(c));
         }
-        if let Some(c) = self.environment_collision(arm, q)? {
-            return Ok(Some(c));
-        }
-        for (other, qo) in others {
-            if *other != arm
-                && let Some(c) = self.arm_arm_collision(arm, q, *other, qo)?
-            {
+        if matches!(scope, Scope::All | Scope::EnvironmentOnly) {
+            let fixed = self.fixed_posed();
+            let env = Side {
+                shapes: &self.fixed,
+                posed: &fixed,
+                motion: Motion::NONE,
+            };
+            if let Some(c) = self.first_contact(&side, &env, false, true) {
                 return Ok(Some(c));
+            }
+        }
+        if matches!(scope, Scope::All | Scope::OthersOnly) {
+            for (other, qo, so) in others {
+                if *other == arm {
+                    continue;
+                }
+                if !so.iter().all(|v| v.is_finite()) {
+                    return Err(CellModelError::NonFiniteJoints {
+                        arm: *other,
+                        q: std::array::from_fn(|i| so[i]),
+                    });
+                }
+                let (b, pb) = self.posed(*other, qo)?;
+                let other_side = Side {
+                    shapes: &b.shapes,
+                    posed: &pb,
+                    motion: b.motion(so),
+                };
+                if let Some(c) = self.first_contact(&side, &other_side, false, false) {
+                    return Ok(Some(c));
+                }
             }
         }
         Ok(None)
@@ -774,6 +685,7 @@ impl CellCollisionModel {
         let side = Side {
             shapes: &a.shapes,
             posed: &p,
+            motion: Motion::NONE,
         };
         Ok(self.nearest(&side, &side, true, false))
     }
@@ -790,10 +702,12 @@ impl CellCollisionModel {
             &Side {
                 shapes: &a.shapes,
                 posed: &p,
+                motion: Motion::NONE,
             },
             &Side {
                 shapes: &self.fixed,
                 posed: &fixed,
+                motion: Motion::NONE,
             },
             false,
             true,
@@ -814,10 +728,12 @@ impl CellCollisionModel {
             &Side {
                 shapes: &a.shapes,
                 posed: &pa,
+                motion: Motion::NONE,
             },
             &Side {
                 shapes: &b.shapes,
                 posed: &pb,
+                motion: Motion::NONE,
             },
             false,
             false,

@@ -28,11 +28,12 @@
 
 mod arm;
 mod cell;
+mod parts;
 mod tool;
 
 pub use arm::{ArmCollisionModel, BODIES, BodyPair, BodyShape, CollisionModelError, SelfDistance};
-pub use cell::{
-    ARM_BASE_DISTANCE, CellArm, CellCollisionModel, CellModelError, Contact, FixedObject, HeldPart,
-    PAPER_HOME_TOOL, PartShape, Proximity, Where,
+pub use cell::{ARM_BASE_DISTANCE, CellArm, CellCollisionModel, PAPER_HOME_TOOL};
+pub use parts::{
+    CellModelError, Contact, FixedObject, HeldPart, PartShape, Proximity, Scope, Where,
 };
 pub use tool::{GripperGeometry, ToolGeometry, ToolPart};

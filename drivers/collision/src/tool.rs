@@ -12,7 +12,7 @@ use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::math::Vector as GVec;
 use parry3d_f64::shape::{Cuboid, Cylinder, SharedShape};
 
-use crate::cell::CellModelError;
+use crate::parts::CellModelError;
 
 /// Which piece of the tool a shape is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -226,3 +226,56 @@ fn bad_queries_and_descriptions_are_errors() {
     assert!(cell.arms()[0].held().is_none());
     assert_eq!(cell.collision(&[home, home]).unwrap(), None);
 }
+
+/// The swept query's promise: a state that passes with a step is free, and so is every state
+/// within half that step of it. Checked on seeded random states near the table and each
+/// other, with steps of up to 0.05 rad per joint.
+#[test]
+fn a_state_that_passes_the_swept_query_is_free_for_half_a_step_around_it() {
+    use arm_collision::Scope;
+    use rand::{Rng, SeedableRng};
+    let cell = CellCollisionModel::paper();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+    let home = cell.paper_home().unwrap();
+    let (mut passed, mut refused_but_free) = (0, 0);
+    for _ in 0..400 {
+        let q = home + JointVector::from_fn(|_, _| rng.random_range(-1.2..1.2));
+        let other = home + JointVector::from_fn(|_, _| rng.random_range(-1.2..1.2));
+        let step = JointVector::from_fn(|_, _| rng.random_range(0.0..0.05));
+        let other_step = JointVector::from_fn(|_, _| rng.random_range(0.0..0.05));
+        let swept = cell
+            .arm_collision_swept(0, &q, &step, &[(1, other, other_step)], Scope::All)
+            .unwrap();
+        let free_around = (0..=20).all(|k| {
+            let u = k as f64 / 20.0 - 0.5;
+            let (qa, qb) = (q + step * u, other + other_step * u);
+            cell.arm_collision(0, &qa, &[(1, qb)]).unwrap().is_none()
+        });
+        if swept.is_none() {
+            passed += 1;
+            assert!(free_around, "q {q:?} step {step:?}");
+        } else if free_around {
+            refused_but_free += 1;
+        }
+    }
+    println!("passed {passed}/400, refused though free around {refused_but_free}");
+    assert!(passed > 50, "{passed}");
+    // With zero steps, the swept query is the plain one.
+    assert_eq!(
+        cell.arm_collision_swept(
+            0,
+            &home,
+            &JointVector::zeros(),
+            &[(1, home, JointVector::zeros())],
+            Scope::All
+        )
+        .unwrap(),
+        cell.arm_collision(0, &home, &[(1, home)]).unwrap()
+    );
+    let mut nan = JointVector::zeros();
+    nan[3] = f64::NAN;
+    assert!(
+        cell.arm_collision_swept(0, &home, &nan, &[], Scope::All)
+            .is_err()
+    );
+}
