@@ -68,6 +68,20 @@ pub enum PlanError {
         /// Nodes in the trees.
         nodes: usize,
     },
+    /// The spline through a free path still collides after refining it.
+    #[error(
+        "the spline through the path still collides at s = {s:.4} (span {span}) after {refinements} refinements: {what}"
+    )]
+    SplineCollides {
+        /// Path parameter.
+        s: f64,
+        /// The span (index of its first knot).
+        span: usize,
+        /// Refinements made.
+        refinements: usize,
+        /// What touches what.
+        what: String,
+    },
     /// The collision model refused a query (an unknown arm, say).
     #[error("collision model: {0}")]
     Model(String),

@@ -8,6 +8,9 @@
 //!   trajectory (space-time search), and [`first_conflict`], the coordinated-mode check of two
 //!   simultaneous trajectories.
 //!
+//! - [`CubicSpline`] (`spline.rs`) and [`toppra`] (`toppra.rs`): a C2 path through the
+//!   waypoints and its time-optimal timing under joint velocity and acceleration limits.
+//!
 //! The state checks come from `arm-collision` through [`Validity`] (`scene.rs`), so any checker
 //! (a test's box world, the cell) plugs in. See `docs/planning.md`.
 
@@ -17,6 +20,8 @@ mod path;
 mod rrt;
 mod scene;
 mod smooth;
+mod spline;
+mod toppra;
 
 pub use bimanual::{BimanualPlan, TimedConflict, first_conflict, plan_prioritised};
 pub use error::{Endpoint, PlanError};
@@ -24,3 +29,7 @@ pub use path::{TimedPath, edge_free, path_free};
 pub use rrt::{Plan, PlanStats, PlannerParams, plan};
 pub use scene::{ArmScene, Validity};
 pub use smooth::shortcut;
+pub use spline::{CubicSpline, FreeSpline, free_spline};
+pub use toppra::{
+    MAX_STAGES, Timing, TimingError, TrajectorySample, toppra, toppra_with, trapezoidal_duration,
+};

@@ -197,3 +197,62 @@ fn bad_requests_are_errors_not_panics() {
     );
     assert!(ArmScene::new(&cell, 3, Vec::new()).is_err());
 }
+
+/// The spline through a planned path strays from the checked polyline; `free_spline` checks
+/// it and refines where it collides. Re-checked here by dense sampling (4x finer).
+#[test]
+fn the_spline_through_a_planned_path_is_checked_free() {
+    use motion_planning::{CubicSpline, free_spline};
+    let (cell, start, goal) = wall_problem();
+    let scene = ArmScene::new(&cell, 0, Vec::new()).unwrap();
+    let params = PlannerParams::default();
+    for seed in 0..5 {
+        let plan = plan(
+            &scene,
+            &start,
+            &goal,
+            &PlannerParams {
+                seed,
+                ..params.clone()
+            },
+        )
+        .unwrap();
+        let raw_spline = CubicSpline::natural(&plan.path).unwrap();
+        let free = free_spline(&scene, &plan.path, params.resolution, 20).unwrap();
+        let spline = &free.spline;
+        let n = 4 * (spline.length() * 3.0 / params.resolution).ceil() as usize;
+        let colliding = (0..=n)
+            .filter(|&k| !scene.is_free(&spline.eval(spline.length() * k as f64 / n as f64).0))
+            .count();
+        let raw_colliding = (0..=n)
+            .filter(|&k| {
+                !scene.is_free(&raw_spline.eval(raw_spline.length() * k as f64 / n as f64).0)
+            })
+            .count();
+        println!(
+            "seed {seed}: {} refinements; the unchecked spline had {raw_colliding}/{n} colliding samples",
+            free.refinements
+        );
+        assert_eq!(colliding, 0, "seed {seed}");
+        assert!((spline.eval(0.0).0 - start).amax() < 1e-12);
+        assert!((spline.eval(spline.length()).0 - goal).amax() < 1e-12);
+    }
+}
+
+#[test]
+fn a_spline_that_cannot_be_made_free_is_a_clear_error() {
+    use motion_planning::free_spline;
+    let (cell, start, goal) = wall_problem();
+    let scene = ArmScene::new(&cell, 0, Vec::new()).unwrap();
+    // Straight through the wall: no refinement helps.
+    let e = free_spline(&scene, &[start, goal], 0.02, 3).unwrap_err();
+    println!("{e}");
+    assert!(
+        matches!(e, PlanError::SplineCollides { refinements: 3, .. }),
+        "{e:?}"
+    );
+    assert!(matches!(
+        free_spline(&scene, &[start, goal], f64::NAN, 3),
+        Err(PlanError::BadParams(_))
+    ));
+}
