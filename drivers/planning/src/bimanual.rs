@@ -169,7 +169,7 @@ pub fn plan_prioritised(
 ) -> Result<BimanualPlan, PlanError> {
     params.check()?;
     let (arm_a, start_a, goal_a) = first;
-    let (arm_b, start_b, goal_b) = second;
+    let (arm_b, start_b, _) = second;
     if arm_a == arm_b {
         return Err(PlanError::BadParams(format!(
             "both requests are for arm {arm_a}; prioritised planning needs two arms"
@@ -180,6 +180,36 @@ pub fn plan_prioritised(
     let limits_a = *scene_a.limits();
     let first_path = TimedPath::nominal(&plan_a.path, &limits_a, params.speed_scale)?;
 
+    let (second_path, second_stats) =
+        plan_against_trajectory(cell, second, arm_a, &first_path, params)?;
+    Ok(BimanualPlan {
+        first: first_path,
+        second: second_path,
+        first_stats: plan_a.stats,
+        second_stats,
+    })
+}
+
+/// Plans `(arm, start, goal)` in space-time against `other_arm` following `other` (any timed
+/// path: [`TimedPath::nominal`], or a TOPP-RA trajectory through [`crate::Timing::timed_path`]),
+/// which holds its last configuration after its end. The result's timing is part of the plan:
+/// the arm must follow it as timed (retiming it would need a new [`first_conflict`] check).
+pub fn plan_against_trajectory(
+    cell: &CellCollisionModel,
+    request: (usize, JointVector, JointVector),
+    other_arm: usize,
+    other: &TimedPath,
+    params: &PlannerParams,
+) -> Result<(TimedPath, PlanStats), PlanError> {
+    params.check()?;
+    other.check()?;
+    let (arm_b, start_b, goal_b) = request;
+    if arm_b == other_arm {
+        return Err(PlanError::BadParams(format!(
+            "both requests are for arm {arm_b}; prioritised planning needs two arms"
+        )));
+    }
+    cell.arm(other_arm).map_err(model_error)?;
     let alone = ArmScene::new(cell, arm_b, Vec::new())?;
     check_endpoint(&alone, &start_b, Endpoint::Start)?;
     check_endpoint(&alone, &goal_b, Endpoint::Goal)?;
@@ -187,10 +217,10 @@ pub fn plan_prioritised(
         cell,
         alone,
         arm: arm_b,
-        other_arm: arm_a,
-        other_speed: first_path.max_joint_speed(),
-        other_speeds: first_path.max_joint_speeds(),
-        other: &first_path,
+        other_arm,
+        other_speed: other.max_joint_speed(),
+        other_speeds: other.max_joint_speeds(),
+        other,
         resolution: params.resolution,
     };
     if !scene.free_at(&start_b, 0.0) {
@@ -200,19 +230,13 @@ pub fn plan_prioritised(
         });
     }
     // The goal must be free of the first arm once it has stopped, or no timing helps.
-    if !scene.free_at(&goal_b, first_path.duration()) {
+    if !scene.free_at(&goal_b, other.duration()) {
         return Err(PlanError::InCollision {
             which: Endpoint::Goal,
             what: "the second arm's goal touches the first arm at the first arm's goal".into(),
         });
     }
-    let (second_path, second_stats) = space_time(&scene, &start_b, &goal_b, params)?;
-    Ok(BimanualPlan {
-        first: first_path,
-        second: second_path,
-        first_stats: plan_a.stats,
-        second_stats,
-    })
+    space_time(&scene, &start_b, &goal_b, params)
 }
 
 fn space_time(

@@ -23,7 +23,9 @@ mod smooth;
 mod spline;
 mod toppra;
 
-pub use bimanual::{BimanualPlan, TimedConflict, first_conflict, plan_prioritised};
+pub use bimanual::{
+    BimanualPlan, TimedConflict, first_conflict, plan_against_trajectory, plan_prioritised,
+};
 pub use error::{Endpoint, PlanError};
 pub use path::{TimedPath, edge_free, path_free};
 pub use rrt::{Plan, PlanStats, PlannerParams, plan};

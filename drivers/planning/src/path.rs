@@ -153,6 +153,31 @@ impl TimedPath {
         })
     }
 
+    /// Refuses a timed path that is empty, has a time per waypoint missing, a non-finite
+    /// value, or times that go backwards.
+    pub fn check(&self) -> Result<(), PlanError> {
+        let bad = |what: String| Err(PlanError::BadParams(format!("timed path: {what}")));
+        if self.waypoints.is_empty() || self.waypoints.len() != self.times.len() {
+            return bad(format!(
+                "{} waypoints and {} times",
+                self.waypoints.len(),
+                self.times.len()
+            ));
+        }
+        if self
+            .waypoints
+            .iter()
+            .any(|q| !q.iter().all(|v| v.is_finite()))
+            || self.times.iter().any(|t| !t.is_finite())
+        {
+            return bad("a value is not finite".into());
+        }
+        if self.times.windows(2).any(|w| w[1] < w[0]) {
+            return bad("times go backwards".into());
+        }
+        Ok(())
+    }
+
     /// The time of the last waypoint.
     pub fn duration(&self) -> f64 {
         self.times.last().copied().unwrap_or(0.0)

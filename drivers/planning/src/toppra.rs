@@ -118,6 +118,33 @@ impl Timing {
     }
 }
 
+impl Timing {
+    /// The trajectory sampled every `dt` seconds (and at its end) as a [`crate::TimedPath`],
+    /// linear between samples, for checking it against another arm (the position error between
+    /// samples is at most `max|q̈|·dt²/8`: 4e-6 rad at 1 ms and 33 rad/s²).
+    pub fn timed_path(
+        &self,
+        path: &CubicSpline,
+        dt: f64,
+    ) -> Result<crate::TimedPath, crate::PlanError> {
+        let end = self.duration();
+        if !(dt.is_finite() && dt > 0.0) || end / dt > 1e7 {
+            return Err(crate::PlanError::BadParams(format!(
+                "sampling period {dt} s is not positive or too fine for a {end} s trajectory"
+            )));
+        }
+        let n = (end / dt).ceil() as usize;
+        let mut waypoints = Vec::with_capacity(n + 1);
+        let mut times = Vec::with_capacity(n + 1);
+        for k in 0..=n {
+            let t = (k as f64 * dt).min(end);
+            waypoints.push(self.sample(path, t).q);
+            times.push(t);
+        }
+        Ok(crate::TimedPath { waypoints, times })
+    }
+}
+
 /// The time-optimal timing of `path` over `stages` equal stages of `s`, starting and ending at
 /// rest, under `limits`' velocity and acceleration (scaled by `scale` ∈ (0, 1]).
 pub fn toppra(

@@ -99,3 +99,47 @@ fn a_second_goal_the_first_arm_ends_on_is_refused() {
         plan_prioritised(&cell, (0, l0, l1), (0, r0, onto), &PlannerParams::default()).unwrap_err();
     assert!(matches!(e, PlanError::BadParams(_)), "{e:?}");
 }
+
+/// The first arm on its TOPP-RA trajectory (full limits, through the checked spline), the
+/// second planned against it.
+#[test]
+fn the_second_arm_plans_against_a_time_optimal_first_trajectory() {
+    use motion_planning::{free_spline, plan, plan_against_trajectory, toppra};
+    let (cell, [l0, l1, r0, r1]) = crossing();
+    let params = PlannerParams::default();
+    let scene = ArmScene::new(&cell, 0, vec![(1, r0)]).unwrap();
+    let path = plan(&scene, &l0, &l1, &params).unwrap().path;
+    let spline = free_spline(&scene, &path, params.resolution, 20)
+        .unwrap()
+        .spline;
+    let timing = toppra(&spline, scene.limits(), 1.0, 400).unwrap();
+    let first = timing.timed_path(&spline, 1e-3).unwrap();
+    let (second, stats) = plan_against_trajectory(&cell, (1, r0, r1), 0, &first, &params).unwrap();
+    println!(
+        "first (TOPP-RA) {:.3} s, second {:.3} s ({} waypoints, {stats:?})",
+        first.duration(),
+        second.duration(),
+        second.waypoints.len()
+    );
+    assert_eq!(
+        first_conflict(&cell, 0, &first, 1, &second, params.resolution / 4.0).unwrap(),
+        None
+    );
+    // The right arm's straight line, nominally timed, would hit the fast left arm.
+    let limits = *scene.limits();
+    let straight = TimedPath::nominal(&[r0, r1], &limits, params.speed_scale).unwrap();
+    assert!(
+        first_conflict(&cell, 0, &first, 1, &straight, params.resolution)
+            .unwrap()
+            .is_some()
+    );
+    // A malformed trajectory is refused.
+    let broken = TimedPath {
+        waypoints: first.waypoints.clone(),
+        times: vec![0.0],
+    };
+    assert!(matches!(
+        plan_against_trajectory(&cell, (1, r0, r1), 0, &broken, &params),
+        Err(PlanError::BadParams(_))
+    ));
+}
