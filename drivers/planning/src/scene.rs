@@ -52,22 +52,11 @@ impl<'a> ArmScene<'a> {
         Ok(ArmScene { cell, arm, others })
     }
 
-    /// The first contact at `q`, if any.
-    pub fn contact(&self, q: &JointVector) -> Option<Contact> {
-        // A query error (a NaN the planner let through) counts as a collision, the safe answer.
-        match self.cell.arm_collision(self.arm, q, &self.others) {
-            Ok(c) => c,
-            Err(_) => Some(Contact {
-                a: arm_collision::Where::Link {
-                    arm: self.arm,
-                    body: 0,
-                },
-                b: arm_collision::Where::Link {
-                    arm: self.arm,
-                    body: 0,
-                },
-            }),
-        }
+    /// The first contact at `q`, if any, or the collision model's refusal of the query.
+    pub fn contact(&self, q: &JointVector) -> Result<Option<Contact>, PlanError> {
+        self.cell
+            .arm_collision(self.arm, q, &self.others)
+            .map_err(|e| PlanError::Model(e.to_string()))
     }
 }
 
@@ -77,7 +66,8 @@ impl Validity for ArmScene<'_> {
     }
 
     fn is_free(&self, q: &JointVector) -> bool {
-        self.contact(q).is_none()
+        // A refused query (a NaN the planner let through) counts as a collision: the safe answer.
+        matches!(self.contact(q), Ok(None))
     }
 
     fn is_free_swept(&self, q: &JointVector, step: &JointVector) -> bool {
@@ -95,8 +85,9 @@ impl Validity for ArmScene<'_> {
 
     fn explain(&self, q: &JointVector) -> String {
         match self.contact(q) {
-            Some(c) => format!("{:?} touches {:?}", c.a, c.b),
-            None => "free".into(),
+            Ok(Some(c)) => format!("{:?} touches {:?}", c.a, c.b),
+            Ok(None) => "free".into(),
+            Err(e) => e.to_string(),
         }
     }
 }
