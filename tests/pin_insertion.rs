@@ -201,6 +201,7 @@ fn fixed_seeds_succeed_on_the_paper_cell() {
 #[test]
 fn coordinated_arms_insert_the_pin_sooner() {
     let one_after = run(1);
+    assert_eq!(one_after.status, Status::Success, "{:?}", one_after.errors);
     let both = run_with(
         &trees().join("pin_insertion.yaml"),
         SimConfig::paper(),

@@ -33,7 +33,7 @@ pub use dynamics::{
 };
 pub use error::ConfigError;
 pub use filter::{Butterworth2, Differentiator, MAX_CUTOFF_FRACTION};
-pub use motion::{MOTION_DERIVATIVE_TAU, MOTION_FILTER_HZ, MotionEstimator};
+pub use motion::{MOTION_DERIVATIVE_TAU, MOTION_FILTER_HZ, MOTION_REST_AFTER, MotionEstimator};
 pub use task::{
     AXIS_NAMES, AdaptiveGains, Admittance, Axis, AxisMode, ContactDetection, ControllerConfig,
     DisplacementReached, DropAmount, DropReference, ForceDrop, ForceGains, ForceReached, ForceTask,

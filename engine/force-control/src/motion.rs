@@ -22,10 +22,17 @@ pub const MOTION_FILTER_HZ: f64 = 25.0;
 /// Smoothing of the acceleration estimate, s.
 pub const MOTION_DERIVATIVE_TAU: f64 = 0.004;
 
+/// A pose unchanged for this long means the arm is at rest, s. Arms report their state more
+/// slowly than the force loop runs (the RC8 every 8 ms): between two reports the pose repeats,
+/// and the velocity of the last change is held instead of reading as a stop.
+pub const MOTION_REST_AFTER: f64 = 0.05;
+
 #[derive(Debug, Clone, Copy)]
 pub struct MotionEstimator {
-    period: f64,
+    /// The last pose that differed from the one before it, and when it came.
     last: Option<(Timestamp, Pose)>,
+    /// The velocities of the last change (linear base frame, angular sensor frame), held.
+    raw: [f64; 6],
     velocity: [Butterworth2; 6],
     acceleration: [Differentiator; 6],
     motion: SensorMotion,
@@ -37,8 +44,8 @@ impl MotionEstimator {
         let lp = Butterworth2::low_pass(MOTION_FILTER_HZ, period_s)?;
         let d = Differentiator::new(period_s, MOTION_DERIVATIVE_TAU)?;
         Ok(Self {
-            period: period_s,
             last: None,
+            raw: [0.0; 6],
             velocity: [lp; 6],
             acceleration: [d; 6],
             motion: SensorMotion::REST,
@@ -53,6 +60,7 @@ impl MotionEstimator {
     /// Forgets the history: the next pose starts from rest (after a stop or a gap).
     pub fn reset(&mut self) {
         self.last = None;
+        self.raw = [0.0; 6];
         for f in &mut self.velocity {
             f.reset(0.0);
         }
@@ -62,8 +70,10 @@ impl MotionEstimator {
         self.motion = SensorMotion::REST;
     }
 
-    /// The sensor pose (base frame) at `now`. A repeated or non-finite pose, or a time that
-    /// does not advance, changes nothing; a gap of more than five periods restarts from rest.
+    /// The sensor pose (base frame) at `now`, once per control period. A non-finite pose, or a
+    /// time that does not advance, changes nothing. A pose equal to the last one holds the last
+    /// change's velocity (the arm has not reported since), until [`MOTION_REST_AFTER`]; a gap
+    /// of more than that between calls restarts from rest.
     pub fn observe(&mut self, now: Timestamp, pose: &Pose) {
         if !pose_is_finite(pose) {
             return;
@@ -76,14 +86,21 @@ impl MotionEstimator {
             return;
         }
         let dt = (now - t0).as_secs_f64();
-        if dt > 5.0 * self.period {
-            self.reset();
+        if *pose != p0 {
+            if dt > MOTION_REST_AFTER {
+                // A move after a long rest (or a gap in the calls): it starts from here.
+                self.reset();
+                self.last = Some((now, *pose));
+                return;
+            }
+            let v = (pose.translation.vector - p0.translation.vector) / dt;
+            let w = (p0.rotation.inverse() * pose.rotation).scaled_axis() / dt;
+            self.raw = [v.x, v.y, v.z, w.x, w.y, w.z];
             self.last = Some((now, *pose));
-            return;
+        } else if dt > MOTION_REST_AFTER {
+            self.raw = [0.0; 6];
         }
-        let v = (pose.translation.vector - p0.translation.vector) / dt;
-        let w = (p0.rotation.inverse() * pose.rotation).scaled_axis() / dt;
-        let raw = [v.x, v.y, v.z, w.x, w.y, w.z];
+        let raw = self.raw;
         let mut out = [0.0; 6];
         let mut rate = [0.0; 6];
         for i in 0..6 {
@@ -99,7 +116,6 @@ impl MotionEstimator {
             angular_velocity: Vector3::new(out[3], out[4], out[5]),
             angular_acceleration: Vector3::new(rate[3], rate[4], rate[5]),
         };
-        self.last = Some((now, *pose));
     }
 }
 
@@ -149,5 +165,33 @@ mod tests {
         let far = Pose::from_parts(Translation3::new(1.0, 0.0, 0.0), UnitQuaternion::identity());
         e.observe(Duration::from_millis(500), &far);
         assert_eq!(e.motion(), SensorMotion::REST);
+    }
+
+    #[test]
+    fn an_arm_that_reports_every_8_ms_reads_as_a_smooth_motion() {
+        // A steady 0.1 m/s along x, the pose reported every 8 ms, the loop at 1 kHz: the
+        // velocity of each report is held, so the filtered motion shows no 125 Hz shaking.
+        let (mut slow, mut fast) = (
+            MotionEstimator::new(0.001).unwrap(),
+            MotionEstimator::new(0.001).unwrap(),
+        );
+        let mut worst: f64 = 0.0;
+        for k in 0..3000u64 {
+            let at = |ms: u64| {
+                Pose::from_parts(
+                    Translation3::new(0.1 * ms as f64 * 1e-3, 0.0, 0.0),
+                    UnitQuaternion::identity(),
+                )
+            };
+            fast.observe(Duration::from_millis(k), &at(k));
+            slow.observe(Duration::from_millis(k), &at(k - k % 8));
+            if k > 1000 {
+                worst = worst.max(slow.motion().linear_acceleration.norm());
+            }
+        }
+        assert!(fast.motion().linear_acceleration.norm() < 1e-9);
+        // Held velocities make a 125 Hz staircase only in position; what is left after the
+        // 25 Hz filter is small against the ~1 m/s² of a real move.
+        assert!(worst < 0.05, "{worst} m/s² from a constant speed");
     }
 }
