@@ -4,7 +4,7 @@
 //! Each full run is ~35 s of simulated time; in a debug build that is a few seconds of wall
 //! time, so the default set keeps to a handful of runs. `--ignored` has the heavier ones.
 
-use bt_core::{Recorder, Registry, Status, Value};
+use bt_core::{RecordedKind, Recorder, Registry, Status, Value};
 use bt_host::{PluginSet, RunConfig, SafetyLimits, SharedCell, World};
 use driver_sim::Side;
 use driver_sim::{ObjectId, SimCell, SimConfig};
@@ -102,6 +102,8 @@ impl World for Probe {
 struct Trial {
     status: Status,
     time: Duration,
+    /// When the insertion began: both parts in the hands, the stick in place.
+    insertion_started: Option<Duration>,
     log: Vec<String>,
     errors: Vec<String>,
     sim: SimCell,
@@ -143,6 +145,20 @@ fn run_with(tree: &Path, config: SimConfig, seed: u64, sets: &[(&str, Value)]) -
     };
     let out = bt_host::run(&mut loaded.tree, &shared, &mut world, &cfg, &mut rec);
     let log: Vec<String> = rec.events.iter().map(event_line).collect();
+    let insertion_started = rec
+        .events
+        .iter()
+        .find(|e| {
+            e.path == "pin_insertion/compliant_insertion"
+                && matches!(
+                    e.kind,
+                    RecordedKind::Status {
+                        to: Status::Running,
+                        ..
+                    }
+                )
+        })
+        .map(|e| e.time);
     let errors = log
         .iter()
         .filter(|l| l.starts_with("log ") && l.contains(" error: "))
@@ -151,6 +167,7 @@ fn run_with(tree: &Path, config: SimConfig, seed: u64, sets: &[(&str, Value)]) -
     Trial {
         status: out.status,
         time: World::now(&world),
+        insertion_started,
         log,
         errors,
         sim,
@@ -197,7 +214,9 @@ fn fixed_seeds_succeed_on_the_paper_cell() {
     }
 }
 
-/// Both arms at once (`coordinated: true`, the paper's future work): same result, sooner.
+/// Both arms at once (`coordinated: true`, the paper's future work): same result, the parts in
+/// place sooner. (The whole task's time also depends on how long the hole search takes, which
+/// differs between the two runs as any contact does.)
 #[test]
 fn coordinated_arms_insert_the_pin_sooner() {
     let one_after = run(1);
@@ -210,11 +229,13 @@ fn coordinated_arms_insert_the_pin_sooner() {
     );
     assert_eq!(both.status, Status::Success, "{:?}", both.errors);
     assert_inserted(&both, false);
+    let (both_ready, one_ready) = (
+        both.insertion_started.expect("the insertion started"),
+        one_after.insertion_started.expect("the insertion started"),
+    );
     assert!(
-        both.time + Duration::from_secs(3) < one_after.time,
-        "coordinated {:?} vs one after the other {:?}",
-        both.time,
-        one_after.time
+        both_ready + Duration::from_secs(3) < one_ready,
+        "coordinated: the insertion starts at {both_ready:?}, one after the other at {one_ready:?}"
     );
 }
 
