@@ -503,3 +503,58 @@ impl ArmModel {
         }
     }
 }
+
+/// Every closed-form solution of one tool pose: up to 8 joint vectors, each exact to the IK's
+/// default tolerances, without the joint limits applied (each joint in (−π, π] or wherever its
+/// polishing solve left it; shift by 2π as the caller's limits allow).
+#[derive(Clone, Copy, Debug)]
+pub struct ClosedFormSolutions {
+    q: [JointVector; crate::analytic::MAX_BRANCHES],
+    len: usize,
+}
+
+impl ClosedFormSolutions {
+    /// The solutions found (empty when the pose is out of reach).
+    pub fn as_slice(&self) -> &[JointVector] {
+        &self.q[..self.len]
+    }
+}
+
+impl ArmModel {
+    /// Every closed-form branch (shoulder × elbow × wrist) of the tool pose `target`, or `None`
+    /// if the arm has no closed form ([`ArmModel::has_closed_form_branches`]). A branch that
+    /// does not meet [`IkParams::default`]'s tolerances by FK (round-off at the workspace's edge)
+    /// gets one free DLS polish and is dropped if that does not converge.
+    ///
+    /// For workspace analysis: the caller picks the best branch by its own criterion, which
+    /// [`ArmModel::inverse_kinematics`] (nearest the seed) does not.
+    pub fn closed_form_solutions(&self, target: &Pose) -> Option<ClosedFormSolutions> {
+        let decoupled = self.decoupled.as_ref()?;
+        let mut out = ClosedFormSolutions {
+            q: [JointVector::zeros(); crate::analytic::MAX_BRANCHES],
+            len: 0,
+        };
+        if !target.to_homogeneous().iter().all(|x| x.is_finite()) {
+            return Some(out);
+        }
+        let params = IkParams::default();
+        let branches = decoupled.solve(&(target * self.tool.inverse()));
+        for raw in branches.as_slice() {
+            let e = pose_error(target, &self.tool_pose(raw));
+            let exact = e.fixed_rows::<3>(0).norm() < params.position_tolerance
+                && e.fixed_rows::<3>(3).norm() < params.orientation_tolerance;
+            let q = if exact {
+                *raw
+            } else {
+                let polished = self.dls(target, *raw, &params, false);
+                if !polished.converged {
+                    continue;
+                }
+                polished.q
+            };
+            out.q[out.len] = q;
+            out.len += 1;
+        }
+        Some(out)
+    }
+}

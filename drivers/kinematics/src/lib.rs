@@ -37,7 +37,7 @@ mod model;
 pub mod urdf;
 
 pub use fk::{JointFrames, jacobian_from_frames};
-pub use ik::{IkError, IkParams, IkSolution, pose_error};
+pub use ik::{ClosedFormSolutions, IkError, IkParams, IkSolution, pose_error};
 pub use index::{dubey_penalty, exponential_penalty, manipulability, modified_manipulability};
 pub use joint_space::{LimitError, step_joint, step_toward};
 pub use model::{

@@ -372,3 +372,34 @@ fn without_a_closed_form_the_limit_error_says_it_is_not_exhaustive() {
         other => panic!("{other:?}"),
     }
 }
+
+/// The closed-form enumeration returns only exact solutions, and among them the configuration
+/// the pose came from (up to 2π per joint).
+#[test]
+fn closed_form_solutions_are_exact_and_include_the_source_configuration() {
+    let arm =
+        ArmModel::vs060_with_limits(Vs060Limits::Lab).with_tool_stack(&ToolStack::lab_default());
+    let q = JointVector::new(0.4, 0.3, 1.2, -0.7, 0.9, 0.5);
+    let target = arm.tool_pose(&q);
+    let sols = arm
+        .closed_form_solutions(&target)
+        .expect("the VS060 has a closed form");
+    assert!(sols.as_slice().len() >= 2, "{}", sols.as_slice().len());
+    let tau = std::f64::consts::TAU;
+    let mut found = false;
+    for s in sols.as_slice() {
+        let e = arm_kinematics::pose_error(&target, &arm.tool_pose(s));
+        assert!(e.norm() < 2e-6, "{e}");
+        let d = (s - q).map(|x| x - tau * (x / tau).round());
+        found |= d.amax() < 1e-6;
+    }
+    assert!(found, "the source configuration is one of the branches");
+    // Out of reach: no solution.
+    let far = Pose::translation(3.0, 0.0, 0.3);
+    assert!(
+        arm.closed_form_solutions(&far)
+            .unwrap()
+            .as_slice()
+            .is_empty()
+    );
+}
