@@ -1,5 +1,6 @@
 //! `bt-cell`: check a cell file against its devices (`probe`), stand in for its real devices
-//! on loopback (`emulate`), or plan an arm's identification trajectory (`identify plan`).
+//! on loopback (`emulate`), plan an arm's identification trajectory (`identify plan`), or
+//! optimise the arms' base distance (`workspace`).
 //!
 //! Exit codes: see [`PROBE_EXIT_CODES`] and [`EMULATE_HELP`] (also shown by `--help`).
 
@@ -16,6 +17,7 @@ mod emulate;
 mod emulate_sim;
 mod identify;
 mod probe;
+mod workspace;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -115,6 +117,26 @@ enum Command {
         #[arg(long, value_name = "N", default_value_t = 1)]
         seed: u64,
     },
+    /// The paper's workspace optimisation: each arm's reachability and manipulability over a
+    /// grid, and the base distance d that optimises the shared workspace; prints `d = X.XXX m`.
+    #[command(after_help = WORKSPACE_HELP)]
+    Workspace {
+        /// The cell file (see trees/cells/).
+        cell: PathBuf,
+        /// Cells across each arm's reach in x and y (N/2 in z), 4..=200.
+        #[arg(long, value_name = "N", default_value_t = 30, value_parser = clap::value_parser!(u16).range(4..=200))]
+        grid: u16,
+        /// The region: the table-top slab (0 < z < 0.3 m above the table) or all above it.
+        #[arg(long, value_enum, default_value_t = workspace::Region::Slab)]
+        region: workspace::Region,
+        /// The tool orientations tried at each position.
+        #[arg(long, value_enum, default_value_t = workspace::OrientationChoice::Sampled)]
+        orientations: workspace::OrientationChoice,
+        /// Draw the paper's Fig. 3 (each arm's normalised reachability and the intersection,
+        /// seen from above, at the optimal d) as SVG.
+        #[arg(long, value_name = "FIG.svg")]
+        svg: Option<PathBuf>,
+    },
     /// Identify the end-effector's inertial parameters: `plan` the excitation trajectory.
     Identify {
         #[command(subcommand)]
@@ -152,6 +174,17 @@ enum IdentifyCommand {
         sample_rate: f64,
     },
 }
+
+const WORKSPACE_HELP: &str =
+    "Reachable: the closed-form IK has an in-limit branch for the orientation;
+normalised reachability is the fraction of the orientation set reached. Quality: w/P (Yoshikawa
+over Dubey) at the best branch. The objective, its weight and why not the paper's literal
+reading: docs/kinematics.md, \"Workspace optimisation\". Collisions are not considered.
+
+Exit codes:
+  0  done
+  1  the figure could not be written
+  2  invalid input: the cell file (file:line:col) or an option";
 
 const IDENTIFY_HELP: &str =
     "The trajectory: per joint five harmonics of 0.1 Hz, from rest to rest (docs/force-control.md,
@@ -212,6 +245,22 @@ fn main() -> ExitCode {
             sim,
             seed,
         } => emulate_sim::emulate(cell, *pty, *for_seconds, *sim, *seed),
+        Command::Workspace {
+            cell,
+            grid,
+            region,
+            orientations,
+            svg,
+        } => workspace::workspace_command(&workspace::WorkspaceRequest {
+            cell,
+            grid: usize::from(*grid),
+            region: *region,
+            orientations: match orientations {
+                workspace::OrientationChoice::Down => workspace_analysis::Orientations::Down,
+                workspace::OrientationChoice::Sampled => workspace_analysis::Orientations::Sampled,
+            },
+            svg: svg.as_deref(),
+        }),
         Command::Identify {
             command:
                 IdentifyCommand::Plan {
