@@ -229,6 +229,16 @@ pub trait Arm: Send {
     ) -> Result<CommandId, DeviceError>;
     /// Streams one Cartesian setpoint, consumed at the next control period. For the force controller.
     fn servo_cartesian(&mut self, setpoint: &Pose) -> Result<(), DeviceError>;
+    /// Streams one joint-space setpoint (rad), consumed at the next control period: for
+    /// executing a joint trajectory point by point (the identification's excitation). It
+    /// cancels a running motion like `servo_cartesian`. An arm whose driver cannot stream joint
+    /// targets keeps this default and refuses.
+    fn servo_joints(&mut self, q: &JointVector) -> Result<(), DeviceError> {
+        let _ = q;
+        Err(DeviceError::Unsupported(
+            "this arm does not stream joint targets".into(),
+        ))
+    }
     /// Progress of a command this arm issued.
     fn status(&self, id: CommandId) -> CommandStatus;
     /// Stops any motion and holds the current pose. The running command becomes `Cancelled`.

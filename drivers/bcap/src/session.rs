@@ -784,6 +784,23 @@ impl Arm for Rc8Arm {
         Ok(())
     }
 
+    /// Slave mode streams joint targets already (`slvMove` every cycle): the target is the
+    /// setpoint, stepped toward at the arm's full limits like `servo_cartesian`'s, without
+    /// the IK.
+    fn servo_joints(&mut self, q: &JointVector) -> Result<(), DeviceError> {
+        if !q.iter().all(|v| v.is_finite()) {
+            return Err(DeviceError::Refused("a joint target is not finite".into()));
+        }
+        self.limits.check_joint_positions(q)?;
+        let mut inner = self.check()?;
+        if !matches!(inner.motion, Motion::Servo(_)) {
+            inner.finish_current(CommandStatus::Cancelled);
+        }
+        inner.motion = Motion::Servo(*q);
+        inner.servo_arrived = Some(Instant::now());
+        Ok(())
+    }
+
     fn status(&self, id: CommandId) -> CommandStatus {
         self.shared
             .lock()

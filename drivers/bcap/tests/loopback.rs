@@ -186,6 +186,32 @@ fn move_cartesian_and_servo_reach_their_targets() {
 }
 
 #[test]
+fn servo_joints_streams_joint_targets_and_refuses_bad_ones() {
+    let emu = emulator();
+    let mut arm = connect(&emu);
+    let q0 = arm.joint_state().unwrap().positions;
+    let mut q = q0;
+    for _ in 0..100 {
+        q[0] += 0.0005;
+        q[4] -= 0.0003;
+        arm.servo_joints(&q).unwrap();
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    eventually("the joint target", || {
+        (arm.joint_state().unwrap().positions - q).amax() < 1e-6
+    });
+    let mut bad = q;
+    bad[2] = 10.0;
+    assert!(matches!(
+        arm.servo_joints(&bad),
+        Err(DeviceError::OutOfLimits { .. })
+    ));
+    bad[2] = f64::NAN;
+    assert!(arm.servo_joints(&bad).is_err());
+    arm.close().unwrap();
+}
+
+#[test]
 fn stop_holds_the_current_position() {
     let emu = emulator();
     let mut arm = connect(&emu);

@@ -160,6 +160,18 @@ fn limits_are_enforced() {
 }
 
 #[test]
+fn the_mock_arm_does_not_stream_joint_targets() {
+    // The trait's default: a clear refusal, the arm unchanged.
+    let (_clock, mut arm) = setup();
+    let before = arm.tool_pose().unwrap();
+    match arm.servo_joints(&JointVector::zeros()) {
+        Err(DeviceError::Unsupported(m)) => assert!(m.contains("does not stream joint targets")),
+        other => panic!("expected Unsupported, got {other:?}"),
+    }
+    assert_eq!(arm.tool_pose().unwrap(), before);
+}
+
+#[test]
 fn servo_sets_the_pose_immediately_or_one_period_later() {
     let (clock, mut arm) = setup();
     let sp = pose_from_xyz_rpy([0.3, 0.0, 0.29], [0.0; 3]);

@@ -32,16 +32,6 @@ impl SimArm {
     pub(crate) fn new(world: Shared, side: usize) -> Self {
         Self { world, side }
     }
-
-    /// Joint-space servo (not part of `driver_api::Arm`): the arm aims at `q` (rad) from the
-    /// next period on, velocity- and acceleration-limited at its full joint limits, with the
-    /// servo lag, like `servo_cartesian` without the IK. It cancels a running move. Refused
-    /// (with the arm unchanged) outside the joint limits, with the tool outside the workspace,
-    /// or in a protective stop. What an RC8's slave mode (`slvMove` joint targets) does to the
-    /// arm; `bt-cell emulate --sim` drives the arm through it.
-    pub fn servo_joints(&mut self, q: &JointVector) -> Result<(), DeviceError> {
-        lock(&self.world).arms[self.side].servo_joints(q)
-    }
 }
 
 impl Arm for SimArm {
@@ -67,6 +57,15 @@ impl Arm for SimArm {
 
     fn servo_cartesian(&mut self, setpoint: &Pose) -> Result<(), DeviceError> {
         lock(&self.world).arms[self.side].servo_cartesian(setpoint)
+    }
+
+    /// The arm aims at `q` (rad) from the next period on, velocity- and acceleration-limited
+    /// at its full joint limits, with the servo lag, like `servo_cartesian` without the IK.
+    /// Refused (with the arm unchanged) outside the joint limits, with the tool outside the
+    /// workspace, or in a protective stop. What an RC8's slave mode (`slvMove` joint targets)
+    /// does to the arm; `bt-cell emulate --sim` and `bt-cell identify run` drive it.
+    fn servo_joints(&mut self, q: &JointVector) -> Result<(), DeviceError> {
+        lock(&self.world).arms[self.side].servo_joints(q)
     }
 
     fn status(&self, id: CommandId) -> CommandStatus {

@@ -5,7 +5,7 @@
 //!
 //! - the arms: an RC8 over b-CAP/TCP per arm ([`driver_bcap::emulator::Rc8Emulator`] with
 //!   `set_follow(false)`): each new slave-mode `slvMove` joint target becomes a joint-space
-//!   servo target of the simulated arm ([`driver_sim::SimArm::servo_joints`]), and the joints
+//!   servo target of the simulated arm (`driver_api::Arm::servo_joints`), and the joints
 //!   the controller reports are the simulated arm's;
 //! - the wrist sensors: a Net F/T per arm over RDT/UDP (with READCALINFO and `netftapi2.xml`):
 //!   the simulated sensor's reading (noise, offset, quantisation, contact) streamed at 1 kHz;
