@@ -137,6 +137,41 @@ impl InertialParameters {
         })
     }
 
+    /// Whether a rigid body can have these parameters: a positive finite mass, a finite centre
+    /// of mass, and an inertia about it that is symmetric, positive definite and whose
+    /// principal moments keep the triangle inequality (each at most the sum of the other two).
+    pub fn check_physical(&self) -> Result<(), String> {
+        if !(self.mass.is_finite() && self.mass > 0.0) {
+            return Err(format!("the mass {} kg is not positive", self.mass));
+        }
+        if !self.com.iter().all(|v| v.is_finite()) {
+            return Err("the centre of mass is not finite".into());
+        }
+        let i = &self.inertia_at_com;
+        if !i.iter().all(|v| v.is_finite()) {
+            return Err("the inertia is not finite".into());
+        }
+        if (i - i.transpose()).amax() > 1e-12 * i.amax() {
+            return Err("the inertia is not symmetric".into());
+        }
+        let e = i.symmetric_eigenvalues();
+        let mut l = [e[0], e[1], e[2]];
+        l.sort_by(f64::total_cmp);
+        if l[0] <= 0.0 {
+            return Err(format!(
+                "the inertia about the centre of mass is not positive definite (principal moments {:.3e}, {:.3e}, {:.3e} kg·m²)",
+                l[0], l[1], l[2]
+            ));
+        }
+        if l[2] > l[0] + l[1] + 1e-9 * (l[0] + l[1] + l[2]) {
+            return Err(format!(
+                "the principal moments {:.3e}, {:.3e}, {:.3e} kg·m² break the triangle inequality ({:.3e} > {:.3e} + {:.3e})",
+                l[0], l[1], l[2], l[2], l[0], l[1]
+            ));
+        }
+        Ok(())
+    }
+
     /// The wrench this body puts on the sensor under `motion`.
     pub fn wrench(&self, gravity: &Vector3<f64>, motion: &SensorMotion) -> Wrench {
         let w = regressor(gravity, motion) * self.to_vector();
@@ -200,6 +235,42 @@ mod tests {
         let w = p.wrench(&g, &SensorMotion::REST);
         assert_relative_eq!(w.force, g * 0.9, epsilon = 1e-12);
         assert_relative_eq!(w.torque, p.com.cross(&(g * 0.9)), epsilon = 1e-12);
+    }
+
+    #[test]
+    fn impossible_bodies_are_named() {
+        assert!(gripper().check_physical().is_ok());
+        let with = |mass: f64, i: Matrix3<f64>| InertialParameters {
+            mass,
+            inertia_at_com: i,
+            ..gripper()
+        };
+        let e = with(0.0, gripper().inertia_at_com)
+            .check_physical()
+            .unwrap_err();
+        assert!(e.contains("mass"), "{e}");
+        let e = with(
+            0.9,
+            Matrix3::from_diagonal(&Vector3::new(1e-3, 1e-3, -1e-4)),
+        )
+        .check_physical()
+        .unwrap_err();
+        assert!(e.contains("positive definite"), "{e}");
+        let e = with(0.9, Matrix3::from_diagonal(&Vector3::new(1e-3, 1e-3, 3e-3)))
+            .check_physical()
+            .unwrap_err();
+        assert!(e.contains("triangle"), "{e}");
+        // Zero moment: not positive definite; equality in the triangle (a flat plate): a body.
+        assert!(
+            with(0.9, Matrix3::from_diagonal(&Vector3::new(1e-3, 1e-3, 0.0)))
+                .check_physical()
+                .is_err()
+        );
+        assert!(
+            with(0.9, Matrix3::from_diagonal(&Vector3::new(1e-3, 1e-3, 2e-3)))
+                .check_physical()
+                .is_ok()
+        );
     }
 
     #[test]
