@@ -59,6 +59,12 @@ impl CellFile {
                     max_torque: l.max_torque,
                 });
             }
+            for (role, a) in [("left", &self.devices.left), ("right", &self.devices.right)] {
+                if let Some(p) = a.payload {
+                    c.configure_force(role, |fc| fc.compensator.payload = p.payload())
+                        .map_err(|e| err(format!("devices.{role}.payload: {e}")))?;
+                }
+            }
             c.set_staleness(self.runtime.staleness());
             c.set_control_period(self.runtime.control_period())
                 .map_err(|e| err(format!("runtime.control_rate_hz: {e}")))?;

@@ -231,6 +231,12 @@ pub struct ArmDevices {
     /// controller's tool point. Ignored on a simulated arm (the `sim` section says it).
     #[serde(default)]
     pub tool: Option<ToolConfig>,
+    /// The payload's inertial parameters as `bt-cell identify run` writes them (its
+    /// `payload:` section): the force controller compensates their weight and inertia. Overrides
+    /// `tool`'s mass and centre of mass; on a simulated arm, the simulator's own figures (in the
+    /// compensation only).
+    #[serde(default)]
+    pub payload: Option<crate::PayloadConfig>,
     /// The arm's base in the world (tracker) frame. Default: the paper's placement for the role.
     #[serde(default)]
     pub base: Option<PoseConfig>,

@@ -14,6 +14,7 @@ mod assemble;
 pub mod backends;
 pub mod file;
 pub mod mock_scene;
+pub mod payload;
 pub mod testing;
 mod wall;
 
@@ -22,6 +23,7 @@ pub use backends::mock::cell_from_mock;
 pub use backends::sim::cell_from_sim;
 pub use file::*;
 pub use mock_scene::{MockScene, MockSideScene};
+pub use payload::{PayloadConfig, load_payload_file, parse_payload_file};
 pub use wall::WallWorld;
 
 use bt_yaml::Seg;
@@ -148,6 +150,13 @@ impl CellFile {
                         ),
                     ));
                 }
+            }
+            if let Some(p) = &a.payload {
+                p.validate().map_err(|(field, why)| {
+                    let p = key(&["devices", role, "payload", field]);
+                    let msg = format!("{}: {why}", pretty(&p));
+                    (p, msg)
+                })?;
             }
             if let Some(b) = &a.base
                 && !b
