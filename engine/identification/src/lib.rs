@@ -7,10 +7,15 @@
 //! - [`file`]: its JSON file, `bt-excitation-v1`.
 //! - [`design`]: the d-optimality criterion (16 unknowns: 10 inertial parameters and the
 //!   sensor's 6 biases), the constraints, the condition number and the predicted errors.
+//! - [`differentiate`], [`estimate`]: a recording of the excitation to the ten parameters and
+//!   the bias (weighted least squares through the SVD, standard errors, refusals), and a
+//!   payload's check against a second recording.
 //! - [`optimize`]: the planner, a seeded (1+1) evolution strategy with restarts.
 //! - [`svg`]: the paper's Fig. 4, the joint trajectories over one period.
 
 pub mod design;
+pub mod differentiate;
+pub mod estimate;
 pub mod excitation;
 pub mod file;
 pub mod motion;
@@ -20,6 +25,10 @@ pub mod svg;
 pub use design::{
     DesignReport, DesignSetup, Evaluation, FloorPlane, Information, ParameterError, SensorNoise,
     UNKNOWN_NAMES, UNKNOWNS, Usage, nominal_payload,
+};
+pub use estimate::{
+    EstimateError, EstimationSetup, Identification, RecordedSample, Refusal, Thresholds,
+    Validation, estimate, validate,
 };
 pub use excitation::{
     DEFAULT_BASE_FREQUENCY_HZ, DEFAULT_HARMONICS, FourierTrajectory, JointSample, JointSeries,

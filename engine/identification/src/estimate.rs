@@ -1,0 +1,538 @@
+//! The end-effector's inertial parameters and the sensor's bias from a recording of the
+//! excitation (paper III-D, issue 14 §3).
+//!
+//! Per sample `i`: the joint motion by [`crate::differentiate`], the sensor frame's motion
+//! and gravity by [`sensor_motion`], the regressor `A_i` ([`force_control::regressor`]) and
+//! the raw wrench `y_i`, so that `y_i = [A_i | I₆] x + e_i` with `x = [φ; bias]` (16 unknowns).
+//!
+//! **Weighted least squares, two passes.** The first solves with unit weights; its residuals
+//! give each sensor axis's `σ_k`. The second weights every row by `1/σ_k` (forces and torques
+//! then count alike, as noise) and its solution is the estimate. Each pass scales the stacked
+//! matrix's columns to unit norm (`C = B D`, so the tolerance below does not depend on units),
+//! reduces it by Householder QR (`C = Q R`; the 6N × 16 matrix is never squared) and solves
+//! through the SVD of `R = U Σ Vᵀ`: `x = D V Σ⁻¹ Uᵀ Qᵀ y`. The covariance is
+//! `s² (BᵀWB)⁻¹ = s² D V Σ⁻² Vᵀ D` with `s²` the weighted residual variance (≈ 1).
+//!
+//! **Refusals** ([`Identification::check`]): a direction whose singular value is below
+//! `singular_tolerance` of the largest was not excited, and the unknowns that make it up are
+//! named (their components in `V`'s column above 0.2); a parameter whose standard error is
+//! above `max_relative_error` of its scale (see [`Identification::relative_errors`]) was too
+//! weakly excited; and a result no body can have: mass not positive, inertia about the centre
+//! of mass not positive definite or its principal moments breaking the triangle inequality.
+
+use crate::design::{UNKNOWN_NAMES, UNKNOWNS};
+use crate::differentiate::{Butterworth2, differentiate};
+use crate::motion::sensor_motion;
+use arm_kinematics::{ArmModel, JointVector, Pose};
+use driver_api::Wrench;
+use force_control::{INERTIAL_PARAMETERS, InertialParameters, regressor};
+use nalgebra::{DMatrix, DVector, SMatrix, SVector, Vector3};
+
+/// One recorded period: joint positions and the raw wrench at the same instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RecordedSample {
+    /// s, on the recording's clock.
+    pub t: f64,
+    pub q: JointVector,
+    /// The sensor's raw reading (bias, noise and all), sensor frame.
+    pub wrench: Wrench,
+}
+
+/// What a recording is interpreted with.
+#[derive(Debug, Clone)]
+pub struct EstimationSetup {
+    pub model: ArmModel,
+    pub sensor_in_flange: Pose,
+    /// Gravity in the arm's base frame, m/s².
+    pub gravity_in_base: Vector3<f64>,
+    /// The joint positions' zero-phase low-pass, Hz (20 by default).
+    pub cutoff_hz: f64,
+    /// Refusal thresholds.
+    pub thresholds: Thresholds,
+}
+
+/// When a result is refused as not excited.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Thresholds {
+    /// A singular value of the column-scaled, weighted regressor below this fraction of the
+    /// largest: that direction was not excited.
+    pub singular_tolerance: f64,
+    /// A parameter's standard error above this fraction of its scale.
+    pub max_relative_error: f64,
+}
+
+impl Thresholds {
+    /// 1e-6 (a well-excited plan's smallest is about 0.1, see `docs/force-control.md`) and 5 %.
+    pub const DEFAULT: Thresholds = Thresholds {
+        singular_tolerance: 1e-6,
+        max_relative_error: 0.05,
+    };
+}
+
+impl EstimationSetup {
+    pub fn new(model: ArmModel, sensor_in_flange: Pose, gravity_in_base: Vector3<f64>) -> Self {
+        Self {
+            model,
+            sensor_in_flange,
+            gravity_in_base,
+            cutoff_hz: 20.0,
+            thresholds: Thresholds::DEFAULT,
+        }
+    }
+}
+
+/// A recording that cannot be estimated from.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EstimateError {
+    #[error("the recording has {0} samples; at least 100 are needed")]
+    TooFewSamples(usize),
+    #[error("sample {index}: {what} is not finite")]
+    NotFinite { index: usize, what: &'static str },
+    #[error(
+        "sample {index}: the sampling is not uniform (step {step:.6} s, the first was {dt:.6} s)"
+    )]
+    NotUniform { index: usize, step: f64, dt: f64 },
+    #[error("the low-pass cut-off {cutoff} Hz must be in (0, {nyquist}) Hz at this sampling")]
+    Cutoff { cutoff: f64, nyquist: f64 },
+}
+
+/// Why an estimate is refused.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Refusal {
+    /// A direction of the unknowns the recording did not excite.
+    NotExcited {
+        parameters: Vec<&'static str>,
+        singular_value: f64,
+    },
+    /// Excited, but too weakly for the threshold.
+    WeaklyExcited {
+        parameter: &'static str,
+        relative_error: f64,
+    },
+    /// Not a rigid body.
+    Impossible(String),
+}
+
+impl std::fmt::Display for Refusal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Refusal::NotExcited {
+                parameters,
+                singular_value,
+            } => write!(
+                f,
+                "the trajectory did not excite {} (a singular value {singular_value:.2e} of the largest)",
+                parameters.join(", ")
+            ),
+            Refusal::WeaklyExcited {
+                parameter,
+                relative_error,
+            } => write!(
+                f,
+                "the trajectory excited {parameter} too weakly: standard error {:.1} % of its scale",
+                100.0 * relative_error
+            ),
+            Refusal::Impossible(why) => write!(f, "physically impossible: {why}"),
+        }
+    }
+}
+
+/// The estimate and what it is worth.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Identification {
+    /// `[m, m·c, I_o]` (the inertia at the sensor origin).
+    pub phi: SVector<f64, INERTIAL_PARAMETERS>,
+    /// The sensor's bias (its offset), sensor frame.
+    pub bias: Wrench,
+    /// Standard error of each of the 16 unknowns (`UNKNOWN_NAMES` order); infinite for a
+    /// direction that was not excited.
+    pub std_errors: [f64; UNKNOWNS],
+    /// The covariance of `[φ; bias]` (infinite entries are not computed: see `not_excited`).
+    pub covariance: SMatrix<f64, UNKNOWNS, UNKNOWNS>,
+    /// Residual σ per axis of the second pass (N, N·m).
+    pub sigma: [f64; 6],
+    /// The weighted residual variance `s²` (≈ 1 when the weights are right).
+    pub weighted_variance: f64,
+    /// Singular values of the column-scaled weighted regressor over the largest, descending.
+    pub singular_values: [f64; UNKNOWNS],
+    /// Directions below the tolerance and the unknowns in each.
+    pub not_excited: Vec<(f64, Vec<&'static str>)>,
+    pub samples: usize,
+    pub thresholds: Thresholds,
+}
+
+/// The stacked problem of a recording: rows `[A_i | I₆]` and the wrenches.
+fn stack(
+    rec: &[RecordedSample],
+    setup: &EstimationSetup,
+) -> Result<(DMatrix<f64>, DVector<f64>), EstimateError> {
+    let n = rec.len();
+    if n < 100 {
+        return Err(EstimateError::TooFewSamples(n));
+    }
+    for (index, s) in rec.iter().enumerate() {
+        if !s.t.is_finite() {
+            return Err(EstimateError::NotFinite { index, what: "t" });
+        }
+        if !s.q.iter().all(|v| v.is_finite()) {
+            return Err(EstimateError::NotFinite { index, what: "q" });
+        }
+        if !s.wrench.to_vector6().iter().all(|v| v.is_finite()) {
+            return Err(EstimateError::NotFinite {
+                index,
+                what: "the wrench",
+            });
+        }
+    }
+    let dt = rec[1].t - rec[0].t;
+    for (index, w) in rec.windows(2).enumerate() {
+        let step = w[1].t - w[0].t;
+        if !(dt > 0.0 && (step - dt).abs() <= 1e-3 * dt) {
+            return Err(EstimateError::NotUniform {
+                index: index + 1,
+                step,
+                dt,
+            });
+        }
+    }
+    let filter =
+        Butterworth2::low_pass(setup.cutoff_hz, 1.0 / dt).ok_or(EstimateError::Cutoff {
+            cutoff: setup.cutoff_hz,
+            nyquist: 0.5 / dt,
+        })?;
+    let q: Vec<JointVector> = rec.iter().map(|s| s.q).collect();
+    let (qf, qd, qdd) = differentiate(&q, dt, &filter);
+    let mut b = DMatrix::zeros(6 * n, UNKNOWNS);
+    let mut y = DVector::zeros(6 * n);
+    for i in 0..n {
+        let a = regressor_at(setup, &qf[i], &qd[i], &qdd[i]);
+        let w = rec[i].wrench.to_vector6();
+        for r in 0..6 {
+            for c in 0..INERTIAL_PARAMETERS {
+                b[(6 * i + r, c)] = a[(r, c)];
+            }
+            b[(6 * i + r, INERTIAL_PARAMETERS + r)] = 1.0;
+            y[6 * i + r] = w[r];
+        }
+    }
+    Ok((b, y))
+}
+
+/// `A` at one joint state: the sensor's motion and gravity in its frame.
+pub fn regressor_at(
+    setup: &EstimationSetup,
+    q: &JointVector,
+    qd: &JointVector,
+    qdd: &JointVector,
+) -> force_control::Regressor {
+    let (motion, rotation) = sensor_motion(&setup.model, q, qd, qdd, &setup.sensor_in_flange);
+    regressor(&(rotation.inverse() * setup.gravity_in_base), &motion)
+}
+
+/// One weighted solve: `x`, the residuals, and the SVD pieces for the covariance.
+struct Solve {
+    x: SVector<f64, UNKNOWNS>,
+    residual: DVector<f64>,
+    d: SVector<f64, UNKNOWNS>,
+    singular: SVector<f64, UNKNOWNS>,
+    v: SMatrix<f64, UNKNOWNS, UNKNOWNS>,
+}
+
+fn solve(b: &DMatrix<f64>, y: &DVector<f64>, weights: &[f64; 6], tolerance: f64) -> Solve {
+    let rows = b.nrows();
+    let mut c = b.clone();
+    let mut yw = y.clone();
+    for i in 0..rows {
+        let w = weights[i % 6];
+        c.row_mut(i).scale_mut(w);
+        yw[i] *= w;
+    }
+    let d = SVector::<f64, UNKNOWNS>::from_fn(|j, _| {
+        let n = c.column(j).norm();
+        if n > 0.0 { 1.0 / n } else { 1.0 }
+    });
+    for j in 0..UNKNOWNS {
+        c.column_mut(j).scale_mut(d[j]);
+    }
+    let qr = c.qr();
+    let r_full = qr.r();
+    let r = SMatrix::<f64, UNKNOWNS, UNKNOWNS>::from_fn(|i, j| r_full[(i, j)]);
+    let mut qty = yw.clone();
+    qr.q_tr_mul(&mut qty);
+    let qty = SVector::<f64, UNKNOWNS>::from_fn(|i, _| qty[i]);
+    let svd = r.svd(true, true);
+    let (u, vt) = (svd.u.unwrap(), svd.v_t.unwrap());
+    let s = svd.singular_values;
+    let smax = s.max();
+    let uty = u.transpose() * qty;
+    let z = SVector::<f64, UNKNOWNS>::from_fn(|i, _| {
+        if s[i] > tolerance * smax {
+            uty[i] / s[i]
+        } else {
+            0.0
+        }
+    });
+    let x_scaled = vt.transpose() * z;
+    let x = x_scaled.component_mul(&d);
+    let residual = y - b * DVector::from_column_slice(x.as_slice());
+    Solve {
+        x,
+        residual,
+        d,
+        singular: s,
+        v: vt.transpose(),
+    }
+}
+
+/// Per-axis RMS of stacked residuals (`6N`, axis `i % 6`).
+fn axis_rms(r: &DVector<f64>, dof_correction: f64) -> [f64; 6] {
+    let n = (r.len() / 6) as f64;
+    std::array::from_fn(|k| {
+        let ss: f64 = r.iter().skip(k).step_by(6).map(|v| v * v).sum();
+        (ss / (n - dof_correction).max(1.0)).sqrt()
+    })
+}
+
+/// Estimates `φ` and the bias from a recording.
+pub fn estimate(
+    rec: &[RecordedSample],
+    setup: &EstimationSetup,
+) -> Result<Identification, EstimateError> {
+    let (b, y) = stack(rec, setup)?;
+    let tol = setup.thresholds.singular_tolerance;
+    let first = solve(&b, &y, &[1.0; 6], tol);
+    // 16 unknowns over 6 axes: each axis's share of the degrees of freedom.
+    let sigma0 = axis_rms(&first.residual, UNKNOWNS as f64 / 6.0);
+    // A noise-free axis (a test) would get an infinite weight: floor it.
+    let floor = sigma0.iter().cloned().fold(0.0, f64::max) * 1e-9 + f64::MIN_POSITIVE;
+    let weights = sigma0.map(|s| 1.0 / s.max(floor));
+    let second = solve(&b, &y, &weights, tol);
+    let rows = y.len() as f64;
+    let weighted_variance = second
+        .residual
+        .iter()
+        .enumerate()
+        .map(|(i, r)| (r * weights[i % 6]).powi(2))
+        .sum::<f64>()
+        / (rows - UNKNOWNS as f64).max(1.0);
+    let smax = second.singular.max();
+    // Descending, with their columns of V.
+    let mut order: Vec<usize> = (0..UNKNOWNS).collect();
+    order.sort_by(|&i, &j| second.singular[j].total_cmp(&second.singular[i]));
+    let singular_values = std::array::from_fn(|k| second.singular[order[k]] / smax);
+    let mut not_excited = Vec::new();
+    let mut unexcited = [false; UNKNOWNS];
+    let mut cov_scaled = SMatrix::<f64, UNKNOWNS, UNKNOWNS>::zeros();
+    for k in 0..UNKNOWNS {
+        let s = second.singular[k];
+        let v = second.v.column(k);
+        if s <= tol * smax {
+            let names: Vec<&'static str> = (0..UNKNOWNS)
+                .filter(|&i| v[i].abs() > 0.2)
+                .inspect(|&i| unexcited[i] = true)
+                .map(|i| UNKNOWN_NAMES[i])
+                .collect();
+            not_excited.push((s / smax, names));
+        } else {
+            cov_scaled += v * v.transpose() / (s * s);
+        }
+    }
+    let covariance = SMatrix::<f64, UNKNOWNS, UNKNOWNS>::from_fn(|i, j| {
+        cov_scaled[(i, j)] * second.d[i] * second.d[j] * weighted_variance
+    });
+    let std_errors = std::array::from_fn(|i| {
+        if unexcited[i] {
+            f64::INFINITY
+        } else {
+            covariance[(i, i)].max(0.0).sqrt()
+        }
+    });
+    let x = second.x;
+    Ok(Identification {
+        phi: x.fixed_rows::<INERTIAL_PARAMETERS>(0).into_owned(),
+        bias: Wrench::new(
+            Vector3::new(x[10], x[11], x[12]),
+            Vector3::new(x[13], x[14], x[15]),
+        ),
+        std_errors,
+        covariance,
+        sigma: axis_rms(&second.residual, UNKNOWNS as f64 / 6.0),
+        weighted_variance,
+        singular_values,
+        not_excited,
+        samples: rec.len(),
+        thresholds: setup.thresholds,
+    })
+}
+
+impl Identification {
+    /// The parameters as a person states them; `None` when the mass is not positive.
+    pub fn parameters(&self) -> Option<InertialParameters> {
+        InertialParameters::from_vector(&self.phi)
+    }
+
+    /// Each inertial parameter's standard error over its scale: the mass over `|m|`; a first
+    /// moment over `m·max(|c|, 1 cm)`; an entry of `I_o` over `max(tr I_o / 3, m·(1 cm)²)`.
+    /// The floors keep a centre of mass at the sensor origin from reading as unexcited.
+    pub fn relative_errors(&self) -> [f64; INERTIAL_PARAMETERS] {
+        let m = self.phi[0].abs().max(1e-9);
+        let c = Vector3::new(self.phi[1], self.phi[2], self.phi[3]) / m;
+        let moment = m * c.norm().max(0.01);
+        let inertia = ((self.phi[4] + self.phi[7] + self.phi[9]) / 3.0).max(m * 1e-4);
+        std::array::from_fn(|i| {
+            let scale = match i {
+                0 => m,
+                1..=3 => moment,
+                _ => inertia,
+            };
+            self.std_errors[i] / scale
+        })
+    }
+
+    /// Every reason to refuse this result; empty when it stands.
+    pub fn refusals(&self) -> Vec<Refusal> {
+        let mut out: Vec<Refusal> = self
+            .not_excited
+            .iter()
+            .map(|(s, names)| Refusal::NotExcited {
+                parameters: names.clone(),
+                singular_value: *s,
+            })
+            .collect();
+        if out.is_empty() {
+            for (i, r) in self.relative_errors().iter().enumerate() {
+                // NaN counts as too weak.
+                if r.is_nan() || *r > self.thresholds.max_relative_error {
+                    out.push(Refusal::WeaklyExcited {
+                        parameter: UNKNOWN_NAMES[i],
+                        relative_error: *r,
+                    });
+                }
+            }
+        }
+        match self.parameters() {
+            None => out.push(Refusal::Impossible(format!(
+                "mass {:.4} kg is not positive",
+                self.phi[0]
+            ))),
+            Some(p) => {
+                if let Err(why) = p.check_physical() {
+                    out.push(Refusal::Impossible(why));
+                }
+            }
+        }
+        out
+    }
+
+    /// `Ok` when nothing refuses it.
+    pub fn check(&self) -> Result<InertialParameters, Vec<Refusal>> {
+        let r = self.refusals();
+        match (r.is_empty(), self.parameters()) {
+            (true, Some(p)) => Ok(p),
+            _ => Err(r),
+        }
+    }
+
+    /// The payload section a cell file reads (`devices.<role>.payload`), with the bias and
+    /// the standard errors as comments. `header` lines are written as comments first.
+    pub fn to_yaml(&self, p: &InertialParameters, header: &[String]) -> String {
+        let i = &p.inertia_at_com;
+        let mut s = String::new();
+        for h in header {
+            s += &format!("# {h}\n");
+        }
+        s += "# Sensor frame; the centre of mass in m, the inertia about it in kg·m²\n";
+        s += "# ([Ixx, Iyy, Izz, Ixy, Ixz, Iyz]).\n";
+        s += "payload:\n";
+        s += &format!("  mass: {:.6}\n", p.mass);
+        s += &format!("  com: [{:.6}, {:.6}, {:.6}]\n", p.com.x, p.com.y, p.com.z);
+        s += &format!(
+            "  inertia: [{:.6e}, {:.6e}, {:.6e}, {:.6e}, {:.6e}, {:.6e}]\n",
+            i[(0, 0)],
+            i[(1, 1)],
+            i[(2, 2)],
+            i[(0, 1)],
+            i[(0, 2)],
+            i[(1, 2)]
+        );
+        let b = &self.bias;
+        s += &format!(
+            "# sensor bias: force [{:.4}, {:.4}, {:.4}] N, torque [{:.5}, {:.5}, {:.5}] N·m\n",
+            b.force.x, b.force.y, b.force.z, b.torque.x, b.torque.y, b.torque.z
+        );
+        s += &format!(
+            "# residual σ per axis: [{:.4}, {:.4}, {:.4}] N, [{:.2e}, {:.2e}, {:.2e}] N·m; {} samples\n",
+            self.sigma[0],
+            self.sigma[1],
+            self.sigma[2],
+            self.sigma[3],
+            self.sigma[4],
+            self.sigma[5],
+            self.samples
+        );
+        s += "# standard errors (φ = [m, m·c, I at the sensor origin], then the bias):\n";
+        for (k, name) in UNKNOWN_NAMES.iter().enumerate() {
+            let v = if k < INERTIAL_PARAMETERS {
+                self.phi[k]
+            } else {
+                b.to_vector6()[k - INERTIAL_PARAMETERS]
+            };
+            s += &format!("#   {name:8} {v:+.6e} ± {:.2e}\n", self.std_errors[k]);
+        }
+        s
+    }
+}
+
+/// How well a given payload predicts a recording (a second, different trajectory): the
+/// residual after the best constant bias.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Validation {
+    /// The bias fitted with the payload held fixed.
+    pub bias: Wrench,
+    pub force_rms: f64,
+    pub torque_rms: f64,
+    pub force_max: f64,
+    pub torque_max: f64,
+    pub samples: usize,
+}
+
+/// The measured wrench less the payload's predicted one, less its mean: what the payload
+/// does not explain.
+pub fn validate(
+    rec: &[RecordedSample],
+    setup: &EstimationSetup,
+    payload: &InertialParameters,
+) -> Result<Validation, EstimateError> {
+    let (b, y) = stack(rec, setup)?;
+    let phi = payload.to_vector();
+    let n = rec.len();
+    let mut r = vec![SVector::<f64, 6>::zeros(); n];
+    let mut mean = SVector::<f64, 6>::zeros();
+    for (i, ri) in r.iter_mut().enumerate() {
+        for k in 0..6 {
+            let row = 6 * i + k;
+            let predicted: f64 = (0..INERTIAL_PARAMETERS).map(|c| b[(row, c)] * phi[c]).sum();
+            ri[k] = y[row] - predicted;
+        }
+        mean += *ri;
+    }
+    mean /= n as f64;
+    let (mut fs, mut ts, mut fm, mut tm) = (0.0, 0.0, 0.0f64, 0.0f64);
+    for ri in &r {
+        let d = ri - mean;
+        let f = d.fixed_rows::<3>(0).norm();
+        let t = d.fixed_rows::<3>(3).norm();
+        fs += f * f;
+        ts += t * t;
+        fm = fm.max(f);
+        tm = tm.max(t);
+    }
+    Ok(Validation {
+        bias: Wrench::from_vector6(&mean),
+        force_rms: (fs / n as f64).sqrt(),
+        torque_rms: (ts / n as f64).sqrt(),
+        force_max: fm,
+        torque_max: tm,
+        samples: n,
+    })
+}
