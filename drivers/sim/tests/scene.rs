@@ -213,8 +213,10 @@ fn fingerprint(config: &SimConfig, seed: u64) -> u64 {
 /// began to measure the end-effector's inertial load as the arm moves (issue 14 §1), which
 /// changes every reading in motion and so the force controller's path, with the tool body's
 /// spring anchored at the start of each substep (it had settled one substep ahead of the tool
-/// and read a drag of k·v·h).
-const BEFORE_TOLERANCES: [(u64, u64); 2] = [(1, 0x9705_df07_c952_96fd), (2, 0x513f_e73a_22e7_df0b)];
+/// and read a drag of k·v·h); and when a dynamic tool body's inertial share came to be taken
+/// out as a point mass at the tool point rather than as mass at the end-effector's centre of
+/// mass (the sensor then reads one rigid body's wrench in free motion, issue 14 §3).
+const BEFORE_TOLERANCES: [(u64, u64); 2] = [(1, 0x3725_ba7a_caaf_dd89), (2, 0x72ce_102f_6b3b_98be)];
 
 fn without_tolerances() -> SimConfig {
     let mut c = SimConfig::paper_varied();

@@ -132,13 +132,19 @@ impl World {
             sp.rotation,
             &inertia_matrix(&self.cfg.ft.end_effector_inertia),
         );
-        // A dynamic tool body's own inertia reaches the sensor through its spring already.
-        let rigid_mass = if b.free {
-            ee
-        } else {
-            (ee - self.cfg.compliance.mass).max(0.0)
-        };
-        let (f_in, t_in) = k.inertial_load(sp.translation, rigid_mass, com_ee, &ee_inertia);
+        let (mut f_in, mut t_in) = k.inertial_load(sp.translation, ee, com_ee, &ee_inertia);
+        if !b.free {
+            // A dynamic tool body's own inertia reaches the sensor through its spring already:
+            // take out what it would put there as a point mass at its rest position (the tool
+            // point), so that rigid part and body together are the end-effector's parameters
+            // (mass, centre of mass and inertia, the same as its weight's). The load is linear
+            // in the parameters, so the difference is the rest's load even when the rest alone
+            // is no body.
+            let (f_b, t_b) =
+                k.inertial_load(sp.translation, self.cfg.compliance.mass, b.xn, &DMat3::ZERO);
+            f_in -= f_b;
+            t_in -= t_b;
+        }
         force += f_in;
         torque += t_in;
         if let Some(id) = self.grippers[s].held {
