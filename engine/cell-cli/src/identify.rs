@@ -37,8 +37,8 @@ pub struct PlanRequest<'a> {
 }
 
 /// The arm to plan for, from the cell file.
-struct ArmSetup {
-    setup: DesignSetup,
+pub(crate) struct ArmSetup {
+    pub setup: DesignSetup,
     limit_set: JointLimitSet,
     /// Where each figure came from, for the printout.
     source: String,
@@ -230,7 +230,7 @@ pub fn plan_command(req: &PlanRequest) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn arm_setup(cell: &CellFile, role: &str, devices: &ArmDevices) -> ArmSetup {
+pub(crate) fn arm_setup(cell: &CellFile, role: &str, devices: &ArmDevices) -> ArmSetup {
     let paper = SimConfig::paper();
     let paper_arm = if role == "left" {
         &paper.left

@@ -15,6 +15,7 @@ mod devices;
 mod emulate;
 mod emulate_sim;
 mod identify;
+mod identify_run;
 mod probe;
 
 use clap::{Parser, Subcommand};
@@ -115,7 +116,8 @@ enum Command {
         #[arg(long, value_name = "N", default_value_t = 1)]
         seed: u64,
     },
-    /// Identify the end-effector's inertial parameters: `plan` the excitation trajectory.
+    /// Identify the end-effector's inertial parameters: `plan` the excitation trajectory,
+    /// `run` it and estimate, `check` a payload on another trajectory.
     Identify {
         #[command(subcommand)]
         command: IdentifyCommand,
@@ -151,7 +153,92 @@ enum IdentifyCommand {
         #[arg(long, value_name = "HZ", default_value = "1000", value_parser = parse_rate)]
         sample_rate: f64,
     },
+    /// Execute a trajectory on the (simulated) cell, record the joints and the F/T sensor, and
+    /// estimate the end-effector's inertial parameters and the sensor's bias.
+    #[command(after_help = RUN_HELP)]
+    Run {
+        /// The cell file (see trees/cells/).
+        cell: PathBuf,
+        /// The arm's role: `left` or `right`.
+        #[arg(long, value_name = "ROLE")]
+        arm: String,
+        /// The bt-excitation-v1 trajectory (`identify plan`).
+        trajectory: PathBuf,
+        /// Where to write the payload (default: payload_<ROLE>.yaml).
+        #[arg(short = 'o', long = "output", value_name = "FILE")]
+        output: Option<PathBuf>,
+        /// The simulated cell's seed (its sensor offsets and noise).
+        #[arg(long, value_name = "N", default_value_t = 1)]
+        seed: u64,
+        /// Periods of the trajectory to execute (1..=20).
+        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=20))]
+        periods: u32,
+    },
+    /// Check a payload against a recording of another trajectory: the residual of the
+    /// measured wrench less the payload's prediction.
+    #[command(after_help = CHECK_HELP)]
+    Check {
+        /// The cell file (see trees/cells/).
+        cell: PathBuf,
+        /// The arm's role: `left` or `right`.
+        #[arg(long, value_name = "ROLE")]
+        arm: String,
+        /// The bt-excitation-v1 trajectory to validate on.
+        trajectory: PathBuf,
+        /// The payload file (`identify run`'s output, `payload: {mass, com, inertia}`).
+        #[arg(long, value_name = "FILE")]
+        payload: PathBuf,
+        /// The simulated cell's seed.
+        #[arg(long, value_name = "N", default_value_t = 1)]
+        seed: u64,
+        /// Periods of the trajectory to execute (1..=20).
+        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=20))]
+        periods: u32,
+        /// The largest acceptable force residual, RMS, N.
+        #[arg(long, value_name = "N", default_value = "0.1", value_parser = parse_positive)]
+        max_force_rms: f64,
+        /// The largest acceptable torque residual, RMS, N·m.
+        #[arg(long, value_name = "NM", default_value = "0.01", value_parser = parse_positive)]
+        max_torque_rms: f64,
+    },
 }
+
+fn parse_positive(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("must be a positive number, got `{s}`")),
+    }
+}
+
+const RUN_HELP: &str =
+    "Only a simulated cell (every device `sim`; the file's sim section, else the paper's): the
+arm moves to q(0), then q(t) is streamed every 1 ms (Arm::servo_joints) over the periods, and
+the measured joints and the raw F/T reading are recorded every period, with 0.2 s at rest
+before and 0.3 s after. The estimate: joint velocities and accelerations by a zero-phase 2nd-order
+Butterworth (20 Hz) and central differences, the sensor's motion by Newton-Euler, then the
+10 inertial parameters and the 6 sensor biases by weighted least squares through the SVD
+(docs/force-control.md, \"Identification\"). The payload file's `payload:` section goes under
+devices.<role>: in a cell file.
+
+Exit codes:
+  0  identified, the payload file written
+  1  refused (a parameter the trajectory did not excite, named; a physically impossible
+     result), the trajectory could not be executed (a limit, the workspace, a contact), or a
+     file could not be written
+  2  invalid input: the cell file or the trajectory file (located), the arm's role, an
+     option, or a cell with real devices (not supported yet)";
+
+const CHECK_HELP: &str =
+    "The trajectory is executed and recorded as by `identify run` (use another trajectory than
+the one identified on: another --seed of `identify plan`). The payload's predicted wrench is
+subtracted from the recording, and the best constant bias with it; what is left is compared
+with the bounds.
+
+Exit codes:
+  0  the residual is within the bounds
+  1  it is not (the payload is wrong), or the trajectory could not be executed
+  2  invalid input: the cell, trajectory or payload file (located), the arm's role, an option,
+     or a cell with real devices (not supported yet)";
 
 const IDENTIFY_HELP: &str =
     "The trajectory: per joint five harmonics of 0.1 Hz, from rest to rest (docs/force-control.md,
@@ -231,6 +318,50 @@ fn main() -> ExitCode {
             plot: plot.as_deref(),
             max_tool_speed: *max_tool_speed,
             sample_rate_hz: *sample_rate,
+        }),
+        Command::Identify {
+            command:
+                IdentifyCommand::Run {
+                    cell,
+                    arm,
+                    trajectory,
+                    output,
+                    seed,
+                    periods,
+                },
+        } => identify_run::run_command(&identify_run::RunRequest {
+            cell,
+            arm,
+            trajectory,
+            seed: *seed,
+            periods: *periods,
+            output: output.as_deref(),
+            check: None,
+        }),
+        Command::Identify {
+            command:
+                IdentifyCommand::Check {
+                    cell,
+                    arm,
+                    trajectory,
+                    payload,
+                    seed,
+                    periods,
+                    max_force_rms,
+                    max_torque_rms,
+                },
+        } => identify_run::run_command(&identify_run::RunRequest {
+            cell,
+            arm,
+            trajectory,
+            seed: *seed,
+            periods: *periods,
+            output: None,
+            check: Some(identify_run::CheckBounds {
+                payload,
+                max_force_rms: *max_force_rms,
+                max_torque_rms: *max_torque_rms,
+            }),
         }),
     };
     match result {
