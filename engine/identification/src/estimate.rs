@@ -99,11 +99,8 @@ pub enum EstimateError {
 /// Why an estimate is refused.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Refusal {
-    /// A direction of the unknowns the recording did not excite.
-    NotExcited {
-        parameters: Vec<&'static str>,
-        singular_value: f64,
-    },
+    /// Directions of the unknowns the recording did not excite.
+    NotExcited(NotExcited),
     /// Excited, but too weakly for the threshold.
     WeaklyExcited {
         parameter: &'static str,
@@ -116,13 +113,12 @@ pub enum Refusal {
 impl std::fmt::Display for Refusal {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Refusal::NotExcited {
-                parameters,
-                singular_value,
-            } => write!(
+            Refusal::NotExcited(n) => write!(
                 f,
-                "the trajectory did not excite {} (a singular value {singular_value:.2e} of the largest)",
-                parameters.join(", ")
+                "the trajectory did not excite {} ({} of 16 directions with a singular value below the tolerance, the smallest {:.1e} of the largest)",
+                n.parameters.join(", "),
+                n.directions,
+                n.smallest_singular_value
             ),
             Refusal::WeaklyExcited {
                 parameter,
@@ -135,6 +131,16 @@ impl std::fmt::Display for Refusal {
             Refusal::Impossible(why) => write!(f, "physically impossible: {why}"),
         }
     }
+}
+
+/// What a recording did not excite.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NotExcited {
+    pub parameters: Vec<&'static str>,
+    /// How many directions of the 16 unknowns.
+    pub directions: usize,
+    /// The smallest singular value over the largest.
+    pub smallest_singular_value: f64,
 }
 
 /// The estimate and what it is worth.
@@ -155,8 +161,8 @@ pub struct Identification {
     pub weighted_variance: f64,
     /// Singular values of the column-scaled weighted regressor over the largest, descending.
     pub singular_values: [f64; UNKNOWNS],
-    /// Directions below the tolerance and the unknowns in each.
-    pub not_excited: Vec<(f64, Vec<&'static str>)>,
+    /// The directions below the tolerance, if any, and the unknowns in their span.
+    pub not_excited: Option<NotExcited>,
     pub samples: usize,
     pub thresholds: Thresholds,
 }
@@ -320,23 +326,33 @@ pub fn estimate(
     let mut order: Vec<usize> = (0..UNKNOWNS).collect();
     order.sort_by(|&i, &j| second.singular[j].total_cmp(&second.singular[i]));
     let singular_values = std::array::from_fn(|k| second.singular[order[k]] / smax);
-    let mut not_excited = Vec::new();
-    let mut unexcited = [false; UNKNOWNS];
+    // The unknowns that have a share (a projection of norm above 0.2) in the span of the
+    // unexcited directions: within a null space of several dimensions the SVD's basis is
+    // arbitrary, so the span, not each vector, says what is missing.
+    let mut null_projection = SVector::<f64, UNKNOWNS>::zeros();
+    let mut directions = 0;
+    let mut smallest = f64::INFINITY;
     let mut cov_scaled = SMatrix::<f64, UNKNOWNS, UNKNOWNS>::zeros();
     for k in 0..UNKNOWNS {
         let s = second.singular[k];
         let v = second.v.column(k);
         if s <= tol * smax {
-            let names: Vec<&'static str> = (0..UNKNOWNS)
-                .filter(|&i| v[i].abs() > 0.2)
-                .inspect(|&i| unexcited[i] = true)
-                .map(|i| UNKNOWN_NAMES[i])
-                .collect();
-            not_excited.push((s / smax, names));
+            directions += 1;
+            smallest = smallest.min(s / smax);
+            null_projection += v.component_mul(&v);
         } else {
             cov_scaled += v * v.transpose() / (s * s);
         }
     }
+    let unexcited: [bool; UNKNOWNS] = std::array::from_fn(|i| null_projection[i].sqrt() > 0.2);
+    let not_excited = (directions > 0).then(|| NotExcited {
+        parameters: (0..UNKNOWNS)
+            .filter(|&i| unexcited[i])
+            .map(|i| UNKNOWN_NAMES[i])
+            .collect(),
+        directions,
+        smallest_singular_value: smallest,
+    });
     let covariance = SMatrix::<f64, UNKNOWNS, UNKNOWNS>::from_fn(|i, j| {
         cov_scaled[(i, j)] * second.d[i] * second.d[j] * weighted_variance
     });
@@ -394,20 +410,20 @@ impl Identification {
         let mut out: Vec<Refusal> = self
             .not_excited
             .iter()
-            .map(|(s, names)| Refusal::NotExcited {
-                parameters: names.clone(),
-                singular_value: *s,
-            })
+            .map(|n| Refusal::NotExcited(n.clone()))
             .collect();
-        if out.is_empty() {
-            for (i, r) in self.relative_errors().iter().enumerate() {
-                // NaN counts as too weak.
-                if r.is_nan() || *r > self.thresholds.max_relative_error {
-                    out.push(Refusal::WeaklyExcited {
-                        parameter: UNKNOWN_NAMES[i],
-                        relative_error: *r,
-                    });
-                }
+        let named = |name: &str| {
+            self.not_excited
+                .as_ref()
+                .is_some_and(|n| n.parameters.contains(&name))
+        };
+        for (i, r) in self.relative_errors().iter().enumerate() {
+            // NaN counts as too weak.
+            if (r.is_nan() || *r > self.thresholds.max_relative_error) && !named(UNKNOWN_NAMES[i]) {
+                out.push(Refusal::WeaklyExcited {
+                    parameter: UNKNOWN_NAMES[i],
+                    relative_error: *r,
+                });
             }
         }
         match self.parameters() {

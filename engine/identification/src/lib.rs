@@ -27,8 +27,8 @@ pub use design::{
     UNKNOWN_NAMES, UNKNOWNS, Usage, nominal_payload,
 };
 pub use estimate::{
-    EstimateError, EstimationSetup, Identification, RecordedSample, Refusal, Thresholds,
-    Validation, estimate, validate,
+    EstimateError, EstimationSetup, Identification, NotExcited, RecordedSample, Refusal,
+    Thresholds, Validation, estimate, validate,
 };
 pub use excitation::{
     DEFAULT_BASE_FREQUENCY_HZ, DEFAULT_HARMONICS, FourierTrajectory, JointSample, JointSeries,
