@@ -552,3 +552,167 @@ pub fn validate(
         samples: n,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::excitation::{FourierTrajectory, JointSeries};
+    use crate::motion::{GRAVITY_IN_BASE, sensor_on_flange_axis};
+    use arm_kinematics::{ToolStack, Vs060Limits};
+    use nalgebra::Matrix3;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn setup() -> EstimationSetup {
+        let model = ArmModel::vs060_with_limits(Vs060Limits::Lab)
+            .with_tool_stack(&ToolStack::lab_default());
+        EstimationSetup::new(model, sensor_on_flange_axis(0.024), GRAVITY_IN_BASE)
+    }
+
+    /// Every joint moving, from rest to rest, moderate amplitudes.
+    fn trajectory(rng: &mut ChaCha8Rng) -> FourierTrajectory {
+        let q0 = [0.0, 0.3, 1.4, 0.0, 1.0, 0.0];
+        let joints = std::array::from_fn(|j| JointSeries {
+            a: (0..5).map(|_| rng.random_range(-0.3..0.3)).collect(),
+            b: (0..5).map(|_| rng.random_range(-0.3..0.3)).collect(),
+            q0: q0[j],
+        });
+        let mut t = FourierTrajectory::new(0.1, 5, joints).unwrap();
+        t.make_rest_to_rest();
+        t
+    }
+
+    fn body() -> InertialParameters {
+        InertialParameters {
+            mass: 1.2,
+            com: Vector3::new(0.01, -0.02, 0.08),
+            inertia_at_com: Matrix3::new(
+                4.0e-3, 2.0e-4, -1.0e-4, //
+                2.0e-4, 3.5e-3, 1.5e-4, //
+                -1.0e-4, 1.5e-4, 2.0e-3,
+            ),
+        }
+    }
+
+    /// A recording of the exact wrench of `p` plus a bias and white noise of `sigma`.
+    fn record(p: &InertialParameters, sigma: [f64; 6], seed: u64) -> Vec<RecordedSample> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let tr = trajectory(&mut ChaCha8Rng::seed_from_u64(99));
+        let s = setup();
+        let bias = SVector::<f64, 6>::new(0.3, -0.2, 0.5, 0.01, -0.02, 0.005);
+        let normal = |rng: &mut ChaCha8Rng| {
+            // Box–Muller.
+            let (u, v): (f64, f64) = (rng.random_range(1e-12..1.0), rng.random());
+            (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+        };
+        (0..10_000)
+            .map(|i| {
+                let t = i as f64 * 1e-3;
+                let x = tr.sample(t);
+                let w = regressor_at(&s, &x.q, &x.qd, &x.qdd) * p.to_vector()
+                    + bias
+                    + SVector::<f64, 6>::from_fn(|k, _| sigma[k] * normal(&mut rng));
+                RecordedSample {
+                    t,
+                    q: x.q,
+                    wrench: Wrench::from_vector6(&w),
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_synthetic_recording_is_recovered_within_its_standard_errors() {
+        let p = body();
+        let sigma = [0.01, 0.01, 0.02, 3e-4, 3e-4, 2e-4];
+        let id = estimate(&record(&p, sigma, 1), &setup()).unwrap();
+        let truth = p.to_vector();
+        for i in 0..INERTIAL_PARAMETERS {
+            let z = (id.phi[i] - truth[i]) / id.std_errors[i];
+            assert!(
+                z.abs() < 4.5,
+                "{}: {} vs {} ({z} σ)",
+                UNKNOWN_NAMES[i],
+                id.phi[i],
+                truth[i]
+            );
+        }
+        let b = id.bias.to_vector6();
+        for (k, want) in [0.3, -0.2, 0.5, 0.01, -0.02, 0.005].iter().enumerate() {
+            assert!(
+                (b[k] - want).abs() < 4.5 * id.std_errors[10 + k],
+                "bias {k}"
+            );
+        }
+        // The weights are the noise's, so σ per axis is the noise's and s² is about 1 (a little
+        // under: the weights come from the unweighted pass, whose residuals are a little larger;
+        // the covariance carries s², so the standard errors do not depend on it).
+        assert!(
+            (id.weighted_variance - 1.0).abs() < 0.1,
+            "{}",
+            id.weighted_variance
+        );
+        for (k, (got, want)) in id.sigma.iter().zip(sigma).enumerate() {
+            assert!((got / want - 1.0).abs() < 0.05, "σ {k}: {got}");
+        }
+        let q = id.check().expect("stands");
+        assert!((q.mass - 1.2).abs() < 1e-3 && (q.com - p.com).norm() < 1e-4);
+        assert!(id.not_excited.is_none());
+        // Its section: the header as comments, then `payload:` with the mass first.
+        let yaml = id.to_yaml(&q, &["test".into()]);
+        assert!(yaml.starts_with("# test\n"), "{yaml}");
+        let mass: f64 = yaml
+            .split_once("payload:\n  mass: ")
+            .and_then(|(_, rest)| rest.lines().next())
+            .and_then(|v| v.parse().ok())
+            .expect("payload.mass");
+        assert!((mass - q.mass).abs() < 1e-6, "{yaml}");
+    }
+
+    #[test]
+    fn validation_tells_the_right_payload_from_a_wrong_one() {
+        let p = body();
+        let sigma = [0.01, 0.01, 0.02, 3e-4, 3e-4, 2e-4];
+        let rec = record(&p, sigma, 2);
+        let right = validate(&rec, &setup(), &p).unwrap();
+        // The noise alone: |f| of three axes of σ 0.01, 0.01, 0.02.
+        assert!(
+            right.force_rms < 0.03 && right.torque_rms < 6e-4,
+            "{right:?}"
+        );
+        assert!((right.bias.force.z - 0.5).abs() < 1e-3);
+        let wrong = InertialParameters {
+            mass: 1.1 * p.mass,
+            ..p
+        };
+        let v = validate(&rec, &setup(), &wrong).unwrap();
+        assert!(v.force_rms > 10.0 * right.force_rms, "{v:?}");
+    }
+
+    #[test]
+    fn bad_recordings_are_errors_not_panics() {
+        let rec = record(&body(), [0.01; 6], 3);
+        assert_eq!(
+            estimate(&rec[..50], &setup()).unwrap_err(),
+            EstimateError::TooFewSamples(50)
+        );
+        let mut bad = rec.clone();
+        bad[7].q[2] = f64::NAN;
+        assert!(matches!(
+            estimate(&bad, &setup()),
+            Err(EstimateError::NotFinite { index: 7, .. })
+        ));
+        let mut bad = rec.clone();
+        bad[300].t += 0.01;
+        assert!(matches!(
+            estimate(&bad, &setup()),
+            Err(EstimateError::NotUniform { index: 300, .. })
+        ));
+        let mut s = setup();
+        s.cutoff_hz = 600.0;
+        assert!(matches!(
+            estimate(&rec, &s),
+            Err(EstimateError::Cutoff { .. })
+        ));
+    }
+}
