@@ -11,11 +11,12 @@
 //!   pose every period (`force_control::MotionEstimator`), as the force loop does.
 //!
 //! The payload is the simulator's own (given) unless `--payload FILE` names one that
-//! `bt-cell identify run` wrote. The simulated sensor keeps its noise (σ 0.01–0.02 N,
+//! `bt-cell identify run` wrote. `--cell FILE` takes the simulated scene from a cell file's
+//! `sim` section (another end-effector: `trees/cells/identification/*.yaml`). The simulated sensor keeps its noise (σ 0.01–0.02 N,
 //! 2–3e-4 N·m), offset and quantisation, so the floor of any compensation is the noise.
 //!
 //! ```sh
-//! cargo run --release -p cell-assembly --example compensation_residual -- [--seed S] [--payload FILE]
+//! cargo run --release -p cell-assembly --example compensation_residual -- [--seed S] [--payload FILE] [--cell FILE]
 //! ```
 
 use driver_api::{Arm, ArmLimits, CartesianProfile, CommandStatus, ForceTorqueSensor, Pose};
@@ -93,15 +94,23 @@ fn payload_from_file(path: &str) -> Result<Payload, String> {
 fn main() -> Result<(), String> {
     let mut seed = 1u64;
     let mut payload_file = None;
+    let mut cell_file = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--seed" => seed = args.next().and_then(|s| s.parse().ok()).ok_or("--seed N")?,
             "--payload" => payload_file = Some(args.next().ok_or("--payload FILE")?),
+            "--cell" => cell_file = Some(args.next().ok_or("--cell FILE")?),
             other => return Err(format!("unknown argument `{other}`")),
         }
     }
-    let config = SimConfig::paper();
+    let config = match &cell_file {
+        Some(f) => cell_assembly::CellFile::load(std::path::Path::new(f))
+            .map_err(|e| e.to_string())?
+            .sim
+            .unwrap_or_else(SimConfig::paper),
+        None => SimConfig::paper(),
+    };
     let cell = SimCell::new(config.clone(), seed).map_err(|e| e.to_string())?;
     let ft = config.ft;
     let given = Payload {
