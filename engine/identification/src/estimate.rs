@@ -62,7 +62,7 @@ pub struct Thresholds {
 }
 
 impl Thresholds {
-    /// 1e-6 (a well-excited plan's smallest is about 0.1, see `docs/force-control.md`) and 5 %.
+    /// 1e-6 (a well-excited plan's smallest is about 0.25, see `docs/force-control.md`) and 5 %.
     pub const DEFAULT: Thresholds = Thresholds {
         singular_tolerance: 1e-6,
         max_relative_error: 0.05,
