@@ -146,6 +146,12 @@ pub fn run_command(req: &RunRequest) -> anyhow::Result<ExitCode> {
             req.arm
         );
     }
+    if file.sample_rate_hz != 1000.0 {
+        eprintln!(
+            "warning: the trajectory file asks for {} Hz; the simulated cell streams and records at its 1 kHz control rate",
+            file.sample_rate_hz
+        );
+    }
     let planned_sensor = file.arm.sensor_in_flange.pose();
     if (planned_sensor.translation.vector - arm.setup.sensor_in_flange.translation.vector).norm()
         > 1e-6

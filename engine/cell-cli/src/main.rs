@@ -170,8 +170,9 @@ enum IdentifyCommand {
         /// The simulated cell's seed (its sensor offsets and noise).
         #[arg(long, value_name = "N", default_value_t = 1)]
         seed: u64,
-        /// Periods of the trajectory to execute (1..=20).
-        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=20))]
+        /// Periods of the trajectory to execute (1..=5; the stacked regressor of one period at
+        /// 1 kHz is 63,000 x 16).
+        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=5))]
         periods: u32,
     },
     /// Check a payload against a recording of another trajectory: the residual of the
@@ -191,8 +192,9 @@ enum IdentifyCommand {
         /// The simulated cell's seed.
         #[arg(long, value_name = "N", default_value_t = 1)]
         seed: u64,
-        /// Periods of the trajectory to execute (1..=20).
-        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=20))]
+        /// Periods of the trajectory to execute (1..=5; the stacked regressor of one period at
+        /// 1 kHz is 63,000 x 16).
+        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=5))]
         periods: u32,
         /// The largest acceptable force residual, RMS, N.
         #[arg(long, value_name = "N", default_value = "0.1", value_parser = parse_positive)]
