@@ -9,8 +9,8 @@
 //! controlled about) at the peg's tip: turning about the TCP instead swings the tip into the
 //! wall, which the wall resists, so a wedged peg turns the wrong way. Succeeds when the
 //! measured tool displacement along the axis reaches `depth`, and reports the depth reached.
-//! With `seated_depth` set, a peg that stops for `seat_ms` after going in at least that far is
-//! seated and succeeds too: the paper pushes "until the pin bottoms out or the gripper touches
+//! With `seated_depth` set, a peg that stops for `seat_ms` after going in at least that far, and
+//! carries at least 90 % of the push, is seated and succeeds too: the paper pushes "until the pin bottoms out or the gripper touches
 //! the stick", and where the gripper touches depends on where along the pin it was grasped.
 //! With `unjam_tries`, a stall backs the peg off by `unjam_lift` with no push (the lateral and
 //! angular compliance let it settle back into line) and pushes again, up to that many times,
@@ -31,6 +31,9 @@ use std::time::Duration;
 
 /// Progress below this is no progress (m).
 const PROGRESS: f64 = 0.0001;
+
+/// A peg is seated only when the force along the axis is at least this share of the push.
+const SEATED_FORCE_FRACTION: f64 = 0.9;
 
 /// How fast a stalled peg is backed off, m/s.
 const UNJAM_SPEED: f64 = 0.002;
@@ -209,6 +212,9 @@ impl StatefulAction for Insert {
         } else if r.seated_depth > 0.0
             && depth >= r.seated_depth
             && now.saturating_sub(r.last_progress) >= r.seat
+            // A seated peg carries the whole push; one that still slides in slowly against
+            // friction does not (a pin 5.5 mm in read as seated at 8 mm of tool travel, 3.5 N).
+            && s.contact_force >= SEATED_FORCE_FRACTION * r.force
         {
             if let Ok(p) = ctx.arm(&r.arm).tool_pose() {
                 let _ = ctx.output("pose", p);
