@@ -22,7 +22,7 @@
 use driver_api::{Arm, ArmLimits, CartesianProfile, CommandStatus, ForceTorqueSensor, Pose};
 use driver_sim::{Side, SimCell, SimConfig};
 use force_control::{CompensationModel, MotionEstimator, Payload, WrenchCompensator};
-use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use nalgebra::{UnitQuaternion, Vector3};
 use std::time::Duration;
 
 #[derive(Default)]
@@ -55,42 +55,6 @@ impl Residual {
     }
 }
 
-fn payload_from_file(path: &str) -> Result<Payload, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
-    let v: serde_yaml_ng::Value =
-        serde_yaml_ng::from_str(&text).map_err(|e| format!("{path}: {e}"))?;
-    let p = v.get("payload").unwrap_or(&v);
-    let num = |key: &str| -> Result<Vec<f64>, String> {
-        let x = p
-            .get(key)
-            .ok_or_else(|| format!("{path}: no `{key}` in the payload"))?;
-        match x {
-            serde_yaml_ng::Value::Sequence(s) => s
-                .iter()
-                .map(|e| {
-                    e.as_f64()
-                        .ok_or_else(|| format!("{path}: `{key}` is not numbers"))
-                })
-                .collect(),
-            other => other
-                .as_f64()
-                .map(|f| vec![f])
-                .ok_or_else(|| format!("{path}: `{key}` is not a number")),
-        }
-    };
-    let (m, c, i) = (num("mass")?, num("com")?, num("inertia")?);
-    if m.len() != 1 || c.len() != 3 || i.len() != 6 {
-        return Err(format!(
-            "{path}: expected mass, com [3] and inertia [Ixx, Iyy, Izz, Ixy, Ixz, Iyz]"
-        ));
-    }
-    Ok(Payload {
-        mass: m[0],
-        com_in_sensor: Vector3::new(c[0], c[1], c[2]),
-        inertia: Matrix3::new(i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2]),
-    })
-}
-
 fn main() -> Result<(), String> {
     let mut seed = 1u64;
     let mut payload_file = None;
@@ -118,11 +82,14 @@ fn main() -> Result<(), String> {
         com_in_sensor: Vector3::from(ft.end_effector_com),
         inertia: {
             let i = ft.end_effector_inertia;
-            Matrix3::new(i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2])
+            Payload::inertia_from_components(&i)
         },
     };
     let payload = match &payload_file {
-        Some(p) => payload_from_file(p)?,
+        // Located and checked like a cell file's `payload:` section.
+        Some(p) => cell_assembly::load_payload_file(std::path::Path::new(p))
+            .map_err(|e| e.to_string())?
+            .payload(),
         None => given,
     };
     let mut arm = cell.arm(Side::Left);

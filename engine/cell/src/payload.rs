@@ -4,7 +4,7 @@
 use crate::{CellFileError, unknown_field_location, without_position};
 use bt_yaml::Seg;
 use force_control::{InertialParameters, Payload};
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 use schemars::JsonSchema;
 use serde::Deserialize;
 use std::path::Path;
@@ -32,7 +32,7 @@ impl PayloadConfig {
         Payload {
             mass: self.mass,
             com_in_sensor: Vector3::from(self.com),
-            inertia: Matrix3::new(i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2]),
+            inertia: Payload::inertia_from_components(&i),
         }
     }
 

@@ -97,6 +97,12 @@ impl Payload {
         }
     }
 
+    /// The inertia matrix of `[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]`, the order cell files and
+    /// payload files write it in.
+    pub fn inertia_from_components(i: &[f64; 6]) -> Matrix3<f64> {
+        Matrix3::new(i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2])
+    }
+
     pub fn inertial_parameters(&self) -> InertialParameters {
         InertialParameters {
             mass: self.mass,

@@ -5,7 +5,7 @@ use arm_kinematics::{ArmModel, JointVector, Pose};
 use driver_api::{Arm, CommandStatus, ForceTorqueSensor, JointProfile};
 use driver_sim::{Side, SimCell, SimConfig};
 use force_control::{InertialParameters, SensorMotion, regressor};
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 use payload_identification::{GRAVITY_IN_BASE, sensor_on_flange_axis};
 use std::time::Duration;
 
@@ -27,7 +27,7 @@ fn truth(c: &SimConfig) -> InertialParameters {
     InertialParameters {
         mass: c.ft.end_effector_mass,
         com: Vector3::from(c.ft.end_effector_com),
-        inertia_at_com: Matrix3::new(i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2]),
+        inertia_at_com: force_control::Payload::inertia_from_components(&i),
     }
 }
 

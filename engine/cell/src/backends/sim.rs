@@ -4,7 +4,7 @@ use bt_host::{Cell, Workspace};
 use driver_api::Pose;
 use driver_sim::{Side, SimCell};
 use force_control::Payload;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 
 /// The world-frame box of the simulator as an axis-aligned box in an arm's base frame.
 pub(crate) fn workspace_in_base(base: &Pose, min: [f64; 3], max: [f64; 3]) -> Workspace {
@@ -38,7 +38,7 @@ pub fn cell_from_sim(sim: &SimCell) -> Cell {
             fc.compensator.payload = Payload {
                 mass,
                 com_in_sensor: com,
-                inertia: Matrix3::new(i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2]),
+                inertia: Payload::inertia_from_components(&i),
             };
         });
     }
