@@ -208,6 +208,17 @@ struct Side<'a> {
     shapes: &'a [Placed],
     posed: &'a [(GPose, GVec)],
     motion: Motion,
+    /// Which of the task's own contacts to skip; read on the first side of a pair.
+    task_contacts: TaskContacts,
+}
+
+/// The contacts an assembly task makes on purpose, skipped by [`Scope::Guard`] (both) and
+/// [`Scope::ToolsMeet`] (tool against tool).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum TaskContacts {
+    None,
+    ToolTool,
+    Both,
 }
 
 /// A bound on how far an arm's bodies move during a joint step of `step` (|Δq| per joint):
@@ -483,6 +494,16 @@ impl CellCollisionModel {
                 if env && sa.body == 0 && sb.what == Where::Table {
                     continue;
                 }
+                // Scope::Guard: the task's own contacts (tool or held part against the table,
+                // or against another arm's tool or held part) are not collisions.
+                if !same
+                    && a.task_contacts != TaskContacts::None
+                    && sa.what.is_end_effector()
+                    && (sb.what.is_end_effector()
+                        || (sb.what == Where::Table && a.task_contacts == TaskContacts::Both))
+                {
+                    continue;
+                }
                 if visit(i, j) {
                     return;
                 }
@@ -615,24 +636,31 @@ impl CellCollisionModel {
             shapes: &a.shapes,
             posed: &p,
             motion: a.motion(step),
+            task_contacts: match scope {
+                Scope::Guard => TaskContacts::Both,
+                Scope::ToolsMeet => TaskContacts::ToolTool,
+                _ => TaskContacts::None,
+            },
         };
-        if matches!(scope, Scope::All | Scope::SelfOnly)
+        let all = matches!(scope, Scope::All | Scope::Guard | Scope::ToolsMeet);
+        if (all || scope == Scope::SelfOnly)
             && let Some(c) = self.first_contact(&side, &side, true, false)
         {
             return Ok(Some(c));
         }
-        if matches!(scope, Scope::All | Scope::EnvironmentOnly) {
+        if all || scope == Scope::EnvironmentOnly {
             let fixed = self.fixed_posed();
             let env = Side {
                 shapes: &self.fixed,
                 posed: &fixed,
                 motion: Motion::NONE,
+                task_contacts: TaskContacts::None,
             };
             if let Some(c) = self.first_contact(&side, &env, false, true) {
                 return Ok(Some(c));
             }
         }
-        if matches!(scope, Scope::All | Scope::OthersOnly) {
+        if all || scope == Scope::OthersOnly {
             for (other, qo, so) in others {
                 if *other == arm {
                     continue;
@@ -648,6 +676,7 @@ impl CellCollisionModel {
                     shapes: &b.shapes,
                     posed: &pb,
                     motion: b.motion(so),
+                    task_contacts: TaskContacts::None,
                 };
                 if let Some(c) = self.first_contact(&side, &other_side, false, false) {
                     return Ok(Some(c));
@@ -686,6 +715,7 @@ impl CellCollisionModel {
             shapes: &a.shapes,
             posed: &p,
             motion: Motion::NONE,
+            task_contacts: TaskContacts::None,
         };
         Ok(self.nearest(&side, &side, true, false))
     }
@@ -703,11 +733,13 @@ impl CellCollisionModel {
                 shapes: &a.shapes,
                 posed: &p,
                 motion: Motion::NONE,
+                task_contacts: TaskContacts::None,
             },
             &Side {
                 shapes: &self.fixed,
                 posed: &fixed,
                 motion: Motion::NONE,
+                task_contacts: TaskContacts::None,
             },
             false,
             true,
@@ -729,11 +761,13 @@ impl CellCollisionModel {
                 shapes: &a.shapes,
                 posed: &pa,
                 motion: Motion::NONE,
+                task_contacts: TaskContacts::None,
             },
             &Side {
                 shapes: &b.shapes,
                 posed: &pb,
                 motion: Motion::NONE,
+                task_contacts: TaskContacts::None,
             },
             false,
             false,

@@ -18,6 +18,21 @@ pub enum Scope {
     EnvironmentOnly,
     /// Only the arm against the other arms given.
     OthersOnly,
+    /// The host's safety check: [`Scope::All`] except the contacts an assembly task makes on
+    /// purpose: an arm's tool and held part against the table, and against another arm's tool
+    /// and held part. Links are checked against everything.
+    Guard,
+    /// A planner's check: [`Scope::All`] except an arm's tool and held part against another
+    /// arm's tool and held part (where the two meet is the task's business); the tool against
+    /// the table counts.
+    ToolsMeet,
+}
+
+impl Where {
+    /// A tool piece or a held part (what a task brings into contact).
+    pub fn is_end_effector(&self) -> bool {
+        matches!(self, Where::Tool { .. } | Where::Held { .. })
+    }
 }
 
 /// A bad cell description or query.

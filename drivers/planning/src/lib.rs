@@ -33,5 +33,6 @@ pub use scene::{ArmScene, Validity};
 pub use smooth::shortcut;
 pub use spline::{CubicSpline, FreeSpline, free_spline};
 pub use toppra::{
-    MAX_STAGES, Timing, TimingError, TrajectorySample, toppra, toppra_with, trapezoidal_duration,
+    MAX_STAGES, Timing, TimingError, TrajectorySample, toppra, toppra_tool_speed, toppra_with,
+    trapezoidal_duration,
 };

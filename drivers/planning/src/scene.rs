@@ -28,7 +28,10 @@ pub trait Validity {
 pub struct ArmScene<'a> {
     cell: &'a CellCollisionModel,
     arm: usize,
+    /// Other arms' configurations; one arm may appear several times (the states it will pass
+    /// through, as a conservative stand-in for its motion).
     others: Vec<(usize, JointVector)>,
+    scope: Scope,
 }
 
 impl<'a> ArmScene<'a> {
@@ -49,13 +52,38 @@ impl<'a> ArmScene<'a> {
                 )));
             }
         }
-        Ok(ArmScene { cell, arm, others })
+        Ok(ArmScene {
+            cell,
+            arm,
+            others,
+            scope: Scope::All,
+        })
+    }
+
+    /// Checks the pairs of `scope` instead of all of them ([`Scope::Guard`]: the host's safety
+    /// check, which lets a tool touch the table and the other tool).
+    pub fn with_scope(mut self, scope: Scope) -> Self {
+        self.scope = scope;
+        self
     }
 
     /// The first contact at `q`, if any, or the collision model's refusal of the query.
     pub fn contact(&self, q: &JointVector) -> Result<Option<Contact>, PlanError> {
+        self.contact_swept(q, &JointVector::zeros())
+    }
+
+    fn contact_swept(
+        &self,
+        q: &JointVector,
+        step: &JointVector,
+    ) -> Result<Option<Contact>, PlanError> {
+        let others: Vec<_> = self
+            .others
+            .iter()
+            .map(|&(o, qo)| (o, qo, JointVector::zeros()))
+            .collect();
         self.cell
-            .arm_collision(self.arm, q, &self.others)
+            .arm_collision_swept(self.arm, q, step, &others, self.scope)
             .map_err(|e| PlanError::Model(e.to_string()))
     }
 }
@@ -71,16 +99,7 @@ impl Validity for ArmScene<'_> {
     }
 
     fn is_free_swept(&self, q: &JointVector, step: &JointVector) -> bool {
-        let others: Vec<_> = self
-            .others
-            .iter()
-            .map(|&(o, qo)| (o, qo, JointVector::zeros()))
-            .collect();
-        matches!(
-            self.cell
-                .arm_collision_swept(self.arm, q, step, &others, Scope::All),
-            Ok(None)
-        )
+        matches!(self.contact_swept(q, step), Ok(None))
     }
 
     fn explain(&self, q: &JointVector) -> String {

@@ -36,6 +36,9 @@ pub enum TimingError {
         /// The value.
         value: f64,
     },
+    /// A tool speed limit that is not positive and finite.
+    #[error("the tool speed limit must be positive and finite, got {0} m/s")]
+    BadToolSpeed(f64),
     /// Fewer than one stage, or more than the grid cap.
     #[error("the grid needs 1 ..= {max} stages, got {stages}")]
     BadGrid {
@@ -181,6 +184,44 @@ pub fn toppra_with(
     amax: &JointVector,
     stages: usize,
 ) -> Result<Timing, TimingError> {
+    toppra_bounded(path, vmax, amax, stages, &|_, _| X_CAP)
+}
+
+/// [`toppra_with`] with the tool point's linear speed also limited to `max_speed` (m/s):
+/// the tool moves at `J_v(q)·q'(s)·ṡ`, so each grid point adds `ṡ² ≤ v²/|J_v q'|²`, one more
+/// velocity bound on `x = ṡ²` like the joints' (Pham & Pham's "first-order" constraints).
+/// `kinematics` must be the arm's model with the tool the limit applies to.
+pub fn toppra_tool_speed(
+    path: &CubicSpline,
+    vmax: &JointVector,
+    amax: &JointVector,
+    stages: usize,
+    kinematics: &arm_kinematics::ArmModel,
+    max_speed: f64,
+) -> Result<Timing, TimingError> {
+    if !(max_speed.is_finite() && max_speed > 0.0) {
+        return Err(TimingError::BadToolSpeed(max_speed));
+    }
+    toppra_bounded(path, vmax, amax, stages, &|q, dq| {
+        let j = kinematics.jacobian(q);
+        let v = (j.fixed_rows::<3>(0) * dq).norm();
+        if v > 1e-12 {
+            (max_speed / v).powi(2)
+        } else {
+            X_CAP
+        }
+    })
+}
+
+/// The TOPP-RA passes, with `extra(q, q')` an upper bound on `ṡ²` at each grid point besides
+/// the joints' velocity limits.
+fn toppra_bounded(
+    path: &CubicSpline,
+    vmax: &JointVector,
+    amax: &JointVector,
+    stages: usize,
+    extra: &dyn Fn(&JointVector, &JointVector) -> f64,
+) -> Result<Timing, TimingError> {
     for j in 0..6 {
         for (what, value) in [("velocity", vmax[j]), ("acceleration", amax[j])] {
             if !(value.is_finite() && value > 0.0) {
@@ -209,20 +250,17 @@ pub fn toppra_with(
             }
         })
         .collect();
+    let mut x_bound = Vec::with_capacity(n + 1);
     let derivs: Vec<(JointVector, JointVector)> = s
         .iter()
         .map(|&si| {
-            let (_, d, dd) = path.eval(si);
-            (d, dd)
-        })
-        .collect();
-    let x_bound: Vec<f64> = derivs
-        .iter()
-        .map(|(d, _)| {
-            (0..6)
+            let (q, d, dd) = path.eval(si);
+            let joints = (0..6)
                 .filter(|&j| d[j].abs() > 1e-12)
                 .map(|j| (vmax[j] / d[j]).powi(2))
-                .fold(X_CAP, f64::min)
+                .fold(X_CAP, f64::min);
+            x_bound.push(joints.min(extra(&q, &d)).min(X_CAP));
+            (d, dd)
         })
         .collect();
 

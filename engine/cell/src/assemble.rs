@@ -2,8 +2,10 @@
 
 use crate::backends::{mock, sim};
 use crate::file::*;
+use crate::guard::CellGuard;
 use crate::wall::WallWorld;
 use crate::{CellFile, CellFileError};
+use arm_kinematics::ToolStack;
 use bt_host::{Cell, SafetyLimits, SharedCell, Workspace};
 use driver_api::{SharedClock, WallClock, World};
 use driver_mock::MockCell;
@@ -68,11 +70,50 @@ impl CellFile {
             c.set_staleness(self.runtime.staleness());
             c.set_control_period(self.runtime.control_period())
                 .map_err(|e| err(format!("runtime.control_rate_hz: {e}")))?;
+            if let Some(guard) = self.guard(&c).map_err(|e| err(format!("collision: {e}")))? {
+                c.set_guard(Arc::new(guard));
+            }
         }
         if built.wall_clock {
             built.label = format!("{} (hardware, wall clock)", self.name);
         }
         Ok(built)
+    }
+
+    /// Whether every motion is checked against the collision model: as the file says, else
+    /// for simulated and real arms (a mock arm's joints are not a real arm's).
+    pub fn checks_collisions(&self) -> bool {
+        let mock_arm = [&self.devices.left.arm, &self.devices.right.arm]
+            .iter()
+            .any(|a| matches!(a, ArmBackend::Mock));
+        self.collision
+            .as_ref()
+            .and_then(|c| c.check)
+            .unwrap_or(!mock_arm)
+    }
+
+    /// The collision model of the cell, when motions are checked: the arms where the cell
+    /// places them, the simulator's tool stack (else the lab's), the `collision:` section.
+    fn guard(&self, cell: &Cell) -> Result<Option<CellGuard>, String> {
+        if !self.checks_collisions() {
+            return Ok(None);
+        }
+        let bases = [
+            cell.arm_base_pose("left").map_err(|e| e.to_string())?,
+            cell.arm_base_pose("right").map_err(|e| e.to_string())?,
+        ];
+        let tool = match (&self.sim, self.is_simulated()) {
+            (Some(sim), true) => sim.tool.clone(),
+            _ => ToolStack::lab_default(),
+        };
+        let config = self.collision.clone().unwrap_or_default();
+        CellGuard::new(
+            &config,
+            bases,
+            &tool,
+            self.runtime.control_period().as_secs_f64(),
+        )
+        .map(Some)
     }
 
     /// Mock and real devices, each from its backend.

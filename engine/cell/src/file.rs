@@ -99,6 +99,11 @@ pub struct CellFile {
     /// other trackers declare nothing.
     #[serde(default)]
     pub perception: Option<PerceptionConfig>,
+    /// The cell's collision model: the host checks every arm motion against it, and moves
+    /// with `plan: auto | always` plan around what it holds (fixed obstacles, the table, the
+    /// held parts, the other arm).
+    #[serde(default)]
+    pub collision: Option<crate::guard::CollisionConfig>,
     /// The runtime's rates, deadlines and watchdog timeouts.
     #[serde(default)]
     pub runtime: RuntimeConfig,

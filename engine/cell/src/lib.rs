@@ -13,6 +13,7 @@
 mod assemble;
 pub mod backends;
 pub mod file;
+pub mod guard;
 pub mod mock_scene;
 pub mod payload;
 pub mod testing;
@@ -48,6 +49,7 @@ impl CellFile {
             mock: None,
             limits: None,
             perception: None,
+            collision: None,
             runtime: RuntimeConfig::default(),
             path: None,
         }
@@ -111,6 +113,21 @@ impl CellFile {
                 .trim_start_matches('.')
                 .to_string()
         };
+        if let Some(c) = &self.collision {
+            c.validate().map_err(|(field, why)| {
+                let mut p: Vec<Seg> = vec![Seg::Key("collision".into())];
+                for part in field.split('.') {
+                    match part.split_once('[') {
+                        Some((k, i)) => {
+                            p.push(Seg::Key(k.into()));
+                            p.push(Seg::Index(i.trim_end_matches(']').parse().unwrap_or(0)));
+                        }
+                        None => p.push(Seg::Key(part.into())),
+                    }
+                }
+                (p, format!("collision.{field}: {why}"))
+            })?;
+        }
         for (role, a) in [("left", &self.devices.left), ("right", &self.devices.right)] {
             if let GripperBackend::Robotiq(s) = &a.gripper {
                 s.validate().map_err(|e| {

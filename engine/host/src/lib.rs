@@ -20,8 +20,10 @@ pub mod runtime;
 
 pub use abi::{HostError, HostResult};
 pub use cell::{
-    ArmSignals, Cell, CellLatency, DeviceKind, ForceSnapshot, ForceTaskRequest, SafetyError,
-    SafetyLimits, SafetyResult, SharedCell, Staleness, StopCause, StopInfo, Workspace, lock_cell,
+    ArmSignals, Cell, CellLatency, Checked, DeviceKind, ForceSnapshot, ForceTaskRequest,
+    MotionGuard, MotionRequest, MotionTarget, OtherArm, PlanMode, PlannedMotion, Prepared,
+    SafetyError, SafetyLimits, SafetyResult, SharedCell, Staleness, StopCause, StopInfo, Workspace,
+    lock_cell,
 };
 pub use driver_api::World;
 pub use loader::{

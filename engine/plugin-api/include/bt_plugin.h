@@ -114,6 +114,11 @@ typedef uint32_t BtPhase;
 #define BT_PHASE_STOPPED ((BtPhase)3u)
 #define BT_PHASE_FAULTED ((BtPhase)4u)
 
+typedef uint32_t BtPlanMode;
+#define BT_PLAN_MODE_AUTO ((BtPlanMode)0u)
+#define BT_PLAN_MODE_ALWAYS ((BtPlanMode)1u)
+#define BT_PLAN_MODE_NEVER ((BtPlanMode)2u)
+
 typedef uint32_t BtControlMode;
 #define BT_CONTROL_MODE_NONE ((BtControlMode)0u)
 #define BT_CONTROL_MODE_POSITION ((BtControlMode)1u)
@@ -495,6 +500,17 @@ typedef struct {
   BtCode (*force_set_velocity)(BtHostCtxPtr, BtStr, const double(*)[6]);
   BtCode (*force_state)(BtHostCtxPtr, BtStr, BtForceState*);
   BtCode (*force_release)(BtHostCtxPtr, BtStr);
+  /**
+   * Moves the tool to a pose (arm base frame) on the straight line or on a collision-free
+   * planned path, by a [`BtPlanMode`]; the host checks either against the cell's collision
+   * model.
+   */
+  BtCode (*arm_move_planned)(BtHostCtxPtr,
+                             BtStr,
+                             const BtPose*,
+                             const BtCartesianProfile*,
+                             BtPlanMode,
+                             uint64_t*);
 } HostVTable;
 
 /**

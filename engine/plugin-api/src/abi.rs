@@ -575,7 +575,31 @@ pub struct HostVTable {
     pub force_set_velocity: unsafe extern "C" fn(H, BtStr, *const [f64; 6]) -> BtCode,
     pub force_state: unsafe extern "C" fn(H, BtStr, *mut BtForceState) -> BtCode,
     pub force_release: unsafe extern "C" fn(H, BtStr) -> BtCode,
+    // planned motion (appended in 0.2 of v2: a plugin built with it needs a host that has it)
+    /// Moves the tool to a pose (arm base frame) on the straight line or on a collision-free
+    /// planned path, by a [`BtPlanMode`]; the host checks either against the cell's collision
+    /// model.
+    pub arm_move_planned: unsafe extern "C" fn(
+        H,
+        BtStr,
+        *const BtPose,
+        *const BtCartesianProfile,
+        BtPlanMode,
+        *mut u64,
+    ) -> BtCode,
 }
+
+code_type!(
+    /// How [`HostVTable::arm_move_planned`] chooses its path.
+    BtPlanMode {
+        /// The straight line when it is free, else a planned path.
+        AUTO = 0,
+        /// Always a planned path.
+        ALWAYS = 1,
+        /// Only the straight line (refused when it collides).
+        NEVER = 2,
+    }
+);
 
 code_type!(
     BtControlMode {

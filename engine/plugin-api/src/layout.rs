@@ -34,6 +34,7 @@ pin_layout!(BtAxisModeKind, size 4, align 4);
 pin_layout!(BtGainsKind, size 4, align 4);
 pin_layout!(BtStopKind, size 4, align 4);
 pin_layout!(BtPhase, size 4, align 4);
+pin_layout!(BtPlanMode, size 4, align 4);
 pin_layout!(BtControlMode, size 4, align 4);
 pin_layout!(BtCategory, size 4, align 4);
 pin_layout!(BtPortType, size 4, align 4);
@@ -65,7 +66,7 @@ pin_layout!(BtForceLimits, size 120, align 8, use_default @ 0, max_speed @ 8, ap
 pin_layout!(BtStopConditions, size 128, align 8, force_reached @ 0, force_reached_tolerance @ 8, force_reached_hold_s @ 16, displacement @ 24, displacement_direction @ 32, displacement_distance @ 56, force_drop @ 64, force_drop_relative @ 65, force_drop_amount @ 72, force_drop_from_peak @ 80, force_limit @ 88, timeout_s @ 96, contact_threshold_on @ 104, contact_threshold_off @ 112, contact_dwell_s @ 120);
 pin_layout!(BtForceTask, size 712, align 8, frame @ 0, axes @ 56, gains @ 296, limits @ 416, stop @ 536, reference_velocity @ 664);
 pin_layout!(BtForceState, size 304, align 8, active @ 0, phase @ 4, in_contact @ 8, contact_force @ 16, contact_wrench @ 24, force_error @ 72, perturbation @ 120, displacement @ 168, elapsed_s @ 216, stop @ 224, stop_value @ 232, stop_reference @ 240, commanded_pose @ 248);
-pin_layout!(HostVTable, size 232, align 8, abi_version @ 0, size @ 8, now_ns @ 16, log @ 24, last_error @ 32, get_input @ 40, set_output @ 48, is_set @ 56, arm_move_cartesian @ 64, arm_move_joints @ 72, arm_servo @ 80, arm_status @ 88, arm_stop @ 96, arm_tool_pose @ 104, arm_joint_state @ 112, arm_base_pose @ 120, gripper_move_to @ 128, gripper_stop @ 136, gripper_status @ 144, gripper_state @ 152, ft_read @ 160, ft_bias @ 168, tracker_pose @ 176, force_start @ 184, force_set_setpoint @ 192, force_set_reference @ 200, force_set_velocity @ 208, force_state @ 216, force_release @ 224);
+pin_layout!(HostVTable, size 240, align 8, abi_version @ 0, size @ 8, now_ns @ 16, log @ 24, last_error @ 32, get_input @ 40, set_output @ 48, is_set @ 56, arm_move_cartesian @ 64, arm_move_joints @ 72, arm_servo @ 80, arm_status @ 88, arm_stop @ 96, arm_tool_pose @ 104, arm_joint_state @ 112, arm_base_pose @ 120, gripper_move_to @ 128, gripper_stop @ 136, gripper_status @ 144, gripper_state @ 152, ft_read @ 160, ft_bias @ 168, tracker_pose @ 176, force_start @ 184, force_set_setpoint @ 192, force_set_reference @ 200, force_set_velocity @ 208, force_state @ 216, force_release @ 224, arm_move_planned @ 232);
 pin_layout!(BtPortConstraints, size 40, align 8, flags @ 0, min @ 8, max @ 16, one_of @ 24, one_of_len @ 32);
 // v2: v1's port declaration, then the constraints.
 pin_layout!(BtPortDecl, size 272, align 8, name @ 0, ty @ 16, direction @ 20, default_kind @ 24, default_value @ 32, default_key @ 200, doc @ 216, constraints @ 232);

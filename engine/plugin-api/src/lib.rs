@@ -56,7 +56,7 @@ pub mod prelude {
     pub use crate::primitive::{
         ApiError, ApiResult, CartesianProfile, Category, CommandId, CommandStatus, Config,
         ControlMode, Direction, ForceState, ForceTask, GripperState, Level, Manifest,
-        ObjectDetection, PortDecl, PortDefault, PortType, PortValue, Primitive, PrimitiveContext,
-        SensorStatus, Status, TrackedPose, WrenchReading,
+        ObjectDetection, PlanMode, PortDecl, PortDefault, PortType, PortValue, Primitive,
+        PrimitiveContext, SensorStatus, Status, TrackedPose, WrenchReading,
     };
 }

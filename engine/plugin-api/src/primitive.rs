@@ -535,6 +535,29 @@ impl CommandStatus {
 /// arm's declared limits.
 pub type CartesianProfile = BtCartesianProfile;
 
+/// How [`ArmHandle::move_planned`] chooses its path.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlanMode {
+    /// The straight line when it is free, else a planned path.
+    Auto,
+    /// Always a planned path.
+    Always,
+    /// Only the straight line (refused when it collides).
+    Never,
+}
+
+impl PlanMode {
+    /// `auto`, `always` or `never`.
+    pub fn parse(text: &str) -> Option<Self> {
+        match text {
+            "auto" => Some(PlanMode::Auto),
+            "always" => Some(PlanMode::Always),
+            "never" => Some(PlanMode::Never),
+            _ => None,
+        }
+    }
+}
+
 impl BtCartesianProfile {
     /// At most `linear_speed` m/s; the other bounds are the arm's declared limits.
     pub fn speed(linear_speed: f64) -> Self {
@@ -927,6 +950,25 @@ impl ArmHandle<'_> {
     ) -> ApiResult<CommandId> {
         let mut id = 0u64;
         call!(self, arm_move_cartesian, target, profile, &mut id)?;
+        Ok(CommandId(id))
+    }
+
+    /// Moves the tool to `target` (arm base frame) on the straight line or a collision-free
+    /// planned path, as `plan` says; the host checks either against the cell's collision model
+    /// (a planned path needs a cell that has one).
+    pub fn move_planned(
+        &self,
+        target: &Pose,
+        profile: &CartesianProfile,
+        plan: PlanMode,
+    ) -> ApiResult<CommandId> {
+        let mut id = 0u64;
+        let mode = match plan {
+            PlanMode::Auto => BtPlanMode::AUTO,
+            PlanMode::Always => BtPlanMode::ALWAYS,
+            PlanMode::Never => BtPlanMode::NEVER,
+        };
+        call!(self, arm_move_planned, target, profile, mode, &mut id)?;
         Ok(CommandId(id))
     }
 

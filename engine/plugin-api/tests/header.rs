@@ -31,6 +31,7 @@ fn codes() -> String {
     one(&mut out, "BtGainsKind", BtGainsKind::ALL, |v| v.0);
     one(&mut out, "BtStopKind", BtStopKind::ALL, |v| v.0);
     one(&mut out, "BtPhase", BtPhase::ALL, |v| v.0);
+    one(&mut out, "BtPlanMode", BtPlanMode::ALL, |v| v.0);
     one(&mut out, "BtControlMode", BtControlMode::ALL, |v| v.0);
     one(&mut out, "BtCategory", BtCategory::ALL, |v| v.0);
     one(&mut out, "BtPortType", BtPortType::ALL, |v| v.0);

@@ -11,7 +11,11 @@
 //! pose: its position plus `offset`'s position (base-frame axes), `offset`'s rotation applied in
 //! the base frame to the current orientation (identity keeps it): "lift 5 mm" is
 //! `offset: [0, 0, 0.005, 0, 0, 0]`.
-//! Fails on: a refused or unreachable target, a lost or unknown tracked body, `timeout_ms`,
+//! The host checks the motion against the cell's collision model; `plan` says what to do
+//! when the straight line collides (`auto`: plan a path around, the default; `never`: fail;
+//! `always` plans every move). A planned move is time-optimal under the joints' limits with
+//! the tool at most at `speed`.
+//! Fails on: a refused or unreachable target, a collision with no planned way around, a lost or unknown tracked body, `timeout_ms`,
 //! an arm fault. Halt stops the arm.
 
 use bt_plugin_api::prelude::*;
@@ -87,6 +91,9 @@ impl StatefulAction for Approach {
         let timeout_ms = ctx.input_i64("timeout_ms").map_err(e)?;
         let use_orientation = ctx.input_bool("object_orientation").map_err(e)?;
         let from_current = ctx.input_bool("from_current").map_err(e)?;
+        let plan_text = ctx.input_str("plan").map_err(e)?;
+        // The manifest's one_of already refused anything else at load.
+        let plan = PlanMode::parse(&plan_text).unwrap_or(PlanMode::Auto);
         let target = if from_current {
             if !object.is_empty() {
                 return Err(
@@ -122,7 +129,7 @@ impl StatefulAction for Approach {
         };
         let id = ctx
             .arm(&arm)
-            .move_cartesian(&target, &CartesianProfile::speed(speed))
+            .move_planned(&target, &CartesianProfile::speed(speed), plan)
             .map_err(|x| format!("target refused: {x}"))?;
         ctx.debug(&format!(
             "moving arm `{arm}` to ({:.4}, {:.4}, {:.4})",
@@ -150,6 +157,7 @@ impl Primitive for Approach {
             .port(PortDecl::input("offset", PortType::Pose).default(Pose::IDENTITY).doc("target tool pose in the object's frame (e.g. 50 mm above the pin)"))
             .port(PortDecl::input("object_orientation", PortType::Bool).default(true).doc("use the tracked orientation; false = only the tracked position, `offset` in base-frame axes at it"))
             .port(PortDecl::input("from_current", PortType::Bool).default(false).doc("`offset` is relative to the current tool pose (position in base-frame axes, rotation applied in the base frame)"))
+            .port(PortDecl::input("plan", PortType::String).default("auto").one_of(&["auto", "always", "never"]).doc("auto: the straight line when it is free, else a collision-free planned path; always: plan; never: only the straight line (refused when it collides)"))
             .port(PortDecl::input("speed", PortType::Float).default(0.05).positive().doc("tool linear speed, m/s (refused above the arm's limit)"))
             .port(PortDecl::input("tolerance", PortType::Float).default(0.001).positive().doc("position tolerance, m"))
             .port(PortDecl::input("angle_tolerance", PortType::Float).default(0.01).positive().doc("orientation tolerance, rad"))

@@ -3,7 +3,7 @@
 
 use super::error::{HostError, HostResult, device_code};
 use super::force_task::force_task_from_bt;
-use crate::cell::{Cell, SharedCell, StopCause, lock_cell};
+use crate::cell::{Cell, MotionTarget, PlanMode, SharedCell, StopCause, lock_cell};
 use crate::convert::*;
 use bt_core::{LeafContext, Level};
 use bt_plugin_api::PortValue;
@@ -99,6 +99,7 @@ pub static HOST_VTABLE: HostVTable = HostVTable {
     force_set_velocity: cb_force_set_velocity,
     force_state: cb_force_state,
     force_release: cb_force_release,
+    arm_move_planned: cb_arm_move_planned,
 };
 
 /// # Safety
@@ -315,33 +316,109 @@ unsafe extern "C" fn cb_arm_move_cartesian(
     profile: *const BtCartesianProfile,
     id: *mut u64,
 ) -> BtCode {
+    planned_move(ctx, role, target, profile, BtPlanMode::NEVER, id)
+}
+
+/// The ABI's profile as the cell's: 0 (or less) means "the arm's declared limit", except for
+/// the linear speed, which a primitive must choose.
+fn cartesian_profile(c: &Cell, role: &str, p: &BtCartesianProfile) -> HostResult<CartesianProfile> {
+    let l = c.arm_limits(role)?;
+    if p.linear_speed.is_nan() || p.linear_speed <= 0.0 {
+        return Err(HostError::new(
+            BtCode::BAD_ARGUMENT,
+            format!(
+                "arm `{role}`: linear speed must be > 0, got {}",
+                p.linear_speed
+            ),
+        ));
+    }
+    let or_max = |v: f64, max: f64| if v.is_finite() && v <= 0.0 { max } else { v };
+    Ok(CartesianProfile {
+        max_linear_speed: p.linear_speed,
+        max_angular_speed: or_max(p.angular_speed, l.max_angular_speed),
+        max_linear_acceleration: or_max(p.linear_acceleration, l.max_linear_acceleration),
+        max_angular_acceleration: or_max(p.angular_acceleration, l.max_angular_acceleration),
+    })
+}
+
+unsafe extern "C" fn cb_arm_move_planned(
+    ctx: *mut BtHostCtx,
+    role: BtStr,
+    target: *const BtPose,
+    profile: *const BtCartesianProfile,
+    mode: BtPlanMode,
+    id: *mut u64,
+) -> BtCode {
+    planned_move(ctx, role, target, profile, mode, id)
+}
+
+/// A Cartesian move, straight or planned. The collision check and the planning run without
+/// the cell's lock (the force loop keeps its rate); the move is then issued under it, checked
+/// again if anything moved meanwhile.
+fn planned_move(
+    ctx: *mut BtHostCtx,
+    role: BtStr,
+    target: *const BtPose,
+    profile: *const BtCartesianProfile,
+    mode: BtPlanMode,
+    id: *mut u64,
+) -> BtCode {
     run(ctx, |h| {
         let role = s(&role);
         let t = pose_in(target)?;
         let p = *inp(profile)?;
-        h.used.arm(&role);
-        let mut c = cell(h)?;
-        // The ABI's 0 (or less) means "the arm's declared limit", except for the linear speed,
-        // which a primitive must choose.
-        let l = c.arm_limits(&role)?;
-        if p.linear_speed.is_nan() || p.linear_speed <= 0.0 {
-            return Err(HostError::new(
-                BtCode::BAD_ARGUMENT,
-                format!(
-                    "arm `{role}`: linear speed must be > 0, got {}",
-                    p.linear_speed
-                ),
-            ));
-        }
-        let or_max = |v: f64, max: f64| if v.is_finite() && v <= 0.0 { max } else { v };
-        let profile = CartesianProfile {
-            max_linear_speed: p.linear_speed,
-            max_angular_speed: or_max(p.angular_speed, l.max_angular_speed),
-            max_linear_acceleration: or_max(p.linear_acceleration, l.max_linear_acceleration),
-            max_angular_acceleration: or_max(p.angular_acceleration, l.max_angular_acceleration),
+        let mode = match mode {
+            BtPlanMode::AUTO => PlanMode::Auto,
+            BtPlanMode::ALWAYS => PlanMode::Always,
+            BtPlanMode::NEVER => PlanMode::Never,
+            other => {
+                return Err(HostError::new(
+                    BtCode::BAD_ARGUMENT,
+                    format!("unknown plan mode {}", other.0),
+                ));
+            }
         };
-        let id_ = c.arm_move_cartesian(&role, &t, &profile)?;
-        drop(c);
+        h.used.arm(&role);
+        let (profile, prepared) = {
+            let mut c = cell(h)?;
+            let profile = cartesian_profile(&c, &role, &p)?;
+            let prepared =
+                c.prepare_motion(&role, MotionTarget::Tool(t), profile.max_linear_speed)?;
+            (profile, prepared)
+        };
+        let Some(prepared) = prepared else {
+            if mode == PlanMode::Always {
+                return Err(HostError::new(
+                    BtCode::UNSUPPORTED,
+                    format!("arm `{role}`: the cell has no collision model to plan with"),
+                ));
+            }
+            let id_ = cell(h)?.arm_move_cartesian(&role, &t, &profile)?;
+            return out(id, id_.0);
+        };
+        if mode != PlanMode::Always {
+            let checked = prepared.check();
+            if checked.is_free() || mode == PlanMode::Never {
+                let id_ =
+                    cell(h)?.arm_move_cartesian_checked(&role, &t, &profile, Some(checked))?;
+                return out(id, id_.0);
+            }
+            if let Some(why) = checked.collision() {
+                h.leaf.log(
+                    Level::Info,
+                    &format!("arm `{role}`: the straight line collides ({why}); planning"),
+                );
+            }
+        }
+        let planned = prepared.plan().map_err(|why| {
+            HostError::new(
+                BtCode::SAFETY_LIMIT,
+                format!("arm `{role}`: no collision-free path to the target: {why}"),
+            )
+        })?;
+        h.leaf
+            .log(Level::Info, &format!("arm `{role}`: {}", planned.report));
+        let id_ = cell(h)?.arm_run_trajectory(&role, planned)?;
         out(id, id_.0)
     })
 }

@@ -283,6 +283,7 @@ impl Cell {
             }
             let reading = self.arms[k].sensor.map(|i| self.sensors[i].1.read());
             self.watch_arm(k, now, reading.as_ref());
+            self.step_trajectory(k, now);
             self.control_arm(k, now, reading);
         }
         self.watchdog.steps += 1;

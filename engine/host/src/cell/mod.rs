@@ -8,12 +8,17 @@
 //! - `force.rs`: force tasks and the 1 kHz control step.
 //! - `watchdog.rs`: the watchdogs that latch protective stops.
 //! - `safety.rs`: limits, the workspace box, [`SafetyError`].
+//! - `motion.rs`: the collision check of every motion, and planned trajectories.
 
 mod force;
+mod motion;
 mod safety;
 mod watchdog;
 
 pub use force::{ForceSnapshot, ForceTaskRequest, StopCause, StopInfo};
+pub use motion::{
+    Checked, MotionGuard, MotionRequest, MotionTarget, OtherArm, PlanMode, PlannedMotion, Prepared,
+};
 pub use safety::{DeviceKind, SafetyError, SafetyLimits, SafetyResult, Workspace};
 pub use watchdog::Staleness;
 
@@ -47,6 +52,8 @@ pub struct ArmSlot {
     /// A latched protective stop (a saturated or silent sensor, a stale device, missed
     /// deadlines): why. Every device of the role refuses commands until it is cleared.
     overload: Option<String>,
+    /// The running motion's checked path and the host-run trajectory (`motion.rs`).
+    motion: motion::ArmMotion,
 }
 
 /// What an arm feels and where it is (see [`Cell::signals`]).
@@ -77,6 +84,12 @@ pub struct Cell {
     latency: CellLatency,
     /// Motion, gripper and force-task commands accepted so far.
     commands: u64,
+    /// The collision model every motion is checked against, if the cell has one.
+    guard: Option<Arc<dyn MotionGuard>>,
+    /// Bumped whenever an arm's running motion changes, so a check made outside the lock
+    /// knows whether it still stands.
+    motion_epoch: u64,
+    next_host_command: u64,
 }
 
 /// How old the data is when the cell uses it, on the cell's clock (zero on a simulated cell,
@@ -136,6 +149,9 @@ impl Cell {
             deadline_misses: 0,
             latency: CellLatency::default(),
             commands: 0,
+            guard: None,
+            motion_epoch: 0,
+            next_host_command: 0,
         }
     }
 
@@ -164,6 +180,7 @@ impl Cell {
             sensor: self.sensors.iter().position(|(r, _)| r == role),
             gripper: self.grippers.iter().position(|(r, _)| r == role),
             overload: None,
+            motion: motion::ArmMotion::default(),
         });
     }
 
@@ -309,6 +326,18 @@ impl Cell {
         target: &Pose,
         profile: &CartesianProfile,
     ) -> SafetyResult<CommandId> {
+        self.arm_move_cartesian_checked(role, target, profile, None)
+    }
+
+    /// [`Self::arm_move_cartesian`] with the collision check made outside the lock
+    /// ([`Self::prepare_motion`]); it is made again here if anything moved since.
+    pub fn arm_move_cartesian_checked(
+        &mut self,
+        role: &str,
+        target: &Pose,
+        profile: &CartesianProfile,
+        checked: Option<Checked>,
+    ) -> SafetyResult<CommandId> {
         self.check_overload(role)?;
         // Named only on an error: no allocation on the way through.
         let device = || arm_name(role);
@@ -359,11 +388,20 @@ impl Cell {
             }
         }
         slot.workspace.check(device, target)?;
+        let path = self.verify_straight(
+            role,
+            MotionTarget::Tool(*target),
+            profile.max_linear_speed,
+            checked,
+        )?;
         self.commands += 1;
         let slot = self.arm_slot(role)?;
-        slot.arm
+        let id = slot
+            .arm
             .move_cartesian(target, profile)
-            .map_err(|e| SafetyError::device(format!("{} move", device()), e))
+            .map_err(|e| SafetyError::device(format!("{} move", device()), e))?;
+        self.record_path(role, id, path);
+        Ok(id)
     }
 
     /// Moves the joints. Refused outside the declared joint limits or with scalings outside (0, 1].
@@ -373,6 +411,18 @@ impl Cell {
         target: &[f64; 6],
         velocity_scaling: f64,
         acceleration_scaling: f64,
+    ) -> SafetyResult<CommandId> {
+        self.arm_move_joints_checked(role, target, velocity_scaling, acceleration_scaling, None)
+    }
+
+    /// [`Self::arm_move_joints`] with the collision check made outside the lock.
+    pub fn arm_move_joints_checked(
+        &mut self,
+        role: &str,
+        target: &[f64; 6],
+        velocity_scaling: f64,
+        acceleration_scaling: f64,
+        checked: Option<Checked>,
     ) -> SafetyResult<CommandId> {
         self.check_overload(role)?;
         // Named only on an error: no allocation on the way through.
@@ -390,11 +440,16 @@ impl Cell {
             .map_err(|e| SafetyError::device(device(), e))?;
         let prof = JointProfile::new(velocity_scaling, acceleration_scaling);
         prof.check().map_err(|e| SafetyError::device(device(), e))?;
+        let speed = self.arm_slot(role)?.limits.max_linear_speed;
+        let path = self.verify_straight(role, MotionTarget::Joints(q), speed, checked)?;
         self.commands += 1;
         let slot = self.arm_slot(role)?;
-        slot.arm
+        let id = slot
+            .arm
             .move_joints(&q, &prof)
-            .map_err(|e| SafetyError::device(format!("{} joint move", device()), e))
+            .map_err(|e| SafetyError::device(format!("{} joint move", device()), e))?;
+        self.record_path(role, id, path);
+        Ok(id)
     }
 
     /// One servo setpoint. Refused during a force task (the host servoes then), outside the
@@ -442,6 +497,12 @@ impl Cell {
                 driver_api::DeviceError::Fault(format!("protective stop: {why}")),
             ));
         }
+        if let Some(k) = self.arms.iter().position(|a| a.role == role)
+            && let Some(status) = self.host_command_status(k, id)
+        {
+            return Ok(status);
+        }
+        let slot = self.arm_slot(role)?;
         let status = slot.arm.status(id);
         // An arm whose motion failed on a fault or a broken link (slave mode ended, no reply)
         // cannot be trusted to hold still: the role's protective stop latches now, as the
@@ -522,6 +583,9 @@ impl Cell {
     }
 
     pub fn arm_stop(&mut self, role: &str) -> SafetyResult<()> {
+        if let Some(k) = self.arms.iter().position(|a| a.role == role) {
+            self.end_trajectory(k, driver_api::CommandStatus::Cancelled);
+        }
         self.arm_slot(role)?
             .arm
             .stop()
