@@ -21,6 +21,7 @@ trees:
   PinInsertion:
     description: Bimanual pin insertion - grasp the pin (left), place the stick (right), insert (left).
     ports:
+      plan: {type: string, default: auto, doc: "how every Approach moves when its straight line collides: auto (plan a path around), always (plan every move), never (refuse)"}
       strategy: {type: string, default: explore, doc: "explore (edges, middle axis, hole search) or direct (baseline: insert at the perceived hole)"}
       perception_error: {type: float, default: 0.003, doc: "m per axis: how far a tracked pose may be from the truth; bt-run sets it from the cell's declared perception error (docs/cells.md), and the search windows and approach heights are sized from it"}
       coordinated: {type: bool, default: false, doc: "grasp the pin and place the stick at the same time (the paper's future work), instead of one after the other as in Table II"}
@@ -38,11 +39,11 @@ trees:
                 - Parallel:
                     name: both_arms
                     children:
-                      - SubTree: {name: compliant_grasp, tree: CompliantGrasp}
-                      - SubTree: {name: pick_and_place, tree: PickAndPlace, perception_error: "{perception_error}"}
+                      - SubTree: {name: compliant_grasp, tree: CompliantGrasp, plan: "{plan}"}
+                      - SubTree: {name: pick_and_place, tree: PickAndPlace, plan: "{plan}", perception_error: "{perception_error}"}
                 - Sequence:
                     name: one_after_the_other
                     children:
-                      - SubTree: {name: compliant_grasp, tree: CompliantGrasp}
-                      - SubTree: {name: pick_and_place, tree: PickAndPlace, perception_error: "{perception_error}"}
-          - SubTree: {name: compliant_insertion, tree: CompliantInsertion, strategy: "{strategy}", perception_error: "{perception_error}"}
+                      - SubTree: {name: compliant_grasp, tree: CompliantGrasp, plan: "{plan}"}
+                      - SubTree: {name: pick_and_place, tree: PickAndPlace, plan: "{plan}", perception_error: "{perception_error}"}
+          - SubTree: {name: compliant_insertion, tree: CompliantInsertion, plan: "{plan}", strategy: "{strategy}", perception_error: "{perception_error}"}

@@ -20,6 +20,7 @@ trees:
   CompliantGrasp:
     description: Grasp the lying pin with the left arm, holding contact with the table while closing.
     ports:
+      plan: {type: string, default: auto, doc: "how every Approach moves when its straight line collides: auto (plan a path around), always (plan every move), never (refuse)"}
       pregrasp: {type: pose, default: [0.029, 0.0, 0.006, 3.14159265358979, 0.0, 1.5707963267949], doc: "tool pose at the pregrasp, base-frame axes at the pin's tracked origin (its near end face)"}
     root:
       Sequence:
@@ -42,6 +43,7 @@ trees:
           # opening) are 7-13 mm above the table.
           - Approach:
               name: approach_pregrasp
+              plan: "{plan}"
               taxonomy: 2
               description: "left: approach to the pregrasp position"
               arm: left
@@ -85,6 +87,7 @@ trees:
           # Straight up, tool still pointing down (base frame, absolute height).
           - Approach:
               name: pick_up_pin
+              plan: "{plan}"
               taxonomy: 11
               description: "left: pick up the pin from the table"
               arm: left

@@ -34,6 +34,7 @@ trees:
   CompliantInsertion:
     description: Insert the pin into the stick's middle hole with the left arm, then release and go home.
     ports:
+      plan: {type: string, default: auto, doc: "how every Approach moves when its straight line collides: auto (plan a path around), always (plan every move), never (refuse)"}
       strategy: {type: string, default: explore, doc: "explore (the paper's edge + hole search) or direct (baseline: push at the perceived hole)"}
       perception_error: {type: float, default: 0.003, doc: "m per axis, the tracker's declared error: sizes the search windows"}
     root:
@@ -54,8 +55,8 @@ trees:
                     variable: "{strategy}"
                     cases: [explore, direct]
                     children:
-                      - SubTree: {name: explore, tree: ExploreAndInsert, perception_error: "{perception_error}"}
-                      - SubTree: {name: direct, tree: DirectInsert}
+                      - SubTree: {name: explore, tree: ExploreAndInsert, plan: "{plan}", perception_error: "{perception_error}"}
+                      - SubTree: {name: direct, tree: DirectInsert, plan: "{plan}"}
                       - AlwaysFailure: {name: unknown_strategy, description: "strategy must be explore or direct"}
           # Open to 30 mm (11 mm clear of the pin each side), then straight up along the pin
           # (tool y), clear of the stick.
@@ -71,6 +72,7 @@ trees:
               retract_direction: [0.0, 0.0, 1.0]
           - Approach:
               name: go_home
+              plan: "{plan}"
               taxonomy: 2
               description: "left: go home"
               arm: left
@@ -80,6 +82,7 @@ trees:
   ExploreAndInsert:
     description: Find the stick's two edges, compute the middle axis, scratch along it to the hole and insert.
     ports:
+      plan: {type: string, default: auto, doc: "how every Approach moves when its straight line collides: auto (plan a path around), always (plan every move), never (refuse)"}
       perception_error: {type: float, default: 0.003, doc: "m per axis, the tracker's declared error"}
     root:
       Sequence:
@@ -95,6 +98,7 @@ trees:
           # the table), so the pin lands 15 mm (12-18 mm true) to the +y side of the middle.
           - Approach:
               name: move_above_stick
+              plan: "{plan}"
               taxonomy: 10
               description: "left: move the pin above the stick"
               arm: left
@@ -134,6 +138,7 @@ trees:
                 # The pin hangs just past the edge: straight up before moving across.
                 - Approach:
                     name: lift_off_edge
+                    plan: "{plan}"
                     taxonomy: 11
                     description: "left: move above the stick"
                     arm: left
@@ -143,6 +148,7 @@ trees:
                 # Back across: 45 mm = 3.9 mm overshoot + 25 mm to the middle + 16 mm.
                 - Approach:
                     name: move_across
+                    plan: "{plan}"
                     taxonomy: 11
                     description: "left: move above the stick"
                     arm: left
@@ -193,6 +199,7 @@ trees:
                     # Clear of the edge (first try) or out of a missed/jammed hole (retries).
                     - Approach:
                         name: lift_clear
+                        plan: "{plan}"
                         taxonomy: 11
                         description: "left: move above and contact the stick"
                         arm: left
@@ -201,6 +208,7 @@ trees:
                         speed: 0.05
                     - Approach:
                         name: move_above_axis
+                        plan: "{plan}"
                         taxonomy: 11
                         description: "left: move above and contact the stick"
                         arm: left
@@ -263,6 +271,7 @@ trees:
   DirectInsert:
     description: "Baseline: move the pin over the perceived hole and push it in, with no exploration."
     ports:
+      plan: {type: string, default: auto, doc: "how every Approach moves when its straight line collides: auto (plan a path around), always (plan every move), never (refuse)"}
       aim: {type: pose, default: [0.0, -0.0041, 0.055, 1.5707963267949, 0.0, 0.0], doc: "tool pose over the perceived middle hole, base-frame axes at the stick's tracked centre"}
     root:
       Sequence:
@@ -272,6 +281,7 @@ trees:
           # the table), i.e. +4.1 mm in y from the tool point: aim that axis at the perceived hole.
           - Approach:
               name: move_above_hole
+              plan: "{plan}"
               taxonomy: 10
               description: "left: move the pin above the perceived hole"
               arm: left

@@ -16,6 +16,7 @@ trees:
   PickAndPlace:
     description: Pick the stick with the right arm and hold it in the insertion area.
     ports:
+      plan: {type: string, default: auto, doc: "how every Approach moves when its straight line collides: auto (plan a path around), always (plan every move), never (refuse)"}
       perception_error: {type: float, default: 0.003, doc: "m per axis, the tracker's declared error"}
     root:
       Sequence:
@@ -32,6 +33,7 @@ trees:
           # tool point at a 50 mm width) are 5-11 mm above the table, the pads overlap >= 9 mm.
           - Approach:
               name: approach_grasp
+              plan: "{plan}"
               taxonomy: 2
               description: "right: approach to the grasp position"
               arm: right
@@ -52,6 +54,7 @@ trees:
           # puts the tool point 6 mm over the table, 4 mm below the stick's middle height.
           - Approach:
               name: lift_to_grasp_height
+              plan: "{plan}"
               taxonomy: 11
               description: "right: up to the grasp height"
               arm: right
@@ -72,6 +75,7 @@ trees:
           # Up first, then over (a straight line from the table would drag the stick on it).
           - Approach:
               name: lift_stick
+              plan: "{plan}"
               taxonomy: 11
               description: "right: lift the stick"
               arm: right
@@ -81,6 +85,7 @@ trees:
           # Right base frame: the base is at world y = -0.521.
           - Approach:
               name: move_to_insertion_area
+              plan: "{plan}"
               taxonomy: 11
               description: "right: move the stick to the insertion area"
               arm: right

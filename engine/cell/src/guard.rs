@@ -109,6 +109,9 @@ pub struct PlannerConfig {
     pub joint_limit_scale: f64,
     /// TOPP-RA's grid stages.
     pub stages: usize,
+    /// Within this distance of a move's start or end (m, the tool point), the tool may touch
+    /// the table, as it does where the task works; elsewhere a planned path keeps off it.
+    pub end_zone: f64,
 }
 
 impl Default for PlannerConfig {
@@ -120,6 +123,7 @@ impl Default for PlannerConfig {
             seed: 1,
             joint_limit_scale: 0.5,
             stages: 400,
+            end_zone: 0.05,
         }
     }
 }
@@ -179,7 +183,12 @@ impl CollisionConfig {
             }
         }
         let p = &self.planner;
-        let checks: [(&str, bool, String); 5] = [
+        let checks: [(&str, bool, String); 6] = [
+            (
+                "end_zone",
+                p.end_zone.is_finite() && (0.0..=0.5).contains(&p.end_zone),
+                format!("{} m is not in [0, 0.5]", p.end_zone),
+            ),
             (
                 "step",
                 positive(p.step) && p.step >= self.resolution && p.step <= 3.2,
@@ -396,7 +405,7 @@ impl CellGuard {
     fn free_goal(
         &self,
         model: &CellCollisionModel,
-        scene: &ArmScene<'_>,
+        scene: &NearEnds<'_>,
         arm: usize,
         from: &JointVector,
         target: &Pose,
@@ -432,7 +441,7 @@ impl CellGuard {
             .ok_or_else(|| {
                 format!(
                     "every joint solution of the target collides (the nearest: {})",
-                    self.explain(model, scene, &candidates[0])
+                    self.explain(model, scene.strict, &candidates[0])
                 )
             })
     }
@@ -444,6 +453,42 @@ impl CellGuard {
             Ok(None) => "free".into(),
             Err(e) => e.to_string(),
         }
+    }
+}
+
+/// The planner's state check: free of everything ([`Scope::ToolsMeet`]), or, with the tool
+/// point within `radius` of a move's end, free of everything but the task's own contacts
+/// ([`Scope::Guard`]: the tool on the table), as a straight move there would be.
+struct NearEnds<'a> {
+    strict: &'a ArmScene<'a>,
+    relaxed: &'a ArmScene<'a>,
+    kinematics: &'a arm_kinematics::ArmModel,
+    ends: Vec<nalgebra::Vector3<f64>>,
+    radius: f64,
+}
+
+impl NearEnds<'_> {
+    fn near(&self, q: &JointVector) -> bool {
+        let p = self.kinematics.tool_pose(q).translation.vector;
+        self.ends.iter().any(|e| (p - e).norm() <= self.radius)
+    }
+}
+
+impl Validity for NearEnds<'_> {
+    fn limits(&self) -> &[arm_kinematics::JointLimits; 6] {
+        self.strict.limits()
+    }
+
+    fn is_free(&self, q: &JointVector) -> bool {
+        self.strict.is_free(q) || (self.near(q) && self.relaxed.is_free(q))
+    }
+
+    fn is_free_swept(&self, q: &JointVector, step: &JointVector) -> bool {
+        self.strict.is_free_swept(q, step) || (self.near(q) && self.relaxed.is_free_swept(q, step))
+    }
+
+    fn explain(&self, q: &JointVector) -> String {
+        self.strict.explain(q)
     }
 }
 
@@ -516,17 +561,34 @@ impl MotionGuard for CellGuard {
     fn plan(&self, request: &MotionRequest) -> Result<PlannedMotion, String> {
         let (model, arm, others) = self.scene_for(request)?;
         // The planner avoids everything, the tool's contacts with the table included, except
-        // the two tools (which meet where the task brings them together).
-        let scene = ArmScene::new(model, arm, others)
+        // the two tools (which meet where the task brings them together), and near the move's
+        // ends, where the task's own contacts are allowed as for a straight move.
+        let strict = ArmScene::new(model, arm, others.clone())
             .map_err(|e| e.to_string())?
             .with_scope(Scope::ToolsMeet);
+        let relaxed = ArmScene::new(model, arm, others)
+            .map_err(|e| e.to_string())?
+            .with_scope(Scope::Guard);
         let kin = model.arm(arm).map_err(|e| e.to_string())?.kinematics();
+        let start_tool = kin.tool_pose(&request.from).translation.vector;
+        let zone = |ends: Vec<nalgebra::Vector3<f64>>| NearEnds {
+            strict: &strict,
+            relaxed: &relaxed,
+            kinematics: kin,
+            ends,
+            radius: self.planner.end_zone,
+        };
         let goal = match &request.target {
-            MotionTarget::Tool(target) => {
-                self.free_goal(model, &scene, arm, &request.from, target)?
-            }
+            MotionTarget::Tool(target) => self.free_goal(
+                model,
+                &zone(vec![start_tool, target.translation.vector]),
+                arm,
+                &request.from,
+                target,
+            )?,
             MotionTarget::Joints(q) => *q,
         };
+        let scene = zone(vec![start_tool, kin.tool_pose(&goal).translation.vector]);
         let p = &self.planner;
         let params = PlannerParams {
             step: p.step,
@@ -568,7 +630,7 @@ impl MotionGuard for CellGuard {
         let last = samples.len() - 1;
         samples[last] = goal;
         let report = format!(
-            "planned around the collision: {} waypoints, {:.2} s (tool at most {:.2} m/s, \
+            "planned: {} waypoints, {:.2} s (tool at most {:.2} m/s, \
              joints at {:.0} % of their limits), {} iterations, {} state checks",
             found.path.len(),
             duration,

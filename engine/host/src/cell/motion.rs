@@ -149,6 +149,9 @@ impl Checked {
 
 /// How far (rad, any joint) an arm may have drifted since a check for the check to stand.
 const STILL: f64 = 1e-3;
+/// A trajectory has ended when the arm is this close (rad) to its last setpoint and slower
+/// than this (rad/s).
+const SETTLED: f64 = 1e-4;
 /// How long a finished trajectory waits for the arm to settle on its last setpoint.
 const SETTLE: Duration = Duration::from_millis(500);
 /// Host-run trajectories' command ids carry this bit, so they never clash with a driver's.
@@ -393,10 +396,10 @@ impl Cell {
         if elapsed < end {
             return;
         }
-        let settled = slot
-            .arm
-            .joint_state()
-            .is_ok_and(|s| (s.positions - setpoint).amax() <= STILL);
+        // At rest on the last setpoint: where it is commanded, and no longer moving.
+        let settled = slot.arm.joint_state().is_ok_and(|s| {
+            (s.positions - setpoint).amax() <= SETTLED && s.velocities.amax() <= SETTLED
+        });
         if settled {
             self.end_trajectory(k, CommandStatus::Done);
         } else if elapsed > end + SETTLE {
