@@ -21,10 +21,10 @@ trees:
   PinInsertion:
     description: Bimanual pin insertion - grasp the pin (left), place the stick (right), insert (left).
     ports:
-      plan: {type: string, default: auto, doc: "how every Approach moves when its straight line collides: auto (plan a path around), always (plan every move), never (refuse)"}
       strategy: {type: string, default: explore, doc: "explore (edges, middle axis, hole search) or direct (baseline: insert at the perceived hole)"}
       perception_error: {type: float, default: 0.003, doc: "m per axis: how far a tracked pose may be from the truth; bt-run sets it from the cell's declared perception error (docs/cells.md), and the search windows and approach heights are sized from it"}
       coordinated: {type: bool, default: false, doc: "grasp the pin and place the stick at the same time (the paper's future work), instead of one after the other as in Table II"}
+      plan: {type: string, default: auto, doc: "how every Approach moves when its straight line collides: auto (plan a path around), always (plan every move), never (refuse)"}
     root:
       Sequence:
         name: pin_insertion

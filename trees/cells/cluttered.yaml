@@ -23,3 +23,10 @@ collision:
   obstacles:
     # World frame (the left arm's base is at y = +0.521 m, the right's at -0.521 m).
     - {name: wall, min: [0.20, 0.30, 0.0], max: [0.55, 0.36, 0.14]}
+  # What the grippers carry once closed on it, as boxes about the tool point (0.183 m along
+  # the flange's z): the pin (30 mm long, grasped 1 mm from its end, lying across the pads,
+  # so along the tool's x either way) and the stick (270 x 50 x 20 mm, its width between the
+  # pads), each a little larger than the part.
+  held:
+    left: {name: pin, size: [0.062, 0.010, 0.010], in_flange: {xyz: [0.0, 0.0, 0.183]}}
+    right: {name: stick, size: [0.280, 0.060, 0.030], in_flange: {xyz: [0.0, 0.0, 0.183]}}

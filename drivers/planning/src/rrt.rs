@@ -215,7 +215,13 @@ fn extend(
     let near = nearest(&tree.nodes, target);
     let from = tree.nodes[near];
     let new = steer(&from, target, params.step);
-    if !edge_free(validity, &from, &new, params.resolution, &mut stats.checks) {
+    // The new state first (as OMPL's RRTConnect does): most trapped extensions end in
+    // collision, and one check finds that before the edge's certification does. The same
+    // plans, fewer checks (the edge fails on a colliding end anyway).
+    stats.checks += 1;
+    if !validity.is_free(&new)
+        || !edge_free(validity, &from, &new, params.resolution, &mut stats.checks)
+    {
         return Extend::Trapped;
     }
     let i = tree.push(new, near);

@@ -251,6 +251,10 @@ fn toppra_bounded(
         })
         .collect();
     let mut x_bound = Vec::with_capacity(n + 1);
+    let extra_at = |si: f64| {
+        let (q, d, _) = path.eval(si.clamp(0.0, path.length()));
+        extra(&q, &d)
+    };
     let derivs: Vec<(JointVector, JointVector)> = s
         .iter()
         .map(|&si| {
@@ -259,7 +263,13 @@ fn toppra_bounded(
                 .filter(|&j| d[j].abs() > 1e-12)
                 .map(|j| (vmax[j] / d[j]).powi(2))
                 .fold(X_CAP, f64::min);
-            x_bound.push(joints.min(extra(&q, &d)).min(X_CAP));
+            // The extra bound also at the half stages on either side: ṡ² is linear in s over a
+            // stage while the bound curves, and a tool speed overshoots between grid points
+            // otherwise (2 % on the tests' paths; the joints' bounds are left as toppra has them).
+            let extra_bound = extra(&q, &d)
+                .min(extra_at(si - 0.5 * delta))
+                .min(extra_at(si + 0.5 * delta));
+            x_bound.push(joints.min(extra_bound).min(X_CAP));
             (d, dd)
         })
         .collect();

@@ -352,8 +352,13 @@ impl CellGuard {
         // A first cut of 5 mm / 0.02 rad; a step whose joints move more than the resolution
         // is split again.
         let n = ((distance / 0.005).max(angle / 0.02).ceil() as usize).clamp(1, 20_000);
+        // A servo's tolerance (0.01 mm, 0.1 mrad), not a target's: each state only has to
+        // follow the line as the arm's own servo IK does.
         let params = IkParams {
             restarts: 0,
+            position_tolerance: 1e-5,
+            orientation_tolerance: 1e-4,
+            max_iterations: 300,
             ..IkParams::default()
         };
         let pose_at = |u: f64| {
@@ -372,22 +377,26 @@ impl CellGuard {
         while u < 1.0 {
             let next = (u + du).min(1.0);
             let last = states[states.len() - 1];
-            let q = kin
-                .inverse_kinematics(&pose_at(next), &last, &params)
+            let target_pose = pose_at(next);
+            let q = newton(kin, &target_pose, &last)
+                .map(Ok)
+                .unwrap_or_else(|| {
+                    kin.inverse_kinematics(&target_pose, &last, &params)
+                        .map(|s| s.q)
+                })
                 .map_err(|e| {
                     format!(
-                        "the straight line is not reachable {:.0} % of the way: {e}",
+                        "leaves the arm's reach {:.0} % of the way: {e}",
                         next * 100.0
                     )
-                })?
-                .q;
+                })?;
             if (q - last).amax() > self.resolution && du > 1e-6 {
                 du *= 0.5;
                 continue;
             }
             if (q - last).amax() > 0.2 {
                 return Err(format!(
-                    "the straight line passes a singularity {:.0} % of the way",
+                    "passes a singularity {:.0} % of the way",
                     next * 100.0
                 ));
             }
@@ -516,6 +525,28 @@ fn name_of(model: &CellCollisionModel, w: arm_collision::Where) -> String {
     }
 }
 
+/// A few undamped Newton steps from `seed`, as the arm's servo takes them (the simulator's
+/// `ik_near`): the state the arm will be in, when they converge within the joint limits.
+fn newton(
+    kin: &arm_kinematics::ArmModel,
+    target: &Pose,
+    seed: &JointVector,
+) -> Option<JointVector> {
+    let mut q = *seed;
+    for _ in 0..6 {
+        let e = arm_kinematics::pose_error(target, &kin.tool_pose(&q));
+        if e.fixed_rows::<3>(0).norm() < 1e-8 && e.fixed_rows::<3>(3).norm() < 1e-8 {
+            return kin.check_position(&q).is_ok().then_some(q);
+        }
+        let dq = kin.jacobian(&q).lu().solve(&e)?;
+        if dq.amax() > 0.2 {
+            return None;
+        }
+        q += dq;
+    }
+    None
+}
+
 /// At most this many states of a path are kept for other arms' checks.
 const PATH_STATES: usize = 48;
 
@@ -542,17 +573,28 @@ impl MotionGuard for CellGuard {
         let mut checks = 0usize;
         for (k, pair) in states.windows(2).enumerate() {
             if !edge_free(&scene, &pair[0], &pair[1], self.resolution, &mut checks) {
-                let along = (k + 1) as f64 / (states.len() - 1) as f64;
-                let at = if scene.is_free(&pair[0]) {
-                    pair[1]
-                } else {
-                    pair[0]
-                };
-                return Err(format!(
-                    "{} ({:.0} % of the way)",
-                    self.explain(model, &scene, &at),
-                    along * 100.0
-                ));
+                let along = |u: f64| (k as f64 + u) / (states.len() - 1) as f64 * 100.0;
+                // The first state in collision from here on, sampled finer than the
+                // certification's steps (the step that failed may only have come too close).
+                let fine = self.resolution / 64.0;
+                return Err(
+                    match motion_planning::path_free(&scene, &states[k..], fine) {
+                        Some((seg, q)) => {
+                            let (a, b) = (states[k + seg], states[k + seg + 1]);
+                            let span = (b - a).amax().max(1e-12);
+                            let u = ((q - a).amax() / span).clamp(0.0, 1.0);
+                            format!(
+                                "collides: {} ({:.0} % of the way)",
+                                self.explain(model, &scene, &q),
+                                along(seg as f64 + u)
+                            )
+                        }
+                        None => format!(
+                            "collides: it passes too close to be certified free near {:.0} % of the way",
+                            along(0.5)
+                        ),
+                    },
+                );
             }
         }
         Ok(thin(&states))

@@ -405,7 +405,7 @@ fn set_of_a_key_that_is_not_an_input_exits_2_with_did_you_mean() {
     assert!(
         err.contains("--set stratgy: not an input of the main tree")
             && err.contains("did you mean `strategy`?")
-            && err.contains("are: strategy, perception_error, coordinated"), // as the file declares them
+            && err.contains("are: strategy, perception_error, coordinated, plan"), // as the file declares them
         "{err}"
     );
     assert!(out.stdout.is_empty(), "it ran");

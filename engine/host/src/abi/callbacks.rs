@@ -406,7 +406,7 @@ fn planned_move(
             if let Some(why) = checked.collision() {
                 h.leaf.log(
                     Level::Info,
-                    &format!("arm `{role}`: the straight line collides ({why}); planning"),
+                    &format!("arm `{role}`: the straight line {why}; planning"),
                 );
             }
         }

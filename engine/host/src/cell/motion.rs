@@ -88,7 +88,8 @@ impl PlannedMotion {
 /// `cell_assembly` over `arm-collision` and `motion-planning`.
 pub trait MotionGuard: Send + Sync {
     /// Checks the straight motion of `request`; returns the states it passes through, or why
-    /// it collides (which shapes touch, and where along the motion).
+    /// not, as the end of "the straight motion to the target …": `collides: <which shapes
+    /// touch> (<how far along>)`, `leaves the arm's reach …`.
     fn check(&self, request: &MotionRequest) -> Result<Arc<[JointVector]>, String>;
     /// A collision-free trajectory to `request`'s target, or why there is none.
     fn plan(&self, request: &MotionRequest) -> Result<PlannedMotion, String>;
@@ -285,7 +286,7 @@ impl Cell {
         checked.outcome.map(Some).map_err(|why| {
             SafetyError::refused(
                 arm_name(role),
-                format!("the straight motion to the target collides: {why}"),
+                format!("the straight motion to the target {why}"),
             )
         })
     }
