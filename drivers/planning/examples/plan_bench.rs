@@ -1,9 +1,13 @@
 //! Planning time over seeds: the wall problem of `tests/plan.rs` (one arm) and the crossing
-//! problem of `tests/bimanual.rs` (prioritised, two arms), each planned with seeds 0..N.
+//! problem of `tests/bimanual.rs` (prioritised, two arms), each planned with seeds 0..N; or,
+//! with `--problems FILE`, every problem of a `bt-plan-problems-v1` file (`bench_problems`,
+//! the file `bench/ompl_compare.py` reads), each with its own parameters.
 //!
-//! `cargo run --release -p motion-planning --example plan_bench -- [N]`
+//! `cargo run --release -p motion-planning --example plan_bench -- [N] [--problems FILE]`
 
 use std::time::Instant;
+
+mod bench_problems;
 
 use arm_collision::{CellCollisionModel, FixedObject};
 use arm_kinematics::{JointVector, Pose};
@@ -37,11 +41,48 @@ fn report(name: &str, mut ms: Vec<f64>, checks: &[usize]) {
     );
 }
 
+/// Every problem of a problems file, seeds 0..runs.
+fn from_file(path: &std::path::Path, runs: u64) -> Result<(), String> {
+    for p in bench_problems::load(path)? {
+        let scene = p.scene();
+        let (mut ms, mut checks) = (Vec::new(), Vec::new());
+        for seed in 0..runs {
+            let params = PlannerParams {
+                seed,
+                ..p.params.clone()
+            };
+            let t = Instant::now();
+            let found =
+                plan(&scene, &p.start, &p.goal, &params).map_err(|e| format!("{}: {e}", p.name))?;
+            ms.push(t.elapsed().as_secs_f64() * 1e3);
+            checks.push(found.stats.checks);
+        }
+        report(
+            &format!(
+                "{} (RRT-Connect + {} shortcuts)",
+                p.name, p.params.shortcut_attempts
+            ),
+            ms,
+            &checks,
+        );
+    }
+    Ok(())
+}
+
 fn main() -> Result<(), String> {
-    let runs: u64 = match std::env::args().nth(1) {
-        Some(s) => s.parse().map_err(|e| format!("N: {e}"))?,
-        None => 50,
-    };
+    let mut runs: u64 = 50;
+    let mut problems = None;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        if a == "--problems" {
+            problems = Some(args.next().ok_or("--problems needs a FILE")?);
+        } else {
+            runs = a.parse().map_err(|e| format!("N: {e}"))?;
+        }
+    }
+    if let Some(file) = problems {
+        return from_file(std::path::Path::new(&file), runs);
+    }
     let pi = std::f64::consts::PI;
     let half = std::f64::consts::FRAC_PI_2;
     let y = 0.521;
