@@ -17,7 +17,8 @@
 //!       "step": 0.3,
 //!       "resolution": 0.02,
 //!       "max_iterations": 5000,
-//!       "shortcut_attempts": 200
+//!       "shortcut_attempts": 200,
+//!       "scope": "all" or "tools_meet"
 //!     }
 //!   ]
 //! }
@@ -86,6 +87,10 @@ pub struct ProblemSpec {
     pub max_iterations: Option<usize>,
     #[serde(default)]
     pub shortcut_attempts: Option<usize>,
+    /// Which pairs count: `all` (the default) or `tools_meet` (the host's planner: the two
+    /// arms' tools may touch each other).
+    #[serde(default)]
+    pub scope: Option<String>,
 }
 
 /// A world-frame axis-aligned box.
@@ -107,6 +112,7 @@ pub struct Problem {
     pub other: Option<JointVector>,
     pub cell: CellCollisionModel,
     pub params: PlannerParams,
+    pub scope: arm_collision::Scope,
 }
 
 impl Problem {
@@ -115,6 +121,7 @@ impl Problem {
         let others = self.other.iter().map(|q| (1 - self.arm, *q)).collect();
         ArmScene::new(&self.cell, self.arm, others)
             .expect("the arm indices were checked when the problem was loaded")
+            .with_scope(self.scope)
     }
 }
 
@@ -243,6 +250,11 @@ pub fn build(spec: &ProblemSpec) -> Result<Problem, String> {
         shortcut_attempts: spec.shortcut_attempts.unwrap_or(defaults.shortcut_attempts),
         ..defaults
     };
+    let scope = match spec.scope.as_deref() {
+        None | Some("all") => arm_collision::Scope::All,
+        Some("tools_meet") => arm_collision::Scope::ToolsMeet,
+        Some(other) => return Err(format!("scope {other:?} is not `all` or `tools_meet`")),
+    };
     Ok(Problem {
         name: spec.name.clone(),
         arm: spec.arm,
@@ -251,6 +263,7 @@ pub fn build(spec: &ProblemSpec) -> Result<Problem, String> {
         other,
         cell,
         params,
+        scope,
     })
 }
 
@@ -327,6 +340,12 @@ pub fn resolved_json(spec: &FileSpec) -> Result<String, String> {
             "\"shortcut_attempts\": {}",
             built.params.shortcut_attempts
         ));
+        if let Some(scope) = &p.scope {
+            fields.push(format!(
+                "\"scope\": {}",
+                serde_json::to_string(scope).expect("a string serialises")
+            ));
+        }
         out.push_str("    {\n      ");
         out.push_str(&fields.join(",\n      "));
         out.push_str("\n    }");

@@ -186,6 +186,11 @@ impl Cell {
         self.guard.is_some()
     }
 
+    /// The collision model motions are checked against (to wrap it, e.g. to time it).
+    pub fn guard(&self) -> Option<Arc<dyn MotionGuard>> {
+        self.guard.clone()
+    }
+
     fn joints(&mut self, role: &str) -> SafetyResult<JointVector> {
         Ok(self.arm_joint_state(role)?.positions)
     }
