@@ -107,11 +107,39 @@ impl CellFile {
             _ => ToolStack::lab_default(),
         };
         let config = self.collision.clone().unwrap_or_default();
-        CellGuard::new(
+        let dir = self
+            .path
+            .as_deref()
+            .and_then(|p| std::path::Path::new(p).parent())
+            .map(std::path::Path::to_path_buf)
+            .unwrap_or_default();
+        let vs060 = arm_collision::ArmCollisionModel::vs060();
+        let mut arms = [vs060.clone(), vs060.clone()];
+        for (k, (role, file)) in [("left", &config.arms.left), ("right", &config.arms.right)]
+            .into_iter()
+            .enumerate()
+        {
+            let Some(file) = file else { continue };
+            let arm =
+                crate::guard::arm_from_urdf(&dir, file).map_err(|e| format!("arms.{role}: {e}"))?;
+            // The simulator's arm is the VS060: a planned path for another arm would be run
+            // on the wrong one.
+            if self.is_simulated()
+                && !crate::guard::same_kinematics(arm.kinematics(), vs060.kinematics())
+            {
+                return Err(format!(
+                    "arms.{role}: {file} is not the simulated arm (the VS060): its flange \
+                     lands elsewhere for the same joints"
+                ));
+            }
+            arms[k] = arm;
+        }
+        CellGuard::with_arms(
             &config,
             bases,
             &tool,
             self.runtime.control_period().as_secs_f64(),
+            arms,
         )
         .map(Some)
     }

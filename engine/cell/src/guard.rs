@@ -39,6 +39,20 @@ pub struct CollisionConfig {
     /// The planner of moves with `plan: auto | always`.
     #[serde(default)]
     pub planner: PlannerConfig,
+    /// Per role, the arm's URDF (a serial 6-revolute chain with collision elements; relative
+    /// to the cell file). Default: the VS060 (`drivers/kinematics/urdf/vs060.urdf`).
+    #[serde(default)]
+    pub arms: ArmUrdfs,
+}
+
+/// Per role, an arm's URDF file.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ArmUrdfs {
+    #[serde(default)]
+    pub left: Option<String>,
+    #[serde(default)]
+    pub right: Option<String>,
 }
 
 fn default_resolution() -> f64 {
@@ -54,6 +68,7 @@ impl Default for CollisionConfig {
             obstacles: Vec::new(),
             held: HeldConfig::default(),
             planner: PlannerConfig::default(),
+            arms: ArmUrdfs::default(),
         }
     }
 }
@@ -224,6 +239,26 @@ impl CollisionConfig {
     }
 }
 
+/// An arm's collision model from its URDF file, `path` relative to `dir`.
+pub fn arm_from_urdf(dir: &std::path::Path, path: &str) -> Result<ArmCollisionModel, String> {
+    let file = dir.join(path);
+    let text = std::fs::read_to_string(&file).map_err(|e| format!("{}: {e}", file.display()))?;
+    let urdf =
+        arm_kinematics::UrdfArm::parse(&text).map_err(|e| format!("{}: {e}", file.display()))?;
+    ArmCollisionModel::from_urdf(&urdf).map_err(|e| format!("{}: {e}", file.display()))
+}
+
+/// Whether two arm models put the flange at the same place (within 0.1 mm) over a fixed set of
+/// configurations: a URDF given for a simulated arm must be the simulator's arm.
+pub fn same_kinematics(a: &arm_kinematics::ArmModel, b: &arm_kinematics::ArmModel) -> bool {
+    (0..32).all(|k| {
+        let q = JointVector::from_fn(|j, _| ((k * 7 + j * 3) % 11) as f64 * 0.25 - 1.25);
+        let (pa, pb) = (a.flange_pose(&q), b.flange_pose(&q));
+        (pa.translation.vector - pb.translation.vector).norm() < 1e-4
+            && pa.rotation.angle_to(&pb.rotation) < 1e-4
+    })
+}
+
 /// The roles the model's arms serve, in model order.
 const ROLES: [&str; 2] = ["left", "right"];
 
@@ -254,16 +289,27 @@ impl CellGuard {
         tool: &ToolStack,
         dt: f64,
     ) -> Result<Self, String> {
+        Self::with_arms(
+            config,
+            bases,
+            tool,
+            dt,
+            [ArmCollisionModel::vs060(), ArmCollisionModel::vs060()],
+        )
+    }
+
+    /// [`Self::new`] with each arm's links and joints given (from its URDF).
+    pub fn with_arms(
+        config: &CollisionConfig,
+        bases: [Pose; 2],
+        tool: &ToolStack,
+        dt: f64,
+        arms: [ArmCollisionModel; 2],
+    ) -> Result<Self, String> {
         let mut base_model = CellCollisionModel::new();
-        for (role, base) in ROLES.iter().zip(bases) {
+        for ((role, base), links) in ROLES.iter().zip(bases).zip(arms) {
             base_model
-                .add_arm(
-                    role,
-                    base,
-                    ArmCollisionModel::vs060(),
-                    tool,
-                    ToolGeometry::lab_default(),
-                )
+                .add_arm(role, base, links, tool, ToolGeometry::lab_default())
                 .map_err(|e| format!("arm `{role}`: {e}"))?;
         }
         let table = match &config.table {

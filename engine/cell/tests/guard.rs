@@ -204,3 +204,37 @@ fn a_bad_collision_section_is_located() {
         assert!(e.location.is_some(), "{shown} has no line");
     }
 }
+
+#[test]
+fn a_cell_names_its_arms_urdf_and_a_wrong_one_is_refused_on_a_simulated_cell() {
+    let dir = std::env::temp_dir().join(format!("bt-guard-urdf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let vs060 = arm_kinematics::VS060_URDF;
+    std::fs::write(dir.join("vs060.urdf"), vs060).expect("write");
+    // The same arm with its upper arm 5 cm longer: the second joint origin moved.
+    let longer = vs060.replacen(
+        r#"<origin xyz="0 0 0.305""#,
+        r#"<origin xyz="0 0 0.355""#,
+        1,
+    );
+    assert_ne!(longer, vs060, "the URDF has the figure to change");
+    std::fs::write(dir.join("longer.urdf"), &longer).expect("write");
+    let cell_with = |urdf: &str| {
+        let path = dir.join(format!("cell-{urdf}.yaml"));
+        std::fs::write(
+            &path,
+            format!("name: urdf test\ncollision:\n  arms: {{left: {urdf}}}\n"),
+        )
+        .expect("write");
+        CellFile::load(&path).expect("cell file").build(1)
+    };
+    assert!(cell_with("vs060.urdf").is_ok());
+    let e = cell_with("longer.urdf").err().expect("refused");
+    assert!(
+        e.to_string().contains("arms.left") && e.to_string().contains("not the simulated arm"),
+        "{e}"
+    );
+    let e = cell_with("missing.urdf").err().expect("refused");
+    assert!(e.to_string().contains("missing.urdf"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
