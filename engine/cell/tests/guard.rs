@@ -238,3 +238,54 @@ fn a_cell_names_its_arms_urdf_and_a_wrong_one_is_refused_on_a_simulated_cell() {
     assert!(e.to_string().contains("missing.urdf"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_planned_move_stops_on_arm_stop_and_a_new_move_replaces_it() {
+    let (shared, mut world) = cell(CLUTTERED);
+    lock_cell(&shared)
+        .arm_move_cartesian("left", &down_at("left", 0.40, 0.52, 0.06), &profile())
+        .expect("free");
+    run_for(&shared, &mut world, 3000);
+    let plan = |shared: &SharedCell| {
+        lock_cell(shared)
+            .prepare_motion(
+                "left",
+                MotionTarget::Tool(down_at("left", 0.35, 0.05, 0.06)),
+                0.2,
+            )
+            .expect("prepare")
+            .expect("a collision model")
+            .plan()
+            .expect("a way around")
+    };
+    let planned = plan(&shared);
+    let id = lock_cell(&shared)
+        .arm_run_trajectory("left", planned)
+        .expect("run");
+    run_for(&shared, &mut world, 300);
+    lock_cell(&shared).arm_stop("left").expect("stop");
+    assert_eq!(
+        lock_cell(&shared).arm_status("left", id).expect("status"),
+        CommandStatus::Cancelled
+    );
+    run_for(&shared, &mut world, 500);
+    let q = joints(&shared, "left");
+    run_for(&shared, &mut world, 500);
+    assert!(
+        (joints(&shared, "left") - q).amax() < 1e-9,
+        "the arm is at rest"
+    );
+    // Planned again from where it stopped; a straight move then replaces the trajectory.
+    let planned = plan(&shared);
+    let id = lock_cell(&shared)
+        .arm_run_trajectory("left", planned)
+        .expect("run");
+    run_for(&shared, &mut world, 100);
+    lock_cell(&shared)
+        .arm_move_cartesian("left", &down_at("left", 0.40, 0.52, 0.10), &profile())
+        .expect("back up is free");
+    assert_eq!(
+        lock_cell(&shared).arm_status("left", id).expect("status"),
+        CommandStatus::Cancelled
+    );
+}

@@ -102,6 +102,12 @@ impl Cell {
                 "a force task is already running; release it first",
             ));
         }
+        if slot.motion.running_trajectory() {
+            return Err(SafetyError::refused(
+                device,
+                "a planned move is running; wait for it or stop the arm first",
+            ));
+        }
         let ForceTaskRequest {
             mut task,
             reference_velocity: vel,

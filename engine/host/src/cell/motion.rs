@@ -175,6 +175,13 @@ pub(crate) struct ArmMotion {
     last: Option<(CommandId, CommandStatus)>,
 }
 
+impl ArmMotion {
+    /// Whether a host trajectory is streaming.
+    pub(crate) fn running_trajectory(&self) -> bool {
+        self.trajectory.is_some()
+    }
+}
+
 impl Cell {
     /// Installs the collision model that every motion is checked against.
     pub fn set_guard(&mut self, guard: Arc<dyn MotionGuard>) {
@@ -296,13 +303,19 @@ impl Cell {
         })
     }
 
-    /// Records the checked path of a motion that just started.
+    /// Records the checked path of a motion that just started; a driver command replaces a
+    /// running host trajectory (as a new command cancels the last on a driver).
     pub(crate) fn record_path(
         &mut self,
         role: &str,
         id: CommandId,
         path: Option<Arc<[JointVector]>>,
     ) {
+        if id.0 & HOST_COMMAND == 0
+            && let Some(k) = self.arms.iter().position(|a| a.role == role)
+        {
+            self.end_trajectory(k, CommandStatus::Cancelled);
+        }
         if let Some(slot) = self.arms.iter_mut().find(|a| a.role == role) {
             slot.motion.path = path.map(|p| (id, p));
             self.motion_epoch += 1;
