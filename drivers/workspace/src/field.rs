@@ -52,14 +52,42 @@ impl Orientations {
     }
 }
 
-/// The grid: `n × n` cells across the arm's reach in x and y (a square centred on the
-/// shoulder, side twice the model's reach bound), `nz` cells over `z_range` (base frame).
-/// Samples are at the cells' centres.
+/// The grid, in the arm's base frame: `n × n` cells over a square centred on the base's z axis
+/// (side `2·half_width`), its first axis at `heading` from the base's x axis, and `nz` cells
+/// over `z_range`. Samples are at the cells' centres.
+///
+/// Two arms' grids are *paired* ([`crate::TwoArms::grids`]) when they have the same spacing,
+/// the same world heights and an axis along the line between the bases: moving the bases apart
+/// by a whole cell then maps every sample of one lattice onto a sample of the other, and the
+/// objective needs no interpolation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GridSpec {
     pub n: usize,
     pub nz: usize,
     pub z_range: (f64, f64),
+    /// Half the square's side, m; `None`: the model's reach bound plus its shoulder's
+    /// horizontal offset from the base's axis, which holds every reachable position.
+    pub half_width: Option<f64>,
+    /// The grid's first axis, as an angle about z from the base's x axis (rad).
+    pub heading: f64,
+}
+
+impl GridSpec {
+    /// A square holding the arm's whole reach, along the base's axes.
+    pub fn new(n: usize, nz: usize, z_range: (f64, f64)) -> Self {
+        Self {
+            n,
+            nz,
+            z_range,
+            half_width: None,
+            heading: 0.0,
+        }
+    }
+
+    /// The half-width `model` needs: its reach bound plus its shoulder's horizontal offset.
+    pub fn covering_half_width(model: &ArmModel) -> f64 {
+        model.max_reach() + model.shoulder().xy().norm()
+    }
 }
 
 /// What the arm achieves at one tool position.
@@ -99,6 +127,16 @@ pub enum FieldError {
     BadGrid { n: usize, nz: usize },
     #[error("the z range [{lo}, {hi}] m is empty or not finite")]
     BadZRange { lo: f64, hi: f64 },
+    #[error(
+        "the grid's half-width {half_width} m does not hold the arm's reach ({needed:.4} m) or the heading {heading} is not finite"
+    )]
+    BadExtent {
+        half_width: f64,
+        needed: f64,
+        heading: f64,
+    },
+    #[error("the orientation set is empty")]
+    NoOrientations,
 }
 
 /// `q` with each joint shifted by 2π to the in-limit value nearest its range's middle (which
@@ -148,7 +186,8 @@ pub fn best_solution(model: &ArmModel, target: &Pose) -> Result<Option<BestSolut
 /// One arm's fields on its grid (base frame).
 #[derive(Clone, Debug)]
 pub struct ArmField {
-    /// The first sample (cell centre), base frame.
+    /// The first sample (cell centre), in the grid's axes: the base frame turned by `heading`
+    /// about z.
     pub origin: Vector3<f64>,
     pub spacing: Vector3<f64>,
     /// Samples along x, y, z.
@@ -159,6 +198,8 @@ pub struct ArmField {
     /// The model's reach bound from its shoulder (m), and the shoulder (base frame).
     pub reach: f64,
     pub shoulder: Vector3<f64>,
+    /// The grid's first axis from the base's x axis, about z (rad).
+    pub heading: f64,
 }
 
 impl ArmField {
@@ -184,16 +225,25 @@ impl ArmField {
         }
         let shoulder = model.shoulder();
         let reach = model.max_reach();
-        let h = 2.0 * reach / grid.n as f64;
+        let needed = GridSpec::covering_half_width(model);
+        let half = grid.half_width.unwrap_or(needed);
+        if !(half.is_finite() && half >= needed * (1.0 - 1e-12) && grid.heading.is_finite()) {
+            return Err(FieldError::BadExtent {
+                half_width: half,
+                needed,
+                heading: grid.heading,
+            });
+        }
+        let h = 2.0 * half / grid.n as f64;
         let hz = (hi - lo) / grid.nz as f64;
         let spacing = Vector3::new(h, h, hz);
-        let origin = Vector3::new(
-            shoulder.x - reach + 0.5 * h,
-            shoulder.y - reach + 0.5 * h,
-            lo + 0.5 * hz,
-        );
+        let origin = Vector3::new(-half + 0.5 * h, -half + 0.5 * h, lo + 0.5 * hz);
+        let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), grid.heading);
         let dims = [grid.n, grid.n, grid.nz];
         let rotations = orientations.rotations();
+        if rotations.is_empty() {
+            return Err(FieldError::NoOrientations);
+        }
         let total = dims[0] * dims[1] * dims[2];
         let mut values = vec![NodeValue::default(); total];
         let threads = threads.max(1);
@@ -212,12 +262,13 @@ impl ArmField {
                     for (r, chunk) in work {
                         let (j, k) = (r % dims[1], r / dims[1]);
                         for (i, out) in chunk.iter_mut().enumerate() {
-                            let p = origin
-                                + Vector3::new(
-                                    i as f64 * spacing.x,
-                                    j as f64 * spacing.y,
-                                    k as f64 * spacing.z,
-                                );
+                            let p = turn
+                                * (origin
+                                    + Vector3::new(
+                                        i as f64 * spacing.x,
+                                        j as f64 * spacing.y,
+                                        k as f64 * spacing.z,
+                                    ));
                             *out = node_value(model, &p, rotations, reach, &shoulder);
                         }
                     }
@@ -232,7 +283,13 @@ impl ArmField {
             orientations,
             reach,
             shoulder,
+            heading: grid.heading,
         })
+    }
+
+    /// The rotation from the grid's axes to the base frame.
+    pub fn turn(&self) -> UnitQuaternion<f64> {
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.heading)
     }
 
     pub fn index(&self, i: usize, j: usize, k: usize) -> usize {
@@ -241,12 +298,13 @@ impl ArmField {
 
     /// The sample's position in the base frame.
     pub fn position(&self, i: usize, j: usize, k: usize) -> Vector3<f64> {
-        self.origin
-            + Vector3::new(
-                i as f64 * self.spacing.x,
-                j as f64 * self.spacing.y,
-                k as f64 * self.spacing.z,
-            )
+        self.turn()
+            * (self.origin
+                + Vector3::new(
+                    i as f64 * self.spacing.x,
+                    j as f64 * self.spacing.y,
+                    k as f64 * self.spacing.z,
+                ))
     }
 
     /// The largest `w/P` of the field.
@@ -260,9 +318,10 @@ impl ArmField {
     }
 
     /// (reachability, quality) at `p` (base frame), trilinear between samples; 0 outside the
-    /// samples' hull (the grid spans the reach bound, so the fields are 0 there anyway).
+    /// samples' hull (the grid spans the reach bound, so the fields are 0 there anyway). For
+    /// drawing: the objective reads the samples themselves.
     pub fn sample(&self, p: &Vector3<f64>) -> (f64, f64) {
-        let f = (p - self.origin).component_div(&self.spacing);
+        let f = (self.turn().inverse() * p - self.origin).component_div(&self.spacing);
         let mut base = [0usize; 3];
         let mut frac = [0.0; 3];
         for a in 0..3 {

@@ -13,4 +13,4 @@ pub mod svg;
 pub use field::{
     ArmField, BestSolution, FieldError, GridSpec, NodeValue, Orientations, best_solution,
 };
-pub use objective::{Optimum, PlacementError, Terms, TwoArms};
+pub use objective::{DEFAULT_SMOOTHING, Optimum, PlacementError, Terms, TwoArms, smoothed};

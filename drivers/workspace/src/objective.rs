@@ -20,13 +20,27 @@
 //! `λ = (1 − Û(0)) / (Ŝ(0) + 1 − Û(0))` (1/3 for two identical arms). Neither end is then
 //! favoured by construction; an interior `d` wins when overlapping the workspaces' good cores
 //! gains more shared quality than it costs union volume.
+//!
+//! **How `d` is computed.** The two arms' grids are paired ([`TwoArms::grids`]): one spacing
+//! `h`, the same world heights, an axis along the line between the bases. At `d = m·h` every
+//! sample of one lattice then lies on a sample of the other, and the integrals are sums over
+//! the samples themselves ([`TwoArms::lattice_terms`]), with the same quadrature as the
+//! normalisations (so `Ŝ(0) = 1` and `Û(0) = ½` exactly for two identical arms). Interpolating
+//! one field at the other's shifted samples, as this did first, smeared each reachability step
+//! over a cell: it biased `Û`'s slope by 2–5 % and added a ripple of period `h`, which moved
+//! the argmax by centimetres with the grid. `J`'s top is also flat (within 10⁻⁴ over ±2 cm),
+//! below the lattice sums' own noise (a reachability step is counted by the samples it
+//! covers), so its plain argmax is not a stable figure either. `d` is the maximum of `J`
+//! smoothed over `±w` ([`smoothed`]): the piecewise-linear curve through the lattice values,
+//! convolved with the biweight kernel `(1 − (s/w)²)²`. It is a property of `J` and `w`, not
+//! of the grid, once `h` is well below `w`; `w` = [`DEFAULT_SMOOTHING`].
 
-use crate::field::ArmField;
-use arm_kinematics::Pose;
-use nalgebra::{Point3, Translation3, Vector3};
+use crate::field::{ArmField, GridSpec};
+use arm_kinematics::{ArmModel, Pose};
+use nalgebra::{Translation3, Vector3};
 
-/// Integration points per grid cell along x and y.
-const SUBSAMPLE: usize = 3;
+/// The default half-width `w` of the smoothing of `J` in `d`, m.
+pub const DEFAULT_SMOOTHING: f64 = 0.1;
 
 /// The integrals at one `d` (m³, except the normalised ones).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,6 +62,36 @@ pub struct Terms {
     pub objective: f64,
 }
 
+impl Terms {
+    /// `Σ cᵢ·tᵢ` field by field, at `d` (the terms are linear in the samples).
+    fn combination(d: f64, parts: impl Iterator<Item = (f64, Terms)>) -> Terms {
+        let mut t = Terms {
+            d,
+            shared_quality: 0.0,
+            union_reachability: 0.0,
+            intersection_reachability: 0.0,
+            min_quality: 0.0,
+            max_quality: 0.0,
+            shared_normalised: 0.0,
+            union_normalised: 0.0,
+            weight: 0.0,
+            objective: 0.0,
+        };
+        for (c, x) in parts {
+            t.shared_quality += c * x.shared_quality;
+            t.union_reachability += c * x.union_reachability;
+            t.intersection_reachability += c * x.intersection_reachability;
+            t.min_quality += c * x.min_quality;
+            t.max_quality += c * x.max_quality;
+            t.shared_normalised += c * x.shared_normalised;
+            t.union_normalised += c * x.union_normalised;
+            t.weight += c * x.weight;
+            t.objective += c * x.objective;
+        }
+        t
+    }
+}
+
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum PlacementError {
     #[error("arm `{0}`'s base is tilted: the analysis needs bases with a vertical z axis")]
@@ -56,6 +100,12 @@ pub enum PlacementError {
     CoincidentBases,
     #[error("the d range [{lo}, {hi}] m is empty, negative or not finite")]
     BadRange { lo: f64, hi: f64 },
+    #[error("the smoothing half-width {0} m is not positive and finite")]
+    BadSmoothing(f64),
+    #[error(
+        "the two fields' grids are not paired ({0}): compute them on `TwoArms::grids`, so that moving the bases by a cell maps one lattice onto the other"
+    )]
+    UnpairedGrids(&'static str),
 }
 
 /// Two arms' fields and where their bases stand. `d` moves the bases apart along the line
@@ -76,24 +126,93 @@ pub struct TwoArms<'a> {
     weight: f64,
 }
 
+/// The unit horizontal vector from B's base to A's, with the bases checked upright.
+fn placement_line(base_a: &Pose, base_b: &Pose) -> Result<Vector3<f64>, PlacementError> {
+    for (name, base) in [("a", base_a), ("b", base_b)] {
+        if (base.rotation * Vector3::z()).z < 1.0 - 1e-9 {
+            return Err(PlacementError::TiltedBase(name));
+        }
+    }
+    let mut line = base_a.translation.vector - base_b.translation.vector;
+    line.z = 0.0;
+    if line.norm() < 1e-9 {
+        return Err(PlacementError::CoincidentBases);
+    }
+    Ok(line.normalize())
+}
+
+/// The heading (about the base's z) of a grid whose second axis points along `line` (world).
+fn heading_along(base: &Pose, line: &Vector3<f64>) -> f64 {
+    let y = base.rotation.inverse() * line;
+    // The first axis is the second turned by −90° about z.
+    (-y.x).atan2(y.y)
+}
+
 impl<'a> TwoArms<'a> {
+    /// Paired grids for two arms at `base_a` and `base_b`: `n × n` cells of one spacing (the
+    /// larger arm's square), the second axis along the line from B to A, and `nz` cells over
+    /// the world heights `world_z`, the same layers for both arms.
+    pub fn grids(
+        model_a: &ArmModel,
+        base_a: &Pose,
+        model_b: &ArmModel,
+        base_b: &Pose,
+        n: usize,
+        nz: usize,
+        world_z: (f64, f64),
+    ) -> Result<[GridSpec; 2], PlacementError> {
+        let line = placement_line(base_a, base_b)?;
+        let half =
+            GridSpec::covering_half_width(model_a).max(GridSpec::covering_half_width(model_b));
+        let grid = |base: &Pose| GridSpec {
+            n,
+            nz,
+            z_range: (
+                world_z.0 - base.translation.z,
+                world_z.1 - base.translation.z,
+            ),
+            half_width: Some(half),
+            heading: heading_along(base, &line),
+        };
+        Ok([grid(base_a), grid(base_b)])
+    }
+
     /// `base_a` and `base_b` in the world; only their orientations, heights and the direction
-    /// between them are kept.
+    /// between them are kept. The fields must be on paired grids ([`TwoArms::grids`]).
     pub fn new(
         a: &'a ArmField,
         base_a: &Pose,
         b: &'a ArmField,
         base_b: &Pose,
     ) -> Result<Self, PlacementError> {
-        for (name, base) in [("a", base_a), ("b", base_b)] {
-            if (base.rotation * Vector3::z()).z < 1.0 - 1e-9 {
-                return Err(PlacementError::TiltedBase(name));
+        let line = placement_line(base_a, base_b)?;
+        let close = |x: f64, y: f64| (x - y).abs() <= 1e-9 * (1.0 + x.abs().max(y.abs()));
+        if a.dims != b.dims {
+            return Err(PlacementError::UnpairedGrids("different sample counts"));
+        }
+        if !(0..3).all(|i| close(a.spacing[i], b.spacing[i]))
+            || !close(a.origin.x, b.origin.x)
+            || !close(a.origin.y, b.origin.y)
+        {
+            return Err(PlacementError::UnpairedGrids(
+                "different spacings or extents",
+            ));
+        }
+        for (f, base) in [(a, base_a), (b, base_b)] {
+            let y = base.rotation * (f.turn() * Vector3::y());
+            if y.dot(&line) < 1.0 - 1e-9 {
+                return Err(PlacementError::UnpairedGrids(
+                    "a grid's second axis is not along the line between the bases",
+                ));
             }
         }
-        let mut line = base_a.translation.vector - base_b.translation.vector;
-        line.z = 0.0;
-        if line.norm() < 1e-9 {
-            return Err(PlacementError::CoincidentBases);
+        if !close(
+            base_a.translation.z + a.origin.z,
+            base_b.translation.z + b.origin.z,
+        ) {
+            return Err(PlacementError::UnpairedGrids(
+                "the grids' layers are at different world heights",
+            ));
         }
         let totals = |f: &ArmField| {
             let v = f.cell_volume();
@@ -109,13 +228,14 @@ impl<'a> TwoArms<'a> {
             rot_a: base_a.rotation,
             rot_b: base_b.rotation,
             mid: 0.5 * (base_a.translation.vector + base_b.translation.vector),
-            line: line.normalize(),
+            line,
             height_a: base_a.translation.z,
             height_b: base_b.translation.z,
             totals: (qa, qb, ra, rb),
             weight: 0.0,
         };
-        let (shared0, union0) = arms.normalised_terms(0.0);
+        let t0 = arms.lattice_terms(0);
+        let (shared0, union0) = (t0.shared_normalised, t0.union_normalised);
         let excess = (1.0 - union0).max(0.0);
         arms.weight = if shared0 + excess > 0.0 {
             excess / (shared0 + excess)
@@ -130,9 +250,9 @@ impl<'a> TwoArms<'a> {
         self.weight
     }
 
-    fn normalised_terms(&self, d: f64) -> (f64, f64) {
-        let t = self.terms(d);
-        (t.shared_normalised, t.union_normalised)
+    /// The lattice's step in `d`: the grids' spacing along the line, m.
+    pub fn step(&self) -> f64 {
+        self.b.spacing.y
     }
 
     /// The two bases at distance `d` (horizontal), A first.
@@ -154,48 +274,22 @@ impl<'a> TwoArms<'a> {
         extent(self.a) + extent(self.b)
     }
 
-    /// The integrals at `d`, over B's sample lattice extended to cover A's grid: B's values
-    /// exactly, A's interpolated, so `J` changes smoothly with `d`.
-    pub fn terms(&self, d: f64) -> Terms {
-        let (base_a, base_b) = self.bases(d);
-        let a_from_b = base_a.inverse() * base_b;
-        let b_from_a = a_from_b.inverse();
-        let (b, a) = (self.b, self.a);
-        // A's grid box in B's frame, as lattice indices of B.
-        let (mut lo, mut hi) = ([0i64; 2], [b.dims[0] as i64 - 1, b.dims[1] as i64 - 1]);
-        for corner in 0..4 {
-            let ext = |ax: usize| {
-                let up = (corner >> ax) & 1 == 1;
-                let n = a.dims[ax] as f64;
-                a.origin[ax]
-                    + if up {
-                        (n - 0.5) * a.spacing[ax]
-                    } else {
-                        -0.5 * a.spacing[ax]
-                    }
-            };
-            let p = b_from_a * Point3::new(ext(0), ext(1), a.origin.z);
-            for ax in 0..2 {
-                let f = (p[ax] - b.origin[ax]) / b.spacing[ax];
-                lo[ax] = lo[ax].min(f.floor() as i64);
-                hi[ax] = hi[ax].max(f.ceil() as i64);
-            }
-        }
-        // Sub-sampled by SUBSAMPLE in x and y, both fields interpolated: on B's nodes alone, J
-        // oscillated with a period of one cell as A's samples moved between its nodes.
-        let m = SUBSAMPLE as i64;
+    /// The integrals at `d = m·h`, exactly on the lattice: A's sample `(i, j, k)` lies on B's
+    /// `(i, j + m, k)`, so every term is a sum over the samples (the midpoint rule, as the
+    /// normalisations), with no interpolation.
+    pub fn lattice_terms(&self, m: usize) -> Terms {
+        let (a, b) = (self.a, self.b);
+        let [nx, ny, nz] = b.dims;
         let (mut shared, mut union, mut inter, mut qmin, mut qmax) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        for k in 0..b.dims[2] {
-            for j in (lo[1] * m)..=(hi[1] * m) {
-                for i in (lo[0] * m)..=(hi[0] * m) {
-                    let p = b.origin
-                        + Vector3::new(
-                            i as f64 / m as f64 * b.spacing.x,
-                            j as f64 / m as f64 * b.spacing.y,
-                            k as f64 * b.spacing.z,
-                        );
-                    let (rb, qb) = b.sample(&p);
-                    let (ra, qa) = a.sample(&(a_from_b * Point3::from(p)).coords);
+        for k in 0..nz {
+            for jb in 0..ny + m {
+                let row_b = (jb < ny).then(|| b.index(0, jb, k));
+                let row_a = (jb >= m && jb - m < ny).then(|| a.index(0, jb - m, k));
+                for i in 0..nx {
+                    let vb = row_b.map(|r| b.values[r + i]);
+                    let va = row_a.map(|r| a.values[r + i]);
+                    let (rb, qb) = vb.map_or((0.0, 0.0), |v| (v.reachability, v.quality));
+                    let (ra, qa) = va.map_or((0.0, 0.0), |v| (v.reachability, v.quality));
                     shared += (qa * qb).max(0.0).sqrt();
                     union += ra.max(rb);
                     inter += ra.min(rb);
@@ -204,7 +298,7 @@ impl<'a> TwoArms<'a> {
                 }
             }
         }
-        let v = b.cell_volume() / (SUBSAMPLE * SUBSAMPLE) as f64;
+        let v = b.cell_volume();
         let (qa, qb, ra, rb) = self.totals;
         let shared_normalised = if qa > 0.0 && qb > 0.0 {
             shared * v / (qa * qb).sqrt()
@@ -217,7 +311,7 @@ impl<'a> TwoArms<'a> {
             0.0
         };
         Terms {
-            d,
+            d: m as f64 * self.step(),
             shared_quality: shared * v,
             union_reachability: union * v,
             intersection_reachability: inter * v,
@@ -230,71 +324,151 @@ impl<'a> TwoArms<'a> {
         }
     }
 
-    /// Maximises `J` over `[lo, hi]`: a scan at `scan` points, then golden-section search on
-    /// the best point's neighbours to `tolerance` (m).
-    pub fn optimise(
-        &self,
-        lo: f64,
-        hi: f64,
-        scan: usize,
-        tolerance: f64,
-    ) -> Result<Optimum, PlacementError> {
+    /// Maximises `J` smoothed over `±smoothing` ([`smoothed`]) for `d` in `[lo, hi]`: the
+    /// lattice values, a scan of the smoothed curve at a quarter of the finer of `h` and the
+    /// smoothing, then golden section on the best point's neighbours to 10 µm.
+    pub fn optimise(&self, lo: f64, hi: f64, smoothing: f64) -> Result<Optimum, PlacementError> {
         if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
             return Err(PlacementError::BadRange { lo, hi });
         }
-        let scan = scan.max(3);
-        let step = (hi - lo) / (scan - 1) as f64;
-        let curve: Vec<Terms> = (0..scan)
-            .map(|i| self.terms(lo + i as f64 * step))
-            .collect();
-        let best = (0..scan)
-            .max_by(|&x, &y| curve[x].objective.total_cmp(&curve[y].objective))
+        if !(smoothing.is_finite() && smoothing > 0.0) {
+            return Err(PlacementError::BadSmoothing(smoothing));
+        }
+        let h = self.step();
+        // Lattice values past `hi` by the window, so the smoothing is truncated only at d = 0.
+        let last = ((hi + smoothing) / h).ceil() as usize + 1;
+        let curve: Vec<Terms> = (0..=last).map(|m| self.lattice_terms(m)).collect();
+        let at = |d: f64| smoothed(&curve, d, smoothing);
+        let dc = 0.25 * h.min(smoothing);
+        let count = ((hi - lo) / dc).ceil().max(2.0) as usize;
+        let dc = (hi - lo) / count as f64;
+        let scan: Vec<Terms> = (0..=count).map(|i| at(lo + i as f64 * dc)).collect();
+        let best = (0..scan.len())
+            .max_by(|&x, &y| scan[x].objective.total_cmp(&scan[y].objective))
             .unwrap_or(0);
-        let (mut a, mut b) = (
-            (curve[best].d - step).max(lo),
-            (curve[best].d + step).min(hi),
-        );
+        let (mut a, mut b) = ((scan[best].d - dc).max(lo), (scan[best].d + dc).min(hi));
         let ratio = (5f64.sqrt() - 1.0) / 2.0;
         let mut c = b - ratio * (b - a);
         let mut e = a + ratio * (b - a);
-        let (mut fc, mut fe) = (self.terms(c).objective, self.terms(e).objective);
-        let mut evaluations = scan + 2;
-        while b - a > tolerance && evaluations < scan + 200 {
+        let (mut fc, mut fe) = (at(c).objective, at(e).objective);
+        let mut evaluations = scan.len() + 2;
+        while b - a > 1e-5 && evaluations < scan.len() + 200 {
             if fc >= fe {
                 b = e;
                 e = c;
                 fe = fc;
                 c = b - ratio * (b - a);
-                fc = self.terms(c).objective;
+                fc = at(c).objective;
             } else {
                 a = c;
                 c = e;
                 fc = fe;
                 e = a + ratio * (b - a);
-                fe = self.terms(e).objective;
+                fe = at(e).objective;
             }
             evaluations += 1;
         }
-        let at = self.terms(0.5 * (a + b));
         Ok(Optimum {
-            at,
+            at: at(0.5 * (a + b)),
             curve,
+            scan,
             range: (lo, hi),
+            smoothing,
+            step: h,
             evaluations,
-            interior: best > 0 && best + 1 < scan,
+            interior: best > 0 && best < count,
         })
     }
+}
+
+/// Gauss–Legendre, 3 points on [−1, 1]: exact to degree 5, so for a hat function times the
+/// (quartic) biweight kernel.
+const GAUSS_3: [(f64, f64); 3] = [
+    (-0.774_596_669_241_483_4, 5.0 / 9.0),
+    (0.0, 8.0 / 9.0),
+    (0.774_596_669_241_483_4, 5.0 / 9.0),
+];
+
+/// The terms at `d`, smoothed over `±w`: the piecewise-linear curve through `curve` (values at
+/// increasing `d`) convolved with the biweight kernel `(1 − (s/w)²)²`, normalised over the part
+/// of the window the curve covers. Exact (Gauss–Legendre on each piece). A property of `J` and
+/// `w`: a grid's ripple of period `h ≪ w` averages out, as does the lattice's phase.
+pub fn smoothed(curve: &[Terms], d: f64, w: f64) -> Terms {
+    let kernel = |s: f64| {
+        let u = s / w;
+        if u.abs() < 1.0 {
+            (1.0 - u * u).powi(2)
+        } else {
+            0.0
+        }
+    };
+    let mut weights = vec![0.0; curve.len()];
+    for (m, pair) in curve.windows(2).enumerate() {
+        let (d0, d1) = (pair[0].d, pair[1].d);
+        let (lo, hi) = (d0.max(d - w), d1.min(d + w));
+        if hi <= lo || d1 <= d0 {
+            continue;
+        }
+        for (x, g) in GAUSS_3 {
+            let t = 0.5 * (lo + hi) + 0.5 * (hi - lo) * x;
+            let k = kernel(t - d) * g * 0.5 * (hi - lo);
+            let f = (t - d0) / (d1 - d0);
+            weights[m] += k * (1.0 - f);
+            weights[m + 1] += k * f;
+        }
+    }
+    let total: f64 = weights.iter().sum();
+    if total <= 0.0 {
+        // No piece within the window: the nearest value.
+        let near = curve
+            .iter()
+            .min_by(|x, y| (x.d - d).abs().total_cmp(&(y.d - d).abs()))
+            .copied();
+        return near.map_or_else(
+            || Terms::combination(d, std::iter::empty()),
+            |t| Terms { d, ..t },
+        );
+    }
+    Terms::combination(
+        d,
+        weights
+            .iter()
+            .zip(curve)
+            .filter(|(w, _)| **w > 0.0)
+            .map(|(w, t)| (w / total, *t)),
+    )
 }
 
 /// The result of [`TwoArms::optimise`].
 #[derive(Clone, Debug)]
 pub struct Optimum {
-    /// The terms at the optimal `d`.
+    /// The smoothed terms at the optimal `d`.
     pub at: Terms,
-    /// The scan.
+    /// The lattice values, at `d = m·h` from 0 to past the range's end.
     pub curve: Vec<Terms>,
+    /// The smoothed curve's scan over the range.
+    pub scan: Vec<Terms>,
     pub range: (f64, f64),
+    /// The smoothing's half-width `w` and the lattice step `h`, m.
+    pub smoothing: f64,
+    pub step: f64,
     pub evaluations: usize,
     /// Whether the scan's best point was inside the range (not at an end).
     pub interior: bool,
+}
+
+impl Optimum {
+    /// The lattice value nearest `d`.
+    pub fn lattice_at(&self, d: f64) -> &Terms {
+        let m = ((d / self.step).round().max(0.0) as usize).min(self.curve.len() - 1);
+        &self.curve[m]
+    }
+
+    /// Whether the lattice is fine enough against the smoothing for `d` to be converged to
+    /// 1 cm: a step of at most 0.6 half-widths (measured: docs/kinematics.md, d within 6 mm
+    /// from 30 to 90 cells at w = 0.1 m, h = 0.057 m at 30; at 24 cells, h = 0.072 m, off by
+    /// up to 1.7 cm).
+    pub fn converged_grid(&self) -> bool {
+        self.step <= 0.6 * self.smoothing
+    }
 }

@@ -133,6 +133,10 @@ enum Command {
         /// The tool orientations tried at each position.
         #[arg(long, value_enum, default_value_t = workspace::OrientationChoice::Sampled)]
         orientations: workspace::OrientationChoice,
+        /// The half-width of the smoothing of the objective in d, m: d is the maximum of J
+        /// smoothed over ±W (J's top is flat to 1e-4 over a few cm).
+        #[arg(long, value_name = "W", default_value_t = workspace_analysis::DEFAULT_SMOOTHING, value_parser = parse_positive)]
+        smoothing: f64,
         /// Draw the paper's Fig. 3 (each arm's normalised reachability and the intersection,
         /// seen from above, at the optimal d) as SVG.
         #[arg(long, value_name = "FIG.svg")]
@@ -339,6 +343,7 @@ fn main() -> ExitCode {
             grid,
             region,
             orientations,
+            smoothing,
             svg,
         } => workspace::workspace_command(&workspace::WorkspaceRequest {
             cell,
@@ -348,6 +353,7 @@ fn main() -> ExitCode {
                 workspace::OrientationChoice::Down => workspace_analysis::Orientations::Down,
                 workspace::OrientationChoice::Sampled => workspace_analysis::Orientations::Sampled,
             },
+            smoothing: *smoothing,
             svg: svg.as_deref(),
         }),
         Command::Identify {

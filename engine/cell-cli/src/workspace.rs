@@ -13,7 +13,7 @@ use driver_sim::SimConfig;
 use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
-use workspace_analysis::{ArmField, GridSpec, Orientations, TwoArms, svg};
+use workspace_analysis::{ArmField, Orientations, TwoArms, svg};
 
 /// The table-top slab's height above the table, m.
 pub const SLAB_HEIGHT: f64 = 0.3;
@@ -24,6 +24,8 @@ pub struct WorkspaceRequest<'a> {
     pub grid: usize,
     pub region: Region,
     pub orientations: Orientations,
+    /// The half-width of `J`'s smoothing in `d`, m.
+    pub smoothing: f64,
     pub svg: Option<&'a Path>,
 }
 
@@ -56,25 +58,35 @@ pub fn workspace_command(req: &WorkspaceRequest) -> anyhow::Result<ExitCode> {
     let left = arm(&cell, "left", &cell.devices.left)?;
     let right = arm(&cell, "right", &cell.devices.right)?;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let started = Instant::now();
-    let mut fields = Vec::new();
+    // The region in world heights, the same layers for both arms (paired grids).
+    let top = |a: &Arm| a.base.translation.z + a.model.shoulder().z + a.model.max_reach();
     for (role, a) in [("left", &left), ("right", &right)] {
-        out!("arm `{role}`: {}", a.source);
-        // The region in the arm's base frame (bases have a vertical z axis: checked below).
-        let z0 = table_top - a.base.translation.z;
-        let z1 = match req.region {
-            Region::Slab => z0 + SLAB_HEIGHT,
-            Region::All => a.model.shoulder().z + a.model.max_reach(),
-        };
-        if z1 <= z0 {
+        if top(a) <= table_top {
             bail!("arm `{role}`: its reach ends below the table top");
         }
-        let grid = GridSpec {
-            n: req.grid,
-            nz: (req.grid / 2).max(1),
-            z_range: (z0, z1),
-        };
-        let field = ArmField::compute(&a.model, &grid, req.orientations, threads)
+    }
+    let world_z = (
+        table_top,
+        match req.region {
+            Region::Slab => table_top + SLAB_HEIGHT,
+            Region::All => top(&left).max(top(&right)),
+        },
+    );
+    let grids = TwoArms::grids(
+        &left.model,
+        &left.base,
+        &right.model,
+        &right.base,
+        req.grid,
+        (req.grid / 2).max(1),
+        world_z,
+    )
+    .context("the arms' placement")?;
+    let started = Instant::now();
+    let mut fields = Vec::new();
+    for ((role, a), grid) in [("left", &left), ("right", &right)].into_iter().zip(&grids) {
+        out!("arm `{role}`: {}", a.source);
+        let field = ArmField::compute(&a.model, grid, req.orientations, threads)
             .with_context(|| format!("arm `{role}`"))?;
         fields.push(field);
     }
@@ -83,7 +95,7 @@ pub fn workspace_command(req: &WorkspaceRequest) -> anyhow::Result<ExitCode> {
         .context("the arms' placement")?;
     let (lo, hi) = (0.0, arms.separation());
     let started = Instant::now();
-    let opt = arms.optimise(lo, hi, 121, 1e-4)?;
+    let opt = arms.optimise(lo, hi, req.smoothing)?;
     let opt_took = started.elapsed();
     let f = &fields[0];
     out!(
@@ -118,15 +130,18 @@ pub fn workspace_command(req: &WorkspaceRequest) -> anyhow::Result<ExitCode> {
         );
     }
     let at = &opt.at;
-    let (l0, l1) = (&opt.curve[0], &opt.curve[opt.curve.len() - 1]);
+    let (l0, l1) = (opt.lattice_at(lo), opt.lattice_at(hi));
     out!(
-        "objective J(d) = λ·Ŝ + (1 − λ)·Û, λ = {:.3} (docs/kinematics.md, \"Workspace optimisation\"); d searched over [{lo:.3}, {hi:.3}] m ({} evaluations, {:.2} s)",
+        "objective J(d) = λ·Ŝ + (1 − λ)·Û, λ = {:.3} (docs/kinematics.md, \"Workspace optimisation\"); exact at d = m·{:.4} m (the grids' spacing), smoothed over ±{:.3} m; d searched over [{lo:.3}, {hi:.3}] m ({} lattice values, {} evaluations, {:.2} s)",
         arms.weight(),
+        opt.step,
+        opt.smoothing,
+        opt.curve.len(),
         opt.evaluations,
         opt_took.as_secs_f64()
     );
     out!(
-        "  at the optimum: J = {:.4}, shared quality Ŝ = {:.3}, union Û = {:.3}, intersection volume {:.3} m³; J = {:.4} at d = {:.3} m and {:.4} at d = {:.3} m{}",
+        "  at the optimum (smoothed): J = {:.4}, shared quality Ŝ = {:.3}, union Û = {:.3}, intersection volume {:.3} m³; J = {:.4} at d = {:.3} m and {:.4} at d = {:.3} m{}",
         at.objective,
         at.shared_normalised,
         at.union_normalised,
@@ -141,6 +156,13 @@ pub fn workspace_command(req: &WorkspaceRequest) -> anyhow::Result<ExitCode> {
             " (the best scan point is at an end of the range)"
         }
     );
+    if !opt.converged_grid() {
+        out!(
+            "  note: the grid's spacing {:.3} m is coarse against the smoothing ±{:.3} m (converged from spacing ≤ 0.6 × the half-width, docs/kinematics.md): refine --grid for a d stable to 1 cm",
+            opt.step,
+            opt.smoothing
+        );
+    }
     out!("d = {:.3} m", at.d);
     if let Some(path) = req.svg {
         let title = format!(

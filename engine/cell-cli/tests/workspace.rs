@@ -41,6 +41,11 @@ fn workspace_prints_d_on_its_own_line_and_draws_the_figure() {
         .unwrap_or_else(|| panic!("bad d line `{line}`"));
     assert!(d > 0.1 && d < 1.8, "{d}");
     assert_eq!(line, format!("d = {d:.3} m"));
+    // 12 cells (h = 0.143 m) are coarse against the default smoothing (±0.1 m): said so.
+    assert!(
+        stdout.contains("smoothed over ±0.100 m") && stdout.contains("note: the grid's spacing"),
+        "{stdout}"
+    );
     let svg = std::fs::read_to_string(&fig).unwrap();
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
     assert!(svg.contains("intersection") && svg.matches("<rect").count() > 100);
