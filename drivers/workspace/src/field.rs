@@ -17,12 +17,35 @@ pub enum Orientations {
     /// Down, tilted 45° from down towards ±x and ±y, and horizontal along ±x and ±y: 9
     /// approach directions, 36 orientations.
     Sampled,
+    /// `k` orientations spread evenly over the same cone (approach within 90° of down) and
+    /// every spin: approach directions on a Fibonacci spiral over the lower hemisphere (equal
+    /// area), spins from the golden ratio's sequence. Deterministic; for measuring how `d`
+    /// depends on the orientation set's size.
+    Hemisphere(usize),
 }
 
 impl Orientations {
     /// The rotations of the tool frame in the base frame.
     pub fn rotations(self) -> Vec<UnitQuaternion<f64>> {
         let down = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI);
+        if let Orientations::Hemisphere(k) = self {
+            let golden = (5f64.sqrt() - 1.0) / 2.0;
+            let turn = PI * (3.0 - 5f64.sqrt());
+            return (0..k)
+                .map(|i| {
+                    // The tool's z axis at angle `tilt` from down (cos uniform in [0, 1]:
+                    // equal area), azimuth on the golden-angle spiral, spin by the golden ratio.
+                    let tilt = (1.0 - (i as f64 + 0.5) / k as f64).acos();
+                    let azimuth = i as f64 * turn;
+                    let spin = TAU * ((i as f64 * golden).fract());
+                    let axis =
+                        Unit::new_normalize(Vector3::new(-azimuth.sin(), azimuth.cos(), 0.0));
+                    UnitQuaternion::from_axis_angle(&axis, tilt)
+                        * down
+                        * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), spin)
+                })
+                .collect();
+        }
         let mut approaches = vec![down];
         if self == Orientations::Sampled {
             // Tilting "down" about a horizontal axis by 45° and 90°.
@@ -48,6 +71,7 @@ impl Orientations {
         match self {
             Orientations::Down => "down",
             Orientations::Sampled => "sampled",
+            Orientations::Hemisphere(_) => "hemisphere",
         }
     }
 }

@@ -225,3 +225,28 @@ fn d_does_not_depend_on_the_cells_heading() {
     let (d0, d1) = (d(0.0), d(-70.0));
     assert!((d0 - d1).abs() < 1e-6, "{d0} vs {d1}");
 }
+
+/// The low-discrepancy set: `k` orientations, the tool's z axis within 90° of down, spread
+/// over the hemisphere (mean approach straight down, by symmetry, to within a few per cent).
+#[test]
+fn the_hemisphere_set_spreads_its_approaches_over_the_lower_hemisphere() {
+    let k = 144;
+    let rotations = Orientations::Hemisphere(k).rotations();
+    assert_eq!(rotations.len(), k);
+    let mut mean = nalgebra::Vector3::zeros();
+    for r in &rotations {
+        let z = r * nalgebra::Vector3::z();
+        assert!(z.z <= 1e-12, "{z}");
+        mean += z / k as f64;
+    }
+    // Uniform over the hemisphere: E[z] = (0, 0, −½).
+    assert!(
+        (mean - nalgebra::Vector3::new(0.0, 0.0, -0.5)).norm() < 0.02,
+        "{mean}"
+    );
+    let grid = GridSpec::new(4, 1, (0.0, 0.3));
+    assert_eq!(
+        ArmField::compute(&lab_arm(), &grid, Orientations::Hemisphere(0), 1).unwrap_err(),
+        workspace_analysis::FieldError::NoOrientations
+    );
+}
