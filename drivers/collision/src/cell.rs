@@ -110,6 +110,18 @@ impl CellArm {
         self.held.as_ref()
     }
 
+    /// A bound on how far any point of this arm's links, tool and held part moves, in the
+    /// world and relative to any other of its bodies, while each joint `k` travels at most
+    /// `travel[k]` (its total variation, rad): per body, the sum over the joints that move it
+    /// of the travel times the largest distance from that joint's axis to the body, and the
+    /// largest over the bodies. So along such a motion the distance of any pair the cell checks
+    /// for this arm (against itself, the fixed objects or an arm at rest) changes by at most
+    /// this much.
+    pub fn motion_bound(&self, travel: &JointVector) -> f64 {
+        let m = self.motion(travel);
+        (0..BODIES).map(|b| m.body(b)).fold(0.0, f64::max)
+    }
+
     /// The tool point's pose in the world at `q`.
     pub fn tool_pose_world(&self, q: &JointVector) -> Pose {
         self.base * self.kinematics.tool_pose(q)
@@ -521,8 +533,22 @@ impl CellCollisionModel {
     }
 
     fn nearest(&self, a: &Side<'_>, b: &Side<'_>, same: bool, env: bool) -> Proximity {
+        self.nearest_within(a, b, same, env, f64::INFINITY)
+    }
+
+    /// The nearest checked pair among those nearer than `within` (pairs whose bounding spheres
+    /// are `within` apart or more are never measured); `distance` infinite and no pair when
+    /// none is.
+    fn nearest_within(
+        &self,
+        a: &Side<'_>,
+        b: &Side<'_>,
+        same: bool,
+        env: bool,
+        within: f64,
+    ) -> Proximity {
         let mut best = Proximity {
-            distance: f64::INFINITY,
+            distance: within,
             between: None,
         };
         self.each_pair(a, b, same, env, |i, j| {
@@ -542,6 +568,9 @@ impl CellCollisionModel {
             }
             best.distance == 0.0
         });
+        if best.between.is_none() {
+            best.distance = f64::INFINITY;
+        }
         best
     }
 
@@ -712,6 +741,56 @@ impl CellCollisionModel {
             false,
             true,
         ))
+    }
+
+    /// The clearance of one arm at `q`: the smallest distance over every pair
+    /// [`Self::arm_collision`] checks (the arm against itself without adjacent bodies, against
+    /// the table and the obstacles, and against the other arms at the given configurations),
+    /// counting only pairs nearer than `within`. `distance` is infinite and `between` `None`
+    /// when no pair is nearer than `within`; `within = f64::INFINITY` makes it exact. A small
+    /// `within` is what makes it cheap: most pairs are dismissed by their bounding spheres
+    /// before parry measures anything.
+    pub fn arm_clearance(
+        &self,
+        arm: usize,
+        q: &JointVector,
+        others: &[(usize, JointVector)],
+        within: f64,
+    ) -> Result<Proximity, CellModelError> {
+        let (a, p) = self.posed(arm, q)?;
+        let side = Side {
+            shapes: &a.shapes,
+            posed: &p,
+            motion: Motion::NONE,
+        };
+        let mut best = self.nearest_within(&side, &side, true, false, within);
+        let cap = |best: &Proximity| best.distance.min(within);
+        let fixed = self.fixed_posed();
+        let env = Side {
+            shapes: &self.fixed,
+            posed: &fixed,
+            motion: Motion::NONE,
+        };
+        let e = self.nearest_within(&side, &env, false, true, cap(&best));
+        if e.distance < best.distance {
+            best = e;
+        }
+        for (other, qo) in others {
+            if *other == arm {
+                continue;
+            }
+            let (b, pb) = self.posed(*other, qo)?;
+            let other_side = Side {
+                shapes: &b.shapes,
+                posed: &pb,
+                motion: Motion::NONE,
+            };
+            let o = self.nearest_within(&side, &other_side, false, false, cap(&best));
+            if o.distance < best.distance {
+                best = o;
+            }
+        }
+        Ok(best)
     }
 
     /// The smallest distance between two arms.

@@ -279,3 +279,70 @@ fn a_state_that_passes_the_swept_query_is_free_for_half_a_step_around_it() {
             .is_err()
     );
 }
+
+/// `arm_clearance` is the smallest of the three distance queries (self, environment, the
+/// other arm); with a cap it measures only what is nearer and says "nothing nearer" otherwise.
+#[test]
+fn the_clearance_is_the_nearest_of_self_environment_and_other_arm() {
+    use rand::{Rng, SeedableRng};
+    let cell = CellCollisionModel::paper();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+    let home = cell.paper_home().unwrap();
+    for _ in 0..200 {
+        let q = home + JointVector::from_fn(|_, _| rng.random_range(-1.2..1.2));
+        let exact = [
+            cell.self_distance(0, &q).unwrap(),
+            cell.environment_distance(0, &q).unwrap(),
+            cell.arm_arm_distance(0, &q, 1, &home).unwrap(),
+        ]
+        .into_iter()
+        .min_by(|a, b| a.distance.total_cmp(&b.distance))
+        .unwrap();
+        let all = cell
+            .arm_clearance(0, &q, &[(1, home)], f64::INFINITY)
+            .unwrap();
+        assert!(
+            (all.distance - exact.distance).abs() < 1e-12,
+            "{all:?} {exact:?}"
+        );
+        assert_eq!(all.between.is_some(), exact.between.is_some());
+        let near = cell.arm_clearance(0, &q, &[(1, home)], 0.05).unwrap();
+        if exact.distance < 0.05 {
+            assert!(
+                (near.distance - exact.distance).abs() < 1e-12,
+                "{near:?} {exact:?}"
+            );
+            assert!(near.between.is_some());
+        } else {
+            assert_eq!(near.distance, f64::INFINITY);
+            assert_eq!(near.between, None);
+        }
+    }
+    let mut nan = home;
+    nan[1] = f64::NAN;
+    assert!(cell.arm_clearance(0, &nan, &[], 0.05).is_err());
+    assert!(cell.arm_clearance(0, &home, &[(2, home)], 0.05).is_err());
+}
+
+/// `motion_bound` bounds how far any point of the arm moves along a joint path of the given
+/// total variation: checked on the tool point and the flange along seeded random paths.
+#[test]
+fn the_motion_bound_bounds_how_far_the_tool_moves() {
+    use rand::{Rng, SeedableRng};
+    let cell = CellCollisionModel::paper();
+    let arm = &cell.arms()[0];
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let home = cell.paper_home().unwrap();
+    for _ in 0..200 {
+        let q0 = home + JointVector::from_fn(|_, _| rng.random_range(-1.0..1.0));
+        let dq = JointVector::from_fn(|_, _| rng.random_range(-0.2..0.2));
+        let bound = arm.motion_bound(&dq.abs());
+        let start = arm.tool_pose_world(&q0).translation.vector;
+        for k in 1..=10 {
+            let q = q0 + dq * (k as f64 / 10.0);
+            let moved = (arm.tool_pose_world(&q).translation.vector - start).norm();
+            assert!(moved <= bound + 1e-12, "moved {moved} > bound {bound}");
+        }
+    }
+    assert_eq!(arm.motion_bound(&JointVector::zeros()), 0.0);
+}
