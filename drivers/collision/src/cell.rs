@@ -366,6 +366,40 @@ impl CellCollisionModel {
         Ok(index)
     }
 
+    /// A shape of the cell in words, for reports: `left link J3`, `left tool gripper body`,
+    /// `right held part`, `table`, `obstacle stick`.
+    pub fn describe(&self, what: Where) -> String {
+        let arm = |i: usize| {
+            self.arms
+                .get(i)
+                .map_or_else(|| format!("arm {i}"), |a| a.name.clone())
+        };
+        match what {
+            Where::Link { arm: i, body } => {
+                let link = self
+                    .arms
+                    .get(i)
+                    .and_then(|a| a.links.body_names().get(body).cloned())
+                    .unwrap_or_else(|| format!("body {body}"));
+                format!("{} link {link}", arm(i))
+            }
+            Where::Tool { arm: i, part } => {
+                let part = match part {
+                    crate::ToolPart::Sensor => "F/T sensor".to_string(),
+                    crate::ToolPart::GripperBody => "gripper body".to_string(),
+                    crate::ToolPart::Finger(k) => format!("finger {k}"),
+                };
+                format!("{} tool {part}", arm(i))
+            }
+            Where::Held { arm: i } => format!("{} held part", arm(i)),
+            Where::Table => "table".to_string(),
+            Where::Obstacle(k) => self.obstacles.get(k).map_or_else(
+                || format!("obstacle {k}"),
+                |o| format!("obstacle {}", o.name),
+            ),
+        }
+    }
+
     /// The obstacles, in the order added.
     pub fn obstacles(&self) -> &[FixedObject] {
         &self.obstacles

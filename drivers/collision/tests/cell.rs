@@ -346,3 +346,28 @@ fn the_motion_bound_bounds_how_far_the_tool_moves() {
     }
     assert_eq!(arm.motion_bound(&JointVector::zeros()), 0.0);
 }
+
+#[test]
+fn shapes_are_described_in_words() {
+    let mut cell = CellCollisionModel::paper();
+    cell.add_obstacle(FixedObject::aabb(
+        "stick",
+        [0.3, -0.6, 0.0],
+        [0.5, -0.5, 0.02],
+    ))
+    .unwrap();
+    let w = |what| cell.describe(what);
+    assert_eq!(w(Where::Link { arm: 0, body: 3 }), "left link J3");
+    assert_eq!(w(Where::Link { arm: 1, body: 0 }), "right link base_link");
+    assert_eq!(
+        w(Where::Tool {
+            arm: 0,
+            part: ToolPart::GripperBody
+        }),
+        "left tool gripper body"
+    );
+    assert_eq!(w(Where::Table), "table");
+    assert_eq!(w(Where::Obstacle(0)), "obstacle stick");
+    assert_eq!(w(Where::Obstacle(4)), "obstacle 4");
+    assert_eq!(w(Where::Held { arm: 7 }), "arm 7 held part");
+}
