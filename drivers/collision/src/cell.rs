@@ -268,6 +268,26 @@ fn pair_within(
         .unwrap_or(true)
 }
 
+/// The distance of two shapes if it is below `cap` (a finite cap lets parry stop early).
+fn pair_distance_below(
+    a: &Placed,
+    pa: &(GPose, GVec),
+    b: &Placed,
+    pb: &(GPose, GVec),
+    cap: f64,
+) -> Option<f64> {
+    if !cap.is_finite() {
+        return Some(pair_distance(a, pa, b, pb));
+    }
+    match query::closest_points(&pa.0, &*a.shape, &pb.0, &*b.shape, cap) {
+        Ok(query::ClosestPoints::Intersecting) => Some(0.0),
+        Ok(query::ClosestPoints::WithinMargin(p, q)) => Some((p - q).length()),
+        Ok(query::ClosestPoints::Disjoint) => None,
+        // Unsupported pairs do not occur here (see `pair_within`); the safe answer is "touching".
+        Err(_) => Some(0.0),
+    }
+}
+
 fn pair_distance(a: &Placed, pa: &(GPose, GVec), b: &Placed, pb: &(GPose, GVec)) -> f64 {
     query::distance(&pa.0, &*a.shape, &pb.0, &*b.shape)
         .map(|r| r.distance)
@@ -588,17 +608,18 @@ impl CellCollisionModel {
         self.each_pair(a, b, same, env, |i, j| {
             let (sa, sb) = (&a.shapes[i], &b.shapes[j]);
             let bound = (a.posed[i].1 - b.posed[j].1).length() - sa.radius - sb.radius;
-            if bound < best.distance {
-                let d = pair_distance(sa, &a.posed[i], sb, &b.posed[j]);
-                if d < best.distance {
-                    best = Proximity {
-                        distance: d,
-                        between: Some(Contact {
-                            a: sa.what,
-                            b: sb.what,
-                        }),
-                    };
-                }
+            if bound < best.distance
+                && let Some(d) =
+                    pair_distance_below(sa, &a.posed[i], sb, &b.posed[j], best.distance)
+                && d < best.distance
+            {
+                best = Proximity {
+                    distance: d,
+                    between: Some(Contact {
+                        a: sa.what,
+                        b: sb.what,
+                    }),
+                };
             }
             best.distance == 0.0
         });
@@ -783,12 +804,31 @@ impl CellCollisionModel {
     /// counting only pairs nearer than `within`. `distance` is infinite and `between` `None`
     /// when no pair is nearer than `within`; `within = f64::INFINITY` makes it exact. A small
     /// `within` is what makes it cheap: most pairs are dismissed by their bounding spheres
-    /// before parry measures anything.
+    /// before parry measures anything. [`ArmClearance`] is the same query with the fixed
+    /// objects and the other arms placed once, for many queries.
     pub fn arm_clearance(
         &self,
         arm: usize,
         q: &JointVector,
         others: &[(usize, JointVector)],
+        within: f64,
+    ) -> Result<Proximity, CellModelError> {
+        let fixed = self.fixed_posed();
+        let mut posed_others = Vec::with_capacity(others.len());
+        for (other, qo) in others {
+            if *other != arm {
+                posed_others.push((*other, self.posed(*other, qo)?.1));
+            }
+        }
+        self.clearance_with(arm, q, &fixed, &posed_others, within)
+    }
+
+    fn clearance_with(
+        &self,
+        arm: usize,
+        q: &JointVector,
+        fixed: &[PosedShape],
+        others: &[(usize, Vec<PosedShape>)],
         within: f64,
     ) -> Result<Proximity, CellModelError> {
         let (a, p) = self.posed(arm, q)?;
@@ -799,24 +839,20 @@ impl CellCollisionModel {
         };
         let mut best = self.nearest_within(&side, &side, true, false, within);
         let cap = |best: &Proximity| best.distance.min(within);
-        let fixed = self.fixed_posed();
         let env = Side {
             shapes: &self.fixed,
-            posed: &fixed,
+            posed: fixed,
             motion: Motion::NONE,
         };
         let e = self.nearest_within(&side, &env, false, true, cap(&best));
         if e.distance < best.distance {
             best = e;
         }
-        for (other, qo) in others {
-            if *other == arm {
-                continue;
-            }
-            let (b, pb) = self.posed(*other, qo)?;
+        for (other, pb) in others {
+            let b = self.arm(*other)?;
             let other_side = Side {
                 shapes: &b.shapes,
-                posed: &pb,
+                posed: pb,
                 motion: Motion::NONE,
             };
             let o = self.nearest_within(&side, &other_side, false, false, cap(&best));
@@ -851,5 +887,74 @@ impl CellCollisionModel {
             false,
             false,
         ))
+    }
+}
+
+/// One arm's clearance in a cell whose other arms stand still
+/// ([`CellCollisionModel::arm_clearance`]), with the fixed objects and the other arms placed
+/// once: the query a planner runs many times.
+#[derive(Clone)]
+pub struct ArmClearance {
+    cell: CellCollisionModel,
+    arm: usize,
+    others: Vec<(usize, JointVector)>,
+    fixed: Vec<PosedShape>,
+    posed_others: Vec<(usize, Vec<PosedShape>)>,
+}
+
+impl std::fmt::Debug for ArmClearance {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ArmClearance")
+            .field("cell", &self.cell)
+            .field("arm", &self.arm)
+            .field("others", &self.others)
+            .finish_non_exhaustive()
+    }
+}
+
+impl ArmClearance {
+    /// `arm` of `cell`, the other arms standing at the given configurations (an entry for
+    /// `arm` itself is ignored). Errors: an arm that does not exist, a joint that is not finite.
+    pub fn new(
+        cell: CellCollisionModel,
+        arm: usize,
+        others: Vec<(usize, JointVector)>,
+    ) -> Result<Self, CellModelError> {
+        cell.arm(arm)?;
+        let fixed = cell.fixed_posed();
+        let mut posed_others = Vec::with_capacity(others.len());
+        for (other, qo) in &others {
+            if *other != arm {
+                posed_others.push((*other, cell.posed(*other, qo)?.1));
+            }
+        }
+        Ok(Self {
+            cell,
+            arm,
+            others,
+            fixed,
+            posed_others,
+        })
+    }
+
+    /// The cell.
+    pub fn cell(&self) -> &CellCollisionModel {
+        &self.cell
+    }
+
+    /// The arm whose clearance this is.
+    pub fn arm(&self) -> usize {
+        self.arm
+    }
+
+    /// The other arms and where they stand.
+    pub fn others(&self) -> &[(usize, JointVector)] {
+        &self.others
+    }
+
+    /// [`CellCollisionModel::arm_clearance`] of the arm at `q`.
+    pub fn clearance(&self, q: &JointVector, within: f64) -> Result<Proximity, CellModelError> {
+        self.cell
+            .clearance_with(self.arm, q, &self.fixed, &self.posed_others, within)
     }
 }

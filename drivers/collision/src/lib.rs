@@ -9,7 +9,8 @@
 //!   opening a parameter) on the flange, sized from the tool stack.
 //! - [`CellCollisionModel`] (`cell.rs`): arms placed in the cell's world frame with their tools
 //!   and held parts, the table and fixed boxes; boolean and distance queries arm vs itself, vs
-//!   the environment and vs another arm.
+//!   the environment and vs another arm; [`ArmClearance`], one arm's nearest pair over all of
+//!   them with the rest of the cell placed once.
 //!
 //! Poses are nalgebra; parry's glam types stay inside this crate.
 //!
@@ -32,7 +33,7 @@ mod parts;
 mod tool;
 
 pub use arm::{ArmCollisionModel, BODIES, BodyPair, BodyShape, CollisionModelError, SelfDistance};
-pub use cell::{ARM_BASE_DISTANCE, CellArm, CellCollisionModel, PAPER_HOME_TOOL};
+pub use cell::{ARM_BASE_DISTANCE, ArmClearance, CellArm, CellCollisionModel, PAPER_HOME_TOOL};
 pub use parts::{
     CellModelError, Contact, FixedObject, HeldPart, PartShape, Proximity, Scope, Where,
 };

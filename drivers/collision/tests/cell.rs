@@ -318,10 +318,25 @@ fn the_clearance_is_the_nearest_of_self_environment_and_other_arm() {
             assert_eq!(near.between, None);
         }
     }
+    // The prepared query is the same query.
+    let prepared = arm_collision::ArmClearance::new(cell.clone(), 0, vec![(1, home)]).unwrap();
+    for _ in 0..50 {
+        let q = home + JointVector::from_fn(|_, _| rng.random_range(-1.2..1.2));
+        for within in [0.05, f64::INFINITY] {
+            assert_eq!(
+                prepared.clearance(&q, within).unwrap(),
+                cell.arm_clearance(0, &q, &[(1, home)], within).unwrap()
+            );
+        }
+    }
     let mut nan = home;
     nan[1] = f64::NAN;
     assert!(cell.arm_clearance(0, &nan, &[], 0.05).is_err());
+    assert!(prepared.clearance(&nan, 0.05).is_err());
     assert!(cell.arm_clearance(0, &home, &[(2, home)], 0.05).is_err());
+    assert!(arm_collision::ArmClearance::new(cell.clone(), 0, vec![(2, home)]).is_err());
+    assert!(arm_collision::ArmClearance::new(cell.clone(), 3, vec![]).is_err());
+    assert!(arm_collision::ArmClearance::new(cell.clone(), 0, vec![(1, nan)]).is_err());
 }
 
 /// `motion_bound` bounds how far any point of the arm moves along a joint path of the given

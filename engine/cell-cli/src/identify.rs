@@ -9,13 +9,25 @@
 //! - otherwise, and for what the file does not say: the paper's lab arm (VS060 with the lab's
 //!   limits, `ArmLimits::denso_vs060_lab()`, the sensor 24 mm along the flange z, the table top
 //!   through the arm's base, the Gamma's noise).
+//!
+//! The collision model (`arm-collision`, [`collision_constraint`]): both arms (the VS060's
+//! URDF links, the tool from the simulator's tool stack with a 2F-85's outline, fingers at
+//! the simulator's initial opening), the table (the `sim` section's top and extent, 5 cm
+//! thick), the scene's parts as obstacles (the stick, and the pin as its bounding box), and
+//! the other arm standing at its rest (the simulator's home configuration). For a cell
+//! without a `sim` section (real devices) all of it is the paper's cell, with the bases the
+//! file gives.
 
 use anyhow::bail;
+use arm_collision::{
+    ArmCollisionModel, CellCollisionModel, FixedObject, GripperGeometry, ToolGeometry,
+};
 use arm_kinematics::{ArmModel, Pose, ToolStack};
 use cell_assembly::{ArmBackend, ArmDevices, CellFile};
+use driver_api::Arm;
 use driver_api::ArmLimits;
-use driver_sim::SimConfig;
-use payload_identification::design::{self, DesignSetup, SensorNoise};
+use driver_sim::{Side, SimCell, SimConfig};
+use payload_identification::design::{self, CollisionConstraint, DesignSetup, SensorNoise};
 use payload_identification::{
     ArmDescription, ArmModelName, DesignSummary, ExcitationFile, JointLimitSet, PlannerSettings,
     PoseJson, nominal_payload, plan, sensor_on_flange_axis, svg,
@@ -34,6 +46,8 @@ pub struct PlanRequest<'a> {
     pub plot: Option<&'a Path>,
     pub max_tool_speed: Option<f64>,
     pub sample_rate_hz: f64,
+    /// The collision clearance, m.
+    pub collision_margin: f64,
 }
 
 /// The arm to plan for, from the cell file.
@@ -54,6 +68,13 @@ pub fn plan_command(req: &PlanRequest) -> anyhow::Result<ExitCode> {
     };
     let mut arm = arm_setup(&cell, req.arm, devices);
     arm.setup.max_tool_speed = req.max_tool_speed;
+    let mut collision = match collision_constraint(&cell, req.arm) {
+        Ok(c) => c,
+        Err(e) => bail!("{}: the collision model: {e}", req.cell.display()),
+    };
+    collision.margin = req.collision_margin;
+    let (stride, certify) = (collision.stride, collision.certify_samples);
+    arm.setup.collision = Some(collision);
     let settings = PlannerSettings::paper(req.seed);
     out!(
         "{}: arm `{}` ({}); the table top is z = {:.3} m in the world, {:.3} m along the vertical in the arm's base frame",
@@ -72,11 +93,20 @@ pub fn plan_command(req: &PlanRequest) -> anyhow::Result<ExitCode> {
         settings.restarts,
         settings.evaluations_per_restart
     );
+    out!(
+        "collisions: the arm's links and tool against the table, the scene's parts, itself (non-adjacent links) and the other arm at rest, {} m apart; measured at 1 in {} of the samples while optimising, certified on the final trajectory at {} samples per period",
+        req.collision_margin,
+        stride,
+        certify
+    );
     let started = Instant::now();
     let outcome = match plan(&arm.setup, &settings) {
         Ok(o) => o,
         Err(e) => {
             eprintln!("error: the planner: {e}");
+            if matches!(e, payload_identification::PlannerError::NotCertified { .. }) {
+                eprintln!("help: try another --seed, or a smaller --collision-margin");
+            }
             return Ok(ExitCode::from(1));
         }
     };
@@ -189,6 +219,27 @@ pub fn plan_command(req: &PlanRequest) -> anyhow::Result<ExitCode> {
             None => " (not bounded: --max-tool-speed)".into(),
         }
     );
+    if let Some(c) = &outcome.clearance {
+        out!(
+            "collision clearance: at least {:.4} m at the {} samples per period (exact distances), at least {:.4} m certified in between ({} intervals bisected); margin {} m; the closest pair: {} at t = {:.3} s",
+            c.min_sampled,
+            c.samples,
+            c.certified,
+            c.bisected_samples,
+            req.collision_margin,
+            c.between_text,
+            c.at
+        );
+    }
+    for f in &outcome.failed_certificates {
+        out!(
+            "  (a better restart failed the certificate: {:.4} m sampled, {:.4} m certified, {} at t = {:.3} s)",
+            f.min_sampled,
+            f.certified,
+            f.between_text,
+            f.at
+        );
+    }
 
     let file = ExcitationFile {
         trajectory: best.clone(),
@@ -329,4 +380,81 @@ fn sensor_from_tool(flange_to_tool: &Pose, devices: &ArmDevices) -> Pose {
         Some(t) => flange_to_tool * t.tcp_in_sensor.pose().inverse(),
         None => sensor_on_flange_axis(0.024),
     }
+}
+
+/// The cell's collision model for planning `role`'s trajectory (see the module's doc).
+pub(crate) fn collision_constraint(
+    cell: &CellFile,
+    role: &str,
+) -> Result<CollisionConstraint, String> {
+    let simulated = matches!(cell.devices.left.arm, ArmBackend::Sim);
+    let sim = match (&cell.sim, simulated) {
+        (Some(s), true) => s.clone(),
+        _ => SimConfig::paper(),
+    };
+    let base_of = |devices: &ArmDevices, arm: &driver_sim::ArmConfig| {
+        if simulated {
+            arm.base.pose()
+        } else {
+            base(devices, arm)
+        }
+    };
+    let bases = [
+        base_of(&cell.devices.left, &sim.left),
+        base_of(&cell.devices.right, &sim.right),
+    ];
+    let tool = ToolGeometry::from_stack(&sim.tool, GripperGeometry::robotiq_2f85())
+        .map_err(|e| format!("the tool stack (sim.tool): {e}"))?;
+    let mut model = CellCollisionModel::new();
+    for (name, b) in [("left", bases[0]), ("right", bases[1])] {
+        model
+            .add_arm(name, b, ArmCollisionModel::vs060(), &sim.tool, tool.clone())
+            .map_err(|e| format!("arm {name}: {e}"))?;
+    }
+    let opening = sim
+        .gripper
+        .initial_width
+        .clamp(0.0, GripperGeometry::robotiq_2f85().max_opening);
+    for i in 0..2 {
+        model
+            .set_finger_opening(i, opening)
+            .map_err(|e| format!("the fingers: {e}"))?;
+    }
+    let [x0, x1, y0, y1] = sim.table.extent;
+    let top = sim.table.top_z;
+    model
+        .set_table(FixedObject::aabb(
+            "table",
+            [x0, y0, top - 0.05],
+            [x1, y1, top],
+        ))
+        .map_err(|e| format!("the table (sim.table): {e}"))?;
+    model
+        .add_obstacle(FixedObject {
+            name: "stick".into(),
+            size: sim.stick.size,
+            pose: sim.stick.pose.pose(),
+        })
+        .map_err(|e| format!("the stick (sim.stick): {e}"))?;
+    // The pin's frame is at the centre of one end face, z along its axis into it.
+    let pin = &sim.pin;
+    model
+        .add_obstacle(FixedObject {
+            name: "pin".into(),
+            size: [2.0 * pin.radius, 2.0 * pin.radius, pin.length],
+            pose: pin.pose.pose() * Pose::translation(0.0, 0.0, 0.5 * pin.length),
+        })
+        .map_err(|e| format!("the pin (sim.pin): {e}"))?;
+    // The other arm's rest: where the simulator starts it (its home tool pose, solved).
+    let (arm, other, other_side) = match role {
+        "left" => (0, 1, Side::Right),
+        _ => (1, 0, Side::Left),
+    };
+    let rest = SimCell::new(sim, 0)
+        .map_err(|e| format!("the rest configuration: {e}"))?
+        .arm(other_side)
+        .joint_state()
+        .map_err(|e| format!("the rest configuration: {e}"))?
+        .positions;
+    CollisionConstraint::new(model, arm, vec![(other, rest)]).map_err(|e| e.to_string())
 }

@@ -174,6 +174,10 @@ enum IdentifyCommand {
         /// predicted errors assume one period of samples at this rate.
         #[arg(long, value_name = "HZ", default_value = "1000", value_parser = parse_rate)]
         sample_rate: f64,
+        /// The clearance every pair of the cell's collision model keeps (the arm's links and
+        /// tool against the table, the parts, itself and the other arm at rest), m (0..=0.2).
+        #[arg(long, value_name = "M", default_value = "0.02", value_parser = parse_margin)]
+        collision_margin: f64,
     },
     /// Execute a trajectory on the (simulated) cell, record the joints and the F/T sensor, and
     /// estimate the end-effector's inertial parameters and the sensor's bias.
@@ -278,19 +282,31 @@ Exit codes:
 const IDENTIFY_HELP: &str =
     "The trajectory: per joint five harmonics of 0.1 Hz, from rest to rest (docs/force-control.md,
 \"Excitation trajectories\"). Constraints: joint limits less 0.05 rad, the arm's speed and
-acceleration limits, flange and tool point 5 cm above the table. Printed: log det of the
-information matrix, the condition number, each parameter's predicted standard error, the
-joint speeds and accelerations used against the limits.
+acceleration limits, flange and tool point 5 cm above the table plane, and the cell's
+collision model (the arm's links and tool against the table, the parts, itself and the other
+arm at rest) kept --collision-margin apart: measured at every 3rd of the 150 samples while
+optimising, certified on the result at 600 samples per period and in between. Printed: log
+det of the information matrix, the condition number, each parameter's predicted standard
+error, the joint speeds and accelerations used against the limits, and the result's minimum
+collision clearance with the closest pair.
 
 Exit codes:
   0  planned, the file written
-  1  no trajectory meets the constraints, or a file could not be written
+  1  no trajectory meets the constraints (or none is certified clear of collisions), or a file
+     could not be written
   2  invalid input: the cell file (file:line:col), the arm's role, or an option";
 
 fn parse_tool_speed(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 && v <= 5.0 => Ok(v),
         _ => Err(format!("must be a speed in (0, 5] m/s, got `{s}`")),
+    }
+}
+
+fn parse_margin(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && (0.0..=0.2).contains(&v) => Ok(v),
+        _ => Err(format!("must be a distance in [0, 0.2] m, got `{s}`")),
     }
 }
 
@@ -360,6 +376,7 @@ fn main() -> ExitCode {
                     plot,
                     max_tool_speed,
                     sample_rate,
+                    collision_margin,
                 },
         } => identify::plan_command(&identify::PlanRequest {
             cell,
@@ -369,6 +386,7 @@ fn main() -> ExitCode {
             plot: plot.as_deref(),
             max_tool_speed: *max_tool_speed,
             sample_rate_hz: *sample_rate,
+            collision_margin: *collision_margin,
         }),
         Command::Identify {
             command:

@@ -45,6 +45,9 @@ fn plan_writes_a_trajectory_that_loads_and_a_figure() {
         "<- weakest",
         "joint 6: q in",
         "rad/s²",
+        "collision clearance: at least ",
+        "certified in between",
+        "the closest pair: left ",
     ] {
         assert!(stdout.contains(want), "no `{want}` in:\n{stdout}");
     }
@@ -98,6 +101,16 @@ fn a_bad_arm_or_cell_file_is_exit_2_with_the_reason() {
         "0",
     ]);
     assert_eq!(code, Some(2));
+    let (code, err) = run(&[
+        "identify",
+        "plan",
+        cell,
+        "--arm",
+        "left",
+        "--collision-margin",
+        "-1",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
     assert!(!dir.join("excitation_left.json").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }

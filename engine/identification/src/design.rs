@@ -16,12 +16,24 @@
 //!
 //! **Constraints** at every sample: joint positions inside the limits less a margin, joint
 //! speeds and accelerations inside the arm's limits, and the flange origin and the tool point
-//! at least `clearance` above the table (a plane; issue 13's collision model does not exist
-//! yet). The planner enforces them with a small guard ([`SAMPLING_GUARD`]) so that they still
-//! hold between its samples.
+//! at least `clearance` above the table plane. The planner enforces them with a small guard
+//! ([`SAMPLING_GUARD`]) so that they still hold between its samples.
+//!
+//! **Collisions** ([`CollisionConstraint`], optional): the cell's collision model
+//! (`arm-collision`: the arm's links from its URDF, its tool, the table, the obstacles and the
+//! other arms standing at their rest configurations) keeps every pair it checks for the arm
+//! at least `margin` apart. A distance query is the costly part of an evaluation, so the
+//! planner measures it on a coarse sampling only (every `stride`-th of its samples, each pair
+//! only when nearer than the margin plus a guard, [`CellCollisionModel::arm_clearance`]), and
+//! the final trajectory is certified on a fine sampling by [`certify_clearance`]: the exact
+//! clearance at each fine sample, and a lower bound between samples from how far the arm can
+//! move in between (the joints' travel, bounded with the trajectory's analytic acceleration
+//! bound, times the links' reach, [`arm_collision::CellArm::motion_bound`]), intervals bisected
+//! until the bound is decided.
 
 use crate::excitation::FourierTrajectory;
 use crate::motion::{GRAVITY_IN_BASE, sensor_motion};
+use arm_collision::{ArmClearance, CellCollisionModel, CellModelError, Contact};
 use arm_kinematics::{ArmModel, DOF, JointLimits, JointVector, Pose};
 use driver_api::ArmLimits;
 use force_control::{INERTIAL_PARAMETERS, InertialParameters, PARAMETER_NAMES, regressor};
@@ -54,13 +66,16 @@ pub const UNKNOWN_NAMES: [&str; UNKNOWNS] = [
 
 /// How the planner's constraints are tightened at its samples so that they hold in between:
 /// speeds and accelerations to this fraction of the limit, positions this much (rad) further
-/// inside, heights this much (m) higher. At 150 samples per 10 s period the fifth harmonic
-/// (0.5 Hz) has 30 samples per cycle, so a peak between samples is at most
-/// `1 − cos(π/30) ≈ 0.55 %` above the sampled maximum.
+/// inside, heights this much (m) higher, collision clearance this much (m) wider. At 150
+/// samples per 10 s period the fifth harmonic (0.5 Hz) has 30 samples per cycle, so a peak
+/// between samples is at most `1 − cos(π/30) ≈ 0.55 %` above the sampled maximum. The
+/// clearance's guard does not cover the motion between its coarse samples (that is
+/// [`certify_clearance`]'s job); it makes a plan that fails the certificate rare.
 pub const SAMPLING_GUARD: Guard = Guard {
     rate_fraction: 0.98,
     position: 0.01,
     height: 0.005,
+    clearance: 0.015,
 };
 
 /// See [`SAMPLING_GUARD`].
@@ -69,6 +84,7 @@ pub struct Guard {
     pub rate_fraction: f64,
     pub position: f64,
     pub height: f64,
+    pub clearance: f64,
 }
 
 impl Guard {
@@ -77,7 +93,159 @@ impl Guard {
         rate_fraction: 1.0,
         position: 0.0,
         height: 0.0,
+        clearance: 0.0,
     };
+}
+
+/// The cell's collision model as a constraint of the design (see the module's doc).
+#[derive(Debug, Clone)]
+pub struct CollisionConstraint {
+    /// The cell (arms placed in the world with their tools, the table, the obstacles), the
+    /// planned arm (its joints are the trajectory's) and every other arm standing still at
+    /// its configuration (its rest) while the arm moves.
+    pub model: ArmClearance,
+    /// Every checked pair stays at least this far apart, m.
+    pub margin: f64,
+    /// The planner measures the clearance at every `stride`-th of its samples (1: all).
+    pub stride: usize,
+    /// Samples per period of [`certify_clearance`] (before its bisections).
+    pub certify_samples: usize,
+}
+
+impl CollisionConstraint {
+    /// 2 cm between every pair, the clearance measured at every 3rd of the planner's samples
+    /// (50 of 150 per period), certified at 600 samples per period.
+    /// Errors: an arm that does not exist, a rest configuration that is not finite.
+    pub fn new(
+        cell: CellCollisionModel,
+        arm: usize,
+        others: Vec<(usize, JointVector)>,
+    ) -> Result<Self, CellModelError> {
+        Ok(Self {
+            model: ArmClearance::new(cell, arm, others)?,
+            margin: 0.02,
+            stride: 3,
+            certify_samples: 600,
+        })
+    }
+
+    /// The clearance at `q`, measuring only pairs nearer than `within` (infinite when none).
+    pub fn clearance(
+        &self,
+        q: &JointVector,
+        within: f64,
+    ) -> Result<arm_collision::Proximity, CellModelError> {
+        self.model.clearance(q, within)
+    }
+}
+
+/// What [`certify_clearance`] found over one period.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClearanceReport {
+    /// Samples per period (evenly spaced, before bisections).
+    pub samples: usize,
+    /// Intervals bisected to decide the bound, and the extra samples that took.
+    pub bisected_samples: usize,
+    /// The smallest clearance over the samples (exact, m), where (s) and between which pair.
+    pub min_sampled: f64,
+    pub at: f64,
+    pub between: Option<Contact>,
+    /// The pair in words ([`CellCollisionModel::describe`]).
+    pub between_text: String,
+    /// A lower bound on the clearance over the whole period, m: between two samples `D_i`
+    /// and `D_{i+1}` apart with the arm moving at most `M` in between, no pair is nearer
+    /// than `(D_i + D_{i+1} − M) / 2`.
+    pub certified: f64,
+}
+
+impl ClearanceReport {
+    /// Whether the period keeps `margin` at every sample and is certified to keep at least
+    /// `floor` everywhere in between.
+    pub fn holds(&self, margin: f64, floor: f64) -> bool {
+        self.min_sampled >= margin && self.certified >= floor
+    }
+}
+
+/// The exact clearance at `samples` instants of one period and a certified lower bound over
+/// the whole period (see [`ClearanceReport::certified`]). An interval whose bound is below
+/// `floor` is bisected (at most 12 times deep) until every piece is at least `floor`, or the
+/// smallest piece's bound is the answer. The joints' travel over an interval of length `h`
+/// is bounded by `h·max(|q̇(t_i)|, |q̇(t_{i+1})|) + A h²/4`, with `A` the trajectory's
+/// analytic bound on `|q̈|` ([`FourierTrajectory::acceleration_bound`]).
+pub fn certify_clearance(
+    constraint: &CollisionConstraint,
+    tr: &FourierTrajectory,
+    samples: usize,
+    floor: f64,
+) -> Result<ClearanceReport, CellModelError> {
+    let arm = constraint.model.cell().arm(constraint.model.arm())?;
+    let samples = samples.max(2);
+    let period = tr.period();
+    let h = period / samples as f64;
+    let acc = tr.acceleration_bound();
+    let measure = |t: f64| -> Result<(f64, Option<Contact>), CellModelError> {
+        let p = constraint.clearance(&tr.sample(t).q, f64::INFINITY)?;
+        Ok((p.distance, p.between))
+    };
+    let bound = |t0: f64, d0: f64, t1: f64, d1: f64| {
+        let (s0, s1) = (tr.sample(t0).qd, tr.sample(t1).qd);
+        let dt = t1 - t0;
+        let travel =
+            JointVector::from_fn(|j, _| dt * s0[j].abs().max(s1[j].abs()) + acc[j] * dt * dt / 4.0);
+        (0.5 * (d0 + d1 - arm.motion_bound(&travel)))
+            .min(d0)
+            .min(d1)
+    };
+    let mut report = ClearanceReport {
+        samples,
+        bisected_samples: 0,
+        min_sampled: f64::INFINITY,
+        at: 0.0,
+        between: None,
+        between_text: String::new(),
+        certified: f64::INFINITY,
+    };
+    let mut prev = (0.0, measure(0.0)?);
+    let note = |report: &mut ClearanceReport, t: f64, d: f64, c: Option<Contact>| {
+        if d < report.min_sampled {
+            report.min_sampled = d;
+            report.at = t;
+            report.between = c;
+        }
+    };
+    note(&mut report, prev.0, prev.1.0, prev.1.1);
+    for i in 1..=samples {
+        // The period's end is its start (periodic): measured again all the same.
+        let t = i as f64 * h;
+        let cur = (t, measure(t)?);
+        note(&mut report, cur.0, cur.1.0, cur.1.1);
+        // Bisect while the bound is undecided; a stack of (t0, d0, t1, d1, depth).
+        let mut stack = vec![(prev.0, prev.1.0, cur.0, cur.1.0, 0u32)];
+        while let Some((t0, d0, t1, d1, depth)) = stack.pop() {
+            let b = bound(t0, d0, t1, d1);
+            if b >= floor || depth >= 12 {
+                report.certified = report.certified.min(b);
+                continue;
+            }
+            let tm = 0.5 * (t0 + t1);
+            let (dm, cm) = measure(tm)?;
+            report.bisected_samples += 1;
+            note(&mut report, tm, dm, cm);
+            stack.push((t0, d0, tm, dm, depth + 1));
+            stack.push((tm, dm, t1, d1, depth + 1));
+        }
+        prev = cur;
+    }
+    report.certified = report.certified.min(report.min_sampled);
+    report.between_text = match report.between {
+        Some(c) => format!(
+            "{} and {}",
+            constraint.model.cell().describe(c.a),
+            constraint.model.cell().describe(c.b)
+        ),
+        None => "no pair".into(),
+    };
+    Ok(report)
 }
 
 /// The sensor's noise, σ per axis (N, N·m).
@@ -157,6 +325,8 @@ pub struct DesignSetup {
     pub max_tool_speed: Option<f64>,
     /// `K`, samples per period for the criterion and the constraints.
     pub samples: usize,
+    /// The cell's collision model, if the design keeps clear of it.
+    pub collision: Option<CollisionConstraint>,
 }
 
 impl DesignSetup {
@@ -184,6 +354,7 @@ impl DesignSetup {
             noise: SensorNoise::GAMMA,
             max_tool_speed: None,
             samples: 150,
+            collision: None,
         }
     }
 
@@ -249,9 +420,14 @@ pub fn evaluate(setup: &DesignSetup, tr: &FourierTrajectory, guard: &Guard) -> E
     let weights = setup.noise.weights().unwrap_or([0.0; 6]);
     let mut m = Information::zeros();
     let mut violation = 0.0;
-    for t in setup.times(tr, setup.samples) {
+    for (i, t) in setup.times(tr, setup.samples).enumerate() {
         let s = tr.sample(t);
         violation += excess(setup, &s.q, &s.qd, &s.qdd, guard);
+        if let Some(c) = &setup.collision
+            && i % c.stride.max(1) == 0
+        {
+            violation += collision_excess(c, &s.q, guard);
+        }
         accumulate(&mut m, setup, &s.q, &s.qd, &s.qdd, &weights);
     }
     Evaluation {
@@ -296,6 +472,17 @@ pub fn log_det(m: &Information) -> f64 {
     match m.cholesky() {
         Some(c) => 2.0 * c.l_dirty().diagonal().iter().map(|d| d.ln()).sum::<f64>(),
         None => f64::NEG_INFINITY,
+    }
+}
+
+/// How far one sample is inside the guarded clearance, per 10 cm (0 when clear). A query
+/// that fails (a non-finite joint) counts as deep inside.
+fn collision_excess(c: &CollisionConstraint, q: &JointVector, guard: &Guard) -> f64 {
+    let within = c.margin + guard.clearance;
+    match c.clearance(q, within) {
+        Ok(p) if p.distance.is_finite() => (within - p.distance).max(0.0) / 0.1,
+        Ok(_) => 0.0,
+        Err(_) => 10.0,
     }
 }
 

@@ -175,6 +175,18 @@ impl FourierTrajectory {
         out
     }
 
+    /// A bound on each joint's `|q̈_j(t)|` over all `t`: `Σ_k ω_f k √(a_jk² + b_jk²)` (each
+    /// harmonic's acceleration amplitude, added). Analytic, so it holds between any samples.
+    pub fn acceleration_bound(&self) -> JointVector {
+        let w = self.omega();
+        JointVector::from_fn(|j, _| {
+            let s = &self.joints[j];
+            (0..self.harmonics)
+                .map(|k| w * (k + 1) as f64 * s.a[k].hypot(s.b[k]))
+                .sum()
+        })
+    }
+
     /// The largest `|q̇_j(0)|` and `|q̈_j(0)|` over the joints: both 0 for a trajectory that
     /// starts (and, after whole periods, ends) at rest.
     pub fn start_motion(&self) -> (f64, f64) {
@@ -266,6 +278,25 @@ mod tests {
             assert!((s.qd - qd_fd).amax() < 1e-7, "q̇ at {t}");
             assert!((s.qdd - qdd_fd).amax() < 1e-7, "q̈ at {t}");
             assert!((s.qdd - qdd_fd2).amax() < 1e-5, "q̈ from q at {t}");
+        }
+    }
+
+    #[test]
+    fn the_acceleration_bound_holds_everywhere_and_is_nearly_reached() {
+        let tr = example();
+        let bound = tr.acceleration_bound();
+        let mut seen = JointVector::zeros();
+        for i in 0..20_000 {
+            seen = seen.sup(&tr.sample(i as f64 * tr.period() / 20_000.0).qdd.abs());
+        }
+        for j in 0..DOF {
+            assert!(
+                seen[j] <= bound[j] + 1e-12,
+                "joint {j}: {} > {}",
+                seen[j],
+                bound[j]
+            );
+            assert!(seen[j] > 0.3 * bound[j], "joint {j}: the bound is loose");
         }
     }
 

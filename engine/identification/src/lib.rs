@@ -6,7 +6,9 @@
 //! - [`excitation`]: the paper's per-joint Fourier series, rest to rest.
 //! - [`file`]: its JSON file, `bt-excitation-v1`.
 //! - [`design`]: the d-optimality criterion (16 unknowns: 10 inertial parameters and the
-//!   sensor's 6 biases), the constraints, the condition number and the predicted errors.
+//!   sensor's 6 biases), the constraints (with the cell's collision model, `arm-collision`, and
+//!   the certificate of the final trajectory's clearance), the condition number and the
+//!   predicted errors.
 //! - [`differentiate`], [`estimate`]: a recording of the excitation to the ten parameters and
 //!   the bias (weighted least squares through the SVD, standard errors, refusals), and a
 //!   payload's check against a second recording.
@@ -23,8 +25,9 @@ pub mod optimize;
 pub mod svg;
 
 pub use design::{
-    DesignReport, DesignSetup, Evaluation, FloorPlane, Information, ParameterError, SensorNoise,
-    UNKNOWN_NAMES, UNKNOWNS, Usage, nominal_payload,
+    ClearanceReport, CollisionConstraint, DesignReport, DesignSetup, Evaluation, FloorPlane,
+    Information, ParameterError, SensorNoise, UNKNOWN_NAMES, UNKNOWNS, Usage, certify_clearance,
+    nominal_payload,
 };
 pub use estimate::{
     EstimateError, EstimationSetup, Identification, NotExcited, RecordedSample, Refusal,

@@ -10,10 +10,14 @@
 //!   child when it is not worse. `σ` grows by `e^{0.8/3}` on a success and shrinks by
 //!   `e^{−0.2/3}` on a failure, so it is stable at a 1/5 success rate.
 //! - A restart ends after its budget or when `σ` falls below `1e-4`; the best over restarts wins.
+//! - With the cell's collision model ([`crate::design::CollisionConstraint`]), the candidates
+//!   keep clear of it at a coarse sampling; the winner must then pass
+//!   [`crate::design::certify_clearance`] (the margin at the fine samples and certified in
+//!   between). If it does not, the next restart's best is tried, and so on.
 //!
 //! Deterministic per seed: one ChaCha8 stream, no threads, no clock.
 
-use crate::design::{DesignSetup, Evaluation, Guard, evaluate};
+use crate::design::{ClearanceReport, DesignSetup, Evaluation, Guard, certify_clearance, evaluate};
 use crate::excitation::{FourierTrajectory, project_rest_to_rest};
 use arm_kinematics::{DOF, JointVector};
 use rand::{Rng, SeedableRng};
@@ -64,6 +68,10 @@ pub struct PlannerOutcome {
     /// Each restart's best, in order.
     pub restart_bests: Vec<Evaluation>,
     pub evaluations: usize,
+    /// The certified clearance of `best` (with a collision constraint).
+    pub clearance: Option<ClearanceReport>,
+    /// Restarts' bests, better than `best`, that failed the clearance certificate.
+    pub failed_certificates: Vec<ClearanceReport>,
 }
 
 /// Why the planner could not run.
@@ -79,6 +87,19 @@ pub enum PlannerError {
     Series(#[from] crate::SeriesError),
     #[error("no restart found a trajectory that meets every constraint (best violation {0:.3e})")]
     Infeasible(f64),
+    #[error("the collision constraint: {0}")]
+    Collision(String),
+    #[error(
+        "no feasible restart's best keeps the {margin} m clearance when certified at {samples} samples per period (the nearest: {min:.4} m sampled, {certified:.4} m certified, between {between} at t = {at:.3} s)"
+    )]
+    NotCertified {
+        margin: f64,
+        samples: usize,
+        min: f64,
+        certified: f64,
+        between: String,
+        at: f64,
+    },
 }
 
 /// Runs the planner.
@@ -94,6 +115,20 @@ pub fn plan(
     }
     if setup.samples < 12 {
         return Err(PlannerError::TooFewSamples(setup.samples));
+    }
+    if let Some(c) = &setup.collision {
+        if !(c.margin.is_finite() && c.margin >= 0.0) {
+            return Err(PlannerError::Collision(format!(
+                "the margin must be finite and not negative, got {}",
+                c.margin
+            )));
+        }
+        if c.stride == 0 || c.certify_samples < 2 {
+            return Err(PlannerError::Collision(format!(
+                "the stride must be at least 1 and the certificate's samples at least 2, got {} and {}",
+                c.stride, c.certify_samples
+            )));
+        }
     }
     let n = settings.harmonics;
     let template = FourierTrajectory::constant(settings.base_frequency_hz, n, &settings.centre)?;
@@ -119,7 +154,7 @@ pub fn plan(
     let to_traj = |x: &[f64]| template.with_parameters(x);
 
     let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
-    let mut best: Option<(FourierTrajectory, Evaluation)> = None;
+    let mut bests: Vec<(FourierTrajectory, Evaluation)> = Vec::with_capacity(settings.restarts);
     let mut initial = None;
     let mut restart_bests = Vec::with_capacity(settings.restarts);
     let mut evaluations = 0;
@@ -163,22 +198,66 @@ pub fn plan(
             }
         }
         restart_bests.push(ev);
-        if best.as_ref().is_none_or(|(_, b)| ev.is_better_than(b)) {
-            best = Some((tr, ev));
+        bests.push((tr, ev));
+    }
+    // Best first (Deb's rule; a stable sort keeps the earlier restart on a tie).
+    bests.sort_by(|(_, a), (_, b)| {
+        if a.is_better_than(b) {
+            std::cmp::Ordering::Less
+        } else if b.is_better_than(a) {
+            std::cmp::Ordering::Greater
+        } else {
+            std::cmp::Ordering::Equal
         }
+    });
+    let top = bests
+        .first()
+        .map(|(_, e)| *e)
+        .ok_or(PlannerError::NoBudget)?;
+    if !top.is_feasible() {
+        return Err(PlannerError::Infeasible(top.violation));
     }
-    let (best, best_evaluation) = best.ok_or(PlannerError::NoBudget)?;
-    if !best_evaluation.is_feasible() {
-        return Err(PlannerError::Infeasible(best_evaluation.violation));
+    let (initial, initial_evaluation) = initial.ok_or(PlannerError::NoBudget)?;
+    let mut failed_certificates = Vec::new();
+    for (tr, ev) in bests.into_iter().filter(|(_, e)| e.is_feasible()) {
+        let clearance = match &setup.collision {
+            None => None,
+            Some(c) => {
+                let r = certify_clearance(c, &tr, c.certify_samples, c.margin)
+                    .map_err(|e| PlannerError::Collision(e.to_string()))?;
+                if !r.holds(c.margin, c.margin) {
+                    failed_certificates.push(r);
+                    continue;
+                }
+                Some(r)
+            }
+        };
+        return Ok(PlannerOutcome {
+            best: tr,
+            best_evaluation: ev,
+            initial,
+            initial_evaluation,
+            restart_bests,
+            evaluations,
+            clearance,
+            failed_certificates,
+        });
     }
-    let (initial, initial_evaluation) = initial.expect("the first restart sets it");
-    Ok(PlannerOutcome {
-        best,
-        best_evaluation,
-        initial,
-        initial_evaluation,
-        restart_bests,
-        evaluations,
+    let c = setup
+        .collision
+        .as_ref()
+        .ok_or(PlannerError::Infeasible(top.violation))?;
+    let nearest = failed_certificates
+        .iter()
+        .max_by(|a, b| a.certified.total_cmp(&b.certified))
+        .ok_or(PlannerError::Infeasible(top.violation))?;
+    Err(PlannerError::NotCertified {
+        margin: c.margin,
+        samples: c.certify_samples,
+        min: nearest.min_sampled,
+        certified: nearest.certified,
+        between: nearest.between_text.clone(),
+        at: nearest.at,
     })
 }
 
