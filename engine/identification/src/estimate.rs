@@ -94,6 +94,8 @@ pub enum EstimateError {
     NotUniform { index: usize, step: f64, dt: f64 },
     #[error("the low-pass cut-off {cutoff} Hz must be in (0, {nyquist}) Hz at this sampling")]
     Cutoff { cutoff: f64, nyquist: f64 },
+    #[error("the mask has {mask} entries for {samples} samples")]
+    MaskLength { mask: usize, samples: usize },
 }
 
 /// Why an estimate is refused.
@@ -167,14 +169,27 @@ pub struct Identification {
     pub thresholds: Thresholds,
 }
 
-/// The stacked problem of a recording: rows `[A_i | I₆]` and the wrenches.
+/// The stacked problem of a recording: rows `[A_i | I₆]` and the wrenches, for the samples
+/// `used` (all when `None`). Every sample is differentiated (the positions must stay uniform);
+/// only the used ones become rows.
 fn stack(
     rec: &[RecordedSample],
+    used: Option<&[bool]>,
     setup: &EstimationSetup,
 ) -> Result<(DMatrix<f64>, DVector<f64>), EstimateError> {
     let n = rec.len();
-    if n < 100 {
-        return Err(EstimateError::TooFewSamples(n));
+    if let Some(u) = used
+        && u.len() != n
+    {
+        return Err(EstimateError::MaskLength {
+            mask: u.len(),
+            samples: n,
+        });
+    }
+    let is_used = |i: usize| used.is_none_or(|u| u[i]);
+    let rows = (0..n).filter(|&i| is_used(i)).count();
+    if n < 100 || rows < 100 {
+        return Err(EstimateError::TooFewSamples(rows.min(n)));
     }
     for (index, s) in rec.iter().enumerate() {
         if !s.t.is_finite() {
@@ -208,17 +223,17 @@ fn stack(
         })?;
     let q: Vec<JointVector> = rec.iter().map(|s| s.q).collect();
     let (qf, qd, qdd) = differentiate(&q, dt, &filter);
-    let mut b = DMatrix::zeros(6 * n, UNKNOWNS);
-    let mut y = DVector::zeros(6 * n);
-    for i in 0..n {
+    let mut b = DMatrix::zeros(6 * rows, UNKNOWNS);
+    let mut y = DVector::zeros(6 * rows);
+    for (k, i) in (0..n).filter(|&i| is_used(i)).enumerate() {
         let a = regressor_at(setup, &qf[i], &qd[i], &qdd[i]);
         let w = rec[i].wrench.to_vector6();
         for r in 0..6 {
             for c in 0..INERTIAL_PARAMETERS {
-                b[(6 * i + r, c)] = a[(r, c)];
+                b[(6 * k + r, c)] = a[(r, c)];
             }
-            b[(6 * i + r, INERTIAL_PARAMETERS + r)] = 1.0;
-            y[6 * i + r] = w[r];
+            b[(6 * k + r, INERTIAL_PARAMETERS + r)] = 1.0;
+            y[6 * k + r] = w[r];
         }
     }
     Ok((b, y))
@@ -304,7 +319,18 @@ pub fn estimate(
     rec: &[RecordedSample],
     setup: &EstimationSetup,
 ) -> Result<Identification, EstimateError> {
-    let (b, y) = stack(rec, setup)?;
+    estimate_masked(rec, None, setup)
+}
+
+/// [`estimate`] from the samples `used` only (all when `None`): a wall-clock recording masks
+/// the samples around its gaps ([`crate::resample`]). The positions of every sample are still
+/// differentiated, so the sampling stays uniform.
+pub fn estimate_masked(
+    rec: &[RecordedSample],
+    used: Option<&[bool]>,
+    setup: &EstimationSetup,
+) -> Result<Identification, EstimateError> {
+    let (b, y) = stack(rec, used, setup)?;
     let tol = setup.thresholds.singular_tolerance;
     let first = solve(&b, &y, &[1.0; 6], tol);
     // 16 unknowns over 6 axes: each axis's share of the degrees of freedom.
@@ -376,7 +402,7 @@ pub fn estimate(
         weighted_variance,
         singular_values,
         not_excited,
-        samples: rec.len(),
+        samples: y.len() / 6,
         thresholds: setup.thresholds,
     })
 }
@@ -519,9 +545,19 @@ pub fn validate(
     setup: &EstimationSetup,
     payload: &InertialParameters,
 ) -> Result<Validation, EstimateError> {
-    let (b, y) = stack(rec, setup)?;
+    validate_masked(rec, None, setup, payload)
+}
+
+/// [`validate`] over the samples `used` only (all when `None`).
+pub fn validate_masked(
+    rec: &[RecordedSample],
+    used: Option<&[bool]>,
+    setup: &EstimationSetup,
+    payload: &InertialParameters,
+) -> Result<Validation, EstimateError> {
+    let (b, y) = stack(rec, used, setup)?;
     let phi = payload.to_vector();
-    let n = rec.len();
+    let n = y.len() / 6;
     let mut r = vec![SVector::<f64, 6>::zeros(); n];
     let mut mean = SVector::<f64, 6>::zeros();
     for (i, ri) in r.iter_mut().enumerate() {
@@ -667,6 +703,35 @@ mod tests {
             .and_then(|v| v.parse().ok())
             .expect("payload.mass");
         assert!((mass - q.mass).abs() < 1e-6, "{yaml}");
+    }
+
+    #[test]
+    fn masked_rows_are_left_out_and_a_corrupted_stretch_with_them() {
+        let p = body();
+        let sigma = [0.01, 0.01, 0.02, 3e-4, 3e-4, 2e-4];
+        let mut rec = record(&p, sigma, 4);
+        // 1 s of the wrench garbled: masked, it does not count.
+        for s in &mut rec[4000..5000] {
+            s.wrench.force.z += 25.0;
+        }
+        let used: Vec<bool> = (0..rec.len()).map(|i| !(4000..5000).contains(&i)).collect();
+        let id = estimate_masked(&rec, Some(&used), &setup()).unwrap();
+        assert_eq!(id.samples, 9000);
+        let q = id.check().expect("stands");
+        assert!((q.mass - 1.2).abs() < 2e-3, "{}", q.mass);
+        let v = validate_masked(&rec, Some(&used), &setup(), &p).unwrap();
+        assert!(v.force_rms < 0.05 && v.samples == 9000, "{v:?}");
+        // Unmasked, the garbled second spoils it.
+        assert!(validate(&rec, &setup(), &p).unwrap().force_rms > 5.0);
+        assert!(matches!(
+            estimate_masked(&rec, Some(&used[1..]), &setup()),
+            Err(EstimateError::MaskLength { .. })
+        ));
+        let none = vec![false; rec.len()];
+        assert!(matches!(
+            estimate_masked(&rec, Some(&none), &setup()),
+            Err(EstimateError::TooFewSamples(0))
+        ));
     }
 
     #[test]

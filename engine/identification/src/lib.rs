@@ -12,6 +12,8 @@
 //! - [`differentiate`], [`estimate`]: a recording of the excitation to the ten parameters and
 //!   the bias (weighted least squares through the SVD, standard errors, refusals), and a
 //!   payload's check against a second recording.
+//! - [`resample`]: a wall-clock recording (joint states and F/T readings, each stamped by its
+//!   driver) onto the uniform grid the estimate needs, with its untrusted stretches masked.
 //! - [`optimize`]: the planner, a seeded (1+1) evolution strategy with restarts.
 //! - [`svg`]: the paper's Fig. 4, the joint trajectories over one period.
 
@@ -22,6 +24,7 @@ pub mod excitation;
 pub mod file;
 pub mod motion;
 pub mod optimize;
+pub mod resample;
 pub mod svg;
 
 pub use design::{
@@ -31,7 +34,7 @@ pub use design::{
 };
 pub use estimate::{
     EstimateError, EstimationSetup, Identification, NotExcited, RecordedSample, Refusal,
-    Thresholds, Validation, estimate, validate,
+    Thresholds, Validation, estimate, estimate_masked, validate, validate_masked,
 };
 pub use excitation::{
     DEFAULT_BASE_FREQUENCY_HZ, DEFAULT_HARMONICS, FourierTrajectory, JointSample, JointSeries,
