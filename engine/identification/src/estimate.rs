@@ -13,6 +13,15 @@
 //! through the SVD of `R = U Σ Vᵀ`: `x = D V Σ⁻¹ Uᵀ Qᵀ y`. The covariance is
 //! `s² (BᵀWB)⁻¹ = s² D V Σ⁻² Vᵀ D` with `s²` the weighted residual variance (≈ 1).
 //!
+//! **Residuals that are not white** ([`EstimationSetup::correlation_window`]): the covariance
+//! above assumes white residuals. On the wall clock they are not (the servo's ripple at its
+//! cycle, the stamps' jitter, model error at the motion's frequencies), and `s² (BᵀWB)⁻¹`
+//! misstates the scatter. With a window `L`, the covariance is Newey–West's instead:
+//! `D P S P D` with `P = V Σ⁻² Vᵀ` and `S` the long-run covariance of the per-sample scores
+//! `g_i = C_iᵀ W r_i` (`C = W B D`), summed in 10-sample blocks and their products weighted by
+//! Bartlett's `1 − l/(L_b + 1)` up to `L` apart (lags counted on the grid, so masked stretches
+//! stay gaps).
+//!
 //! **Refusals** ([`Identification::check`]): a direction whose singular value is below
 //! `singular_tolerance` of the largest was not excited, and the unknowns that make it up are
 //! named (their components in `V`'s column above 0.2); a parameter whose standard error is
@@ -49,6 +58,10 @@ pub struct EstimationSetup {
     pub cutoff_hz: f64,
     /// Refusal thresholds.
     pub thresholds: Thresholds,
+    /// `None`: the residuals are white (the simulated cell's noise at its control rate);
+    /// `Some(L)`: the covariance is Newey–West's over residual correlations up to `L` s apart
+    /// (see the module's doc).
+    pub correlation_window: Option<f64>,
 }
 
 /// When a result is refused as not excited.
@@ -77,6 +90,7 @@ impl EstimationSetup {
             gravity_in_base,
             cutoff_hz: 20.0,
             thresholds: Thresholds::DEFAULT,
+            correlation_window: None,
         }
     }
 }
@@ -96,6 +110,8 @@ pub enum EstimateError {
     Cutoff { cutoff: f64, nyquist: f64 },
     #[error("the mask has {mask} entries for {samples} samples")]
     MaskLength { mask: usize, samples: usize },
+    #[error("the correlation window must be finite and positive, got {0} s")]
+    Window(f64),
 }
 
 /// Why an estimate is refused.
@@ -161,6 +177,8 @@ pub struct Identification {
     pub sigma: [f64; 6],
     /// The weighted residual variance `s²` (≈ 1 when the weights are right).
     pub weighted_variance: f64,
+    /// The window of a Newey–West covariance, s (`None`: white residuals).
+    pub correlation_window: Option<f64>,
     /// Singular values of the column-scaled weighted regressor over the largest, descending.
     pub singular_values: [f64; UNKNOWNS],
     /// The directions below the tolerance, if any, and the unknowns in their span.
@@ -305,6 +323,44 @@ fn solve(b: &DMatrix<f64>, y: &DVector<f64>, weights: &[f64; 6], tolerance: f64)
     }
 }
 
+/// Samples per block of the long-run covariance's scores.
+const SCORE_BLOCK: usize = 10;
+
+/// `S`, the long-run covariance of the scores `g_k = C_kᵀ W r_k` (Newey–West, Bartlett
+/// weights, in blocks of [`SCORE_BLOCK`] grid samples; `index[k]` is row block `k`'s sample).
+fn long_run_scores(
+    b: &DMatrix<f64>,
+    solve: &Solve,
+    weights: &[f64; 6],
+    index: &[usize],
+    window: f64,
+    dt: f64,
+) -> SMatrix<f64, UNKNOWNS, UNKNOWNS> {
+    let blocks = index.last().map_or(0, |&i| i / SCORE_BLOCK + 1);
+    let mut g = vec![SVector::<f64, UNKNOWNS>::zeros(); blocks];
+    for (k, &i) in index.iter().enumerate() {
+        let sum = &mut g[i / SCORE_BLOCK];
+        for (r, w) in weights.iter().enumerate() {
+            let row = 6 * k + r;
+            let e = w * w * solve.residual[row];
+            for c in 0..UNKNOWNS {
+                sum[c] += b[(row, c)] * solve.d[c] * e;
+            }
+        }
+    }
+    let lags = (window / (dt * SCORE_BLOCK as f64)).ceil().max(1.0) as usize;
+    let mut s = SMatrix::<f64, UNKNOWNS, UNKNOWNS>::zeros();
+    for (a, ga) in g.iter().enumerate() {
+        s += ga * ga.transpose();
+        for l in 1..=lags.min(a) {
+            let w = 1.0 - l as f64 / (lags + 1) as f64;
+            let gb = &g[a - l];
+            s += (ga * gb.transpose() + gb * ga.transpose()) * w;
+        }
+    }
+    s
+}
+
 /// Per-axis RMS of stacked residuals (`6N`, axis `i % 6`).
 fn axis_rms(r: &DVector<f64>, dof_correction: f64) -> [f64; 6] {
     let n = (r.len() / 6) as f64;
@@ -330,6 +386,11 @@ pub fn estimate_masked(
     used: Option<&[bool]>,
     setup: &EstimationSetup,
 ) -> Result<Identification, EstimateError> {
+    if let Some(w) = setup.correlation_window
+        && !(w.is_finite() && w > 0.0)
+    {
+        return Err(EstimateError::Window(w));
+    }
     let (b, y) = stack(rec, used, setup)?;
     let tol = setup.thresholds.singular_tolerance;
     let first = solve(&b, &y, &[1.0; 6], tol);
@@ -379,8 +440,20 @@ pub fn estimate_masked(
         directions,
         smallest_singular_value: smallest,
     });
+    let cov_z = match setup.correlation_window {
+        None => cov_scaled * weighted_variance,
+        Some(window) => {
+            // Which grid sample each row block is, for the lags.
+            let index: Vec<usize> = (0..rec.len())
+                .filter(|&i| used.is_none_or(|u| u[i]))
+                .collect();
+            let dt = rec[1].t - rec[0].t;
+            let s = long_run_scores(&b, &second, &weights, &index, window, dt);
+            cov_scaled * s * cov_scaled
+        }
+    };
     let covariance = SMatrix::<f64, UNKNOWNS, UNKNOWNS>::from_fn(|i, j| {
-        cov_scaled[(i, j)] * second.d[i] * second.d[j] * weighted_variance
+        cov_z[(i, j)] * second.d[i] * second.d[j]
     });
     let std_errors = std::array::from_fn(|i| {
         if unexcited[i] {
@@ -400,6 +473,7 @@ pub fn estimate_masked(
         covariance,
         sigma: axis_rms(&second.residual, UNKNOWNS as f64 / 6.0),
         weighted_variance,
+        correlation_window: setup.correlation_window,
         singular_values,
         not_excited,
         samples: y.len() / 6,
@@ -512,7 +586,10 @@ impl Identification {
             self.sigma[5],
             self.samples
         );
-        s += "# standard errors (φ = [m, m·c, I at the sensor origin], then the bias):\n";
+        s += &match self.correlation_window {
+            None => "# standard errors (white residuals; φ = [m, m·c, I at the sensor origin], then the bias):\n".to_string(),
+            Some(w) => format!("# standard errors (Newey–West over {w} s; φ = [m, m·c, I at the sensor origin], then the bias):\n"),
+        };
         for (k, name) in UNKNOWN_NAMES.iter().enumerate() {
             let v = if k < INERTIAL_PARAMETERS {
                 self.phi[k]
@@ -703,6 +780,49 @@ mod tests {
             .and_then(|v| v.parse().ok())
             .expect("payload.mass");
         assert!((mass - q.mass).abs() < 1e-6, "{yaml}");
+    }
+
+    /// Noise at a high frequency (a servo's ripple) hardly moves a low-frequency fit: the white
+    /// covariance overstates the scatter, Newey–West's does not; with white noise the two agree.
+    #[test]
+    fn newey_west_tells_ripple_from_white_noise() {
+        let p = body();
+        let truth = p.to_vector();
+        let white = [0.01, 0.01, 0.02, 3e-4, 3e-4, 2e-4];
+        let with = |window: Option<f64>, rec: &[RecordedSample]| {
+            let mut s = setup();
+            s.correlation_window = window;
+            estimate(rec, &s).unwrap()
+        };
+        let rec = record(&p, white, 7);
+        let (w, nw) = (with(None, &rec), with(Some(0.5), &rec));
+        for (i, name) in UNKNOWN_NAMES.iter().enumerate() {
+            let ratio = nw.std_errors[i] / w.std_errors[i];
+            assert!((0.7..1.4).contains(&ratio), "{name}: {ratio}");
+        }
+        assert_eq!(w.phi, nw.phi);
+        // A 125 Hz ripple of 0.5 N on every force axis, 0.02 N·m on the torques.
+        let mut rippled = rec.clone();
+        for s in &mut rippled {
+            let r = (std::f64::consts::TAU * 125.0 * s.t).sin();
+            s.wrench.force += Vector3::repeat(0.5 * r);
+            s.wrench.torque += Vector3::repeat(0.02 * r);
+        }
+        let (w, nw) = (with(None, &rippled), with(Some(0.5), &rippled));
+        for i in 0..INERTIAL_PARAMETERS {
+            let err = (nw.phi[i] - truth[i]).abs();
+            assert!(
+                nw.std_errors[i] < 0.5 * w.std_errors[i],
+                "{}: {} vs {}",
+                UNKNOWN_NAMES[i],
+                nw.std_errors[i],
+                w.std_errors[i]
+            );
+            assert!(err < 5.0 * nw.std_errors[i], "{}: {err}", UNKNOWN_NAMES[i]);
+        }
+        let mut s = setup();
+        s.correlation_window = Some(0.0);
+        assert!(matches!(estimate(&rec, &s), Err(EstimateError::Window(_))));
     }
 
     #[test]

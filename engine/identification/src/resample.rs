@@ -15,17 +15,18 @@
 //! - **wrench**: linear between the two F/T readings around each grid instant.
 //!
 //! **Masked** instants (kept in the grid, so the positions stay uniform for the
-//! differentiation, but not used as rows of the least squares): those within `guard` of a
-//! stretch where the data cannot be trusted:
-//! - two F/T readings more than `max_wrench_gap` apart (readings lost, or a stall: a burst
-//!   after it is stamped late);
-//! - two joint states more than `max_joint_gap` apart;
+//! differentiation, but not used as rows of the least squares): those in a stretch where the
+//! data cannot be trusted, or near one:
+//! - two F/T readings more than `max_wrench_gap` apart (readings lost: the wrench between
+//!   them would be a straight line), masked from one to the other and `wrench_guard` around
+//!   (the wrench is not differentiated, so only the gap itself is unknown);
+//! - two joint states more than `max_joint_gap` apart, masked with `guard` around: the
+//!   spline across the gap is a guess, and the positions' low-pass spreads its error over a
+//!   few of its time constants (`guard` should be about `1 / cutoff`);
 //! - `frozen_run` or more consecutive F/T readings with bit-identical wrenches (the source
-//!   stopped updating: a stalled box, or the emulated cell's simulation held up; a real
-//!   sensor's noise makes three identical readings in a row vanishingly rare).
-//!
-//! The guard covers the low-pass's reach into a gap (the zero-phase filter of the positions
-//! smears an error over a few of its time constants).
+//!   stopped updating: a stalled box, or the emulated cell's simulation held up, whose joint
+//!   states froze with it and jumped after), masked with `guard` around. A real sensor's
+//!   noise makes three identical readings in a row vanishingly rare.
 
 use crate::estimate::RecordedSample;
 use arm_kinematics::{DOF, JointVector};
@@ -56,20 +57,24 @@ pub struct ResampleSettings {
     pub max_joint_gap: f64,
     /// This many identical consecutive wrenches or more are a frozen source.
     pub frozen_run: usize,
-    /// Masked on each side of an untrusted stretch, s.
+    /// Masked on each side of a joint gap or a frozen run, s.
     pub guard: f64,
+    /// Masked on each side of an F/T gap, s.
+    pub wrench_guard: f64,
 }
 
 impl ResampleSettings {
-    /// A 1 kHz grid; a ~1 kHz sensor (gaps over 3.5 ms), a controller at `joint_period`
-    /// (gaps over 2.5 of its periods), 3 identical wrenches, a 100 ms guard.
-    pub fn for_joint_period(joint_period: f64) -> Self {
+    /// A 1 kHz grid; a ~1 kHz sensor (gaps over 3.5 ms, 1 ms around them), a controller at
+    /// `joint_period` (gaps over 2.5 of its periods), 3 identical wrenches; `guard` around a
+    /// joint gap or a frozen run.
+    pub fn new(joint_period: f64, guard: f64) -> Self {
         Self {
             period: 1e-3,
             max_wrench_gap: 3.5e-3,
             max_joint_gap: 2.5 * joint_period,
             frozen_run: 3,
-            guard: 0.1,
+            guard,
+            wrench_guard: 1e-3,
         }
     }
 }
@@ -136,11 +141,12 @@ pub fn resample(
 ) -> Result<Resampled, ResampleError> {
     let s = settings;
     let positive = |v: f64| v.is_finite() && v > 0.0;
+    let not_negative = |v: f64| v.is_finite() && v >= 0.0;
     if !(positive(s.period)
         && positive(s.max_wrench_gap)
         && positive(s.max_joint_gap)
-        && s.guard.is_finite()
-        && s.guard >= 0.0
+        && not_negative(s.guard)
+        && not_negative(s.wrench_guard)
         && s.frozen_run >= 2)
     {
         return Err(ResampleError::Settings(*s));
@@ -172,7 +178,7 @@ pub fn resample(
         stats.max_joint_spacing = stats.max_joint_spacing.max(gap);
         if gap > s.max_joint_gap {
             stats.joint_gaps += 1;
-            bad.push((w[0].t, w[1].t));
+            bad.push((w[0].t - s.guard, w[1].t + s.guard));
         }
     }
     for w in wrenches.windows(2) {
@@ -180,7 +186,7 @@ pub fn resample(
         stats.max_wrench_spacing = stats.max_wrench_spacing.max(gap);
         if gap > s.max_wrench_gap {
             stats.wrench_gaps += 1;
-            bad.push((w[0].t, w[1].t));
+            bad.push((w[0].t - s.wrench_guard, w[1].t + s.wrench_guard));
         }
     }
     let mut i = 0;
@@ -193,7 +199,7 @@ pub fn resample(
             stats.frozen_runs += 1;
             // Frozen from the first repeat to the first fresh reading.
             let after = wrenches.get(k).map_or(wrenches[k - 1].t, |w| w.t);
-            bad.push((wrenches[i].t, after));
+            bad.push((wrenches[i].t - s.guard, after + s.guard));
         }
         i = k;
     }
@@ -219,13 +225,13 @@ pub fn resample(
         let wrench =
             Wrench::from_vector6(&(a.wrench.to_vector6() * (1.0 - u) + b.wrench.to_vector6() * u));
         let q = spline.at(j_at, t);
-        while bad_at < bad.len() && bad[bad_at].1 + s.guard < t {
+        while bad_at < bad.len() && bad[bad_at].1 < t {
             bad_at += 1;
         }
         let masked = bad[bad_at..]
             .iter()
-            .take_while(|(b0, _)| b0 - s.guard <= t)
-            .any(|(b0, b1)| t >= b0 - s.guard && t <= b1 + s.guard);
+            .take_while(|(b0, _)| *b0 <= t)
+            .any(|(b0, b1)| t >= *b0 && t <= *b1);
         if masked {
             stats.masked += 1;
         }
@@ -363,7 +369,7 @@ mod tests {
     #[test]
     fn a_clean_recording_is_interpolated_on_a_uniform_grid() {
         let (j, w) = recording(2.0);
-        let r = resample(&j, &w, &ResampleSettings::for_joint_period(0.008)).unwrap();
+        let r = resample(&j, &w, &ResampleSettings::new(0.008, 0.1)).unwrap();
         assert_eq!(r.stats.masked, 0, "{:?}", r.stats);
         assert!(r.used.iter().all(|u| *u));
         for (k, s) in r.samples.iter().enumerate() {
@@ -390,7 +396,7 @@ mod tests {
         for k in frozen + 1..frozen + 10 {
             w[k].wrench = w[frozen].wrench;
         }
-        let s = ResampleSettings::for_joint_period(0.008);
+        let s = ResampleSettings::new(0.008, 0.1);
         let r = resample(&j, &w, &s).unwrap();
         assert_eq!(
             (r.stats.wrench_gaps, r.stats.joint_gaps, r.stats.frozen_runs),
@@ -400,14 +406,14 @@ mod tests {
             let k = ((t - r.start) / 1e-3).round() as usize;
             r.used[k]
         };
-        for t in [0.45, 0.52, 0.6, 0.95, 1.005, 1.1, 1.95, 2.02, 2.14] {
+        for t in [0.45, 0.52, 0.6, 1.002, 1.008, 1.95, 2.02, 2.14] {
             assert!(!used_at(t), "{t} should be masked");
         }
-        for t in [0.3, 0.65, 0.75, 0.85, 1.2, 1.85, 2.2, 2.8] {
+        for t in [0.3, 0.65, 0.75, 0.95, 0.995, 1.015, 1.1, 1.85, 2.2, 2.8] {
             assert!(used_at(t), "{t} should be used");
         }
         assert!(
-            r.stats.masked > 500 && r.stats.masked < 1000,
+            r.stats.masked > 450 && r.stats.masked < 550,
             "{:?}",
             r.stats
         );
@@ -416,7 +422,7 @@ mod tests {
     #[test]
     fn bad_streams_are_errors_not_panics() {
         let (j, w) = recording(1.0);
-        let s = ResampleSettings::for_joint_period(0.008);
+        let s = ResampleSettings::new(0.008, 0.1);
         assert!(matches!(
             resample(&j[..2], &w, &s),
             Err(ResampleError::TooFew { .. })
