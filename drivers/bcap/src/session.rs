@@ -329,6 +329,17 @@ fn fast_ik() -> IkParams {
 }
 
 impl Rc8Arm {
+    /// The limits an `Rc8Arm` of this model declares ([`Arm::limits`]): the model's joint
+    /// limits, the VS060's Cartesian ones. Known before connecting, so a caller can check a
+    /// motion against them without taking the arm.
+    pub fn declared_limits(model: &ArmModel) -> ArmLimits {
+        let mut limits = ArmLimits::denso_vs060();
+        for (l, m) in limits.joints.iter_mut().zip(model.limits()) {
+            *l = driver_api::JointLimit::new(m.lower, m.upper, m.velocity, m.acceleration);
+        }
+        limits
+    }
+
     /// Connects, takes the arm, turns the motor on and starts streaming in slave mode.
     pub fn connect(
         config: Rc8Config,
@@ -381,10 +392,7 @@ impl Rc8Arm {
         let (controller, robot) = (controller.unwrap_or(0), robot.unwrap_or(0));
         let q0 = to_joint_vector(&joints);
         let extra: Vec<f64> = joints.iter().skip(6).take(2).copied().collect();
-        let mut limits = ArmLimits::denso_vs060();
-        for (l, m) in limits.joints.iter_mut().zip(model.limits()) {
-            *l = driver_api::JointLimit::new(m.lower, m.upper, m.velocity, m.acceleration);
-        }
+        let limits = Self::declared_limits(&model);
         let shared = Arc::new(Shared {
             inner: Mutex::new(Inner {
                 motion: Motion::Hold(q0),
