@@ -48,6 +48,8 @@ pub struct PlanRequest<'a> {
     pub sample_rate_hz: f64,
     /// The collision clearance, m.
     pub collision_margin: f64,
+    /// The series' base frequency, Hz.
+    pub base_frequency_hz: f64,
 }
 
 /// The arm to plan for, from the cell file.
@@ -75,7 +77,10 @@ pub fn plan_command(req: &PlanRequest) -> anyhow::Result<ExitCode> {
     collision.margin = req.collision_margin;
     let (stride, certify) = (collision.stride, collision.certify_samples);
     arm.setup.collision = Some(collision);
-    let settings = PlannerSettings::paper(req.seed);
+    let settings = PlannerSettings {
+        base_frequency_hz: req.base_frequency_hz,
+        ..PlannerSettings::paper(req.seed)
+    };
     out!(
         "{}: arm `{}` ({}); the table top is z = {:.3} m in the world, {:.3} m along the vertical in the arm's base frame",
         req.cell.display(),

@@ -1,17 +1,21 @@
-//! `bt-cell identify run|check`: execute an excitation trajectory on a simulated cell by joint
-//! streaming, record the joints and the raw F/T readings, and estimate the end-effector's
-//! inertial parameters and the sensor bias (`run`), or judge a payload file against a second
-//! recording (`check`). Issue 14 §3; the estimation is `payload_identification::estimate`.
+//! `bt-cell identify run|check`: execute an excitation trajectory by joint streaming, record
+//! the joints and the raw F/T readings, and estimate the end-effector's inertial parameters
+//! and the sensor bias (`run`), or judge a payload file against a second recording (`check`).
+//! Issue 14 §3; the estimation is `payload_identification::estimate`.
 //!
-//! Only simulated cells: a cell with real devices would need the host's wall-clock loop to
-//! stream and record in step, which does not exist for this yet, so it is refused (exit 2).
+//! Two executors: on a simulated cell (every device `sim`) the simulator is stepped in
+//! lockstep, 1 ms at a time ([`record_on_sim`]); on a cell of real-protocol devices (an RC8
+//! over b-CAP and a Net F/T, hardware or the emulated cell on loopback) the arm is streamed
+//! and both are recorded on the wall clock (`identify_wall.rs`), a real cell only with
+//! `--execute`.
 
 use crate::identify::arm_setup;
 use anyhow::bail;
 use driver_api::{Arm, CommandStatus, ForceTorqueSensor, JointProfile};
 use driver_sim::{Side, SimCell, SimConfig};
 use payload_identification::{
-    EstimationSetup, ExcitationFile, FourierTrajectory, RecordedSample, Refusal, estimate, validate,
+    EstimationSetup, ExcitationFile, FourierTrajectory, RecordedSample, Refusal, estimate_masked,
+    validate_masked,
 };
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -35,7 +39,27 @@ pub struct RunRequest<'a> {
     pub output: Option<&'a Path>,
     /// `check`: the payload file to judge, and the bounds on its residual.
     pub check: Option<CheckBounds<'a>>,
+    /// Move a real (not loopback) cell's arm: the operator's confirmation.
+    pub execute: bool,
+    /// The joint positions' low-pass before differentiation, Hz (`None`: the executor's
+    /// default, [`SIM_CUTOFF_HZ`] or [`WALL_CUTOFF_HZ`]).
+    pub cutoff_hz: Option<f64>,
+    /// Where to write the recording as CSV.
+    pub save_recording: Option<&'a Path>,
 }
+
+/// The low-pass of the positions on a simulated cell (1 kHz lockstep recording).
+pub const SIM_CUTOFF_HZ: f64 = 20.0;
+/// On the wall clock: the joint states come at the controller's 125 Hz with their stamps'
+/// jitter, which a second derivative turns into noise in the regressor and so shrinks the
+/// inertia (errors in the variables); 5 Hz leaves the excitation's 0.5 Hz top harmonic whole
+/// (gain 1 − 4·10⁻⁴ squared) and cut the inertia's error from ~22 % at 20 Hz to ~1 % on the
+/// emulated cell (docs/force-control.md, "Identification on the wall clock").
+pub const WALL_CUTOFF_HZ: f64 = 5.0;
+/// On the wall clock the residual is not white (the servo's ripple at its cycle, the stamps'
+/// jitter), so the standard errors are Newey–West's over residual correlations up to this far
+/// apart, s (`payload_identification::estimate`).
+pub const WALL_CORRELATION_WINDOW: f64 = 0.5;
 
 #[derive(Debug, Clone, Copy)]
 pub struct CheckBounds<'a> {
@@ -111,16 +135,6 @@ pub fn record_on_sim(
     Ok(out)
 }
 
-/// The cell's simulator config, or a refusal for a cell with real devices.
-fn sim_config(cell: &cell_assembly::CellFile) -> anyhow::Result<SimConfig> {
-    if !cell.is_simulated() {
-        bail!(
-            "this cell has real or mock devices: `identify run` executes only on a simulated cell (every device `sim`) for now; streaming and recording on the host's wall-clock loop is not built"
-        );
-    }
-    Ok(cell.sim.clone().unwrap_or_else(SimConfig::paper))
-}
-
 pub fn run_command(req: &RunRequest) -> anyhow::Result<ExitCode> {
     let cell = crate::load(req.cell)?;
     let (side, devices) = match req.arm {
@@ -128,7 +142,11 @@ pub fn run_command(req: &RunRequest) -> anyhow::Result<ExitCode> {
         "right" => (Side::Right, &cell.devices.right),
         other => bail!("--arm: no arm `{other}` in a cell (the roles are `left` and `right`)"),
     };
-    let config = sim_config(&cell)?;
+    let real = if cell.is_simulated() {
+        None
+    } else {
+        Some(crate::identify_wall::real_devices(req.arm, devices).map_err(anyhow::Error::msg)?)
+    };
     let file = ExcitationFile::load(req.trajectory).map_err(anyhow::Error::new)?;
     let check = match &req.check {
         Some(c) => Some((
@@ -146,18 +164,63 @@ pub fn run_command(req: &RunRequest) -> anyhow::Result<ExitCode> {
             req.arm
         );
     }
-    if file.sample_rate_hz != 1000.0 {
-        eprintln!(
-            "warning: the trajectory file asks for {} Hz; the simulated cell streams and records at its 1 kHz control rate",
-            file.sample_rate_hz
-        );
-    }
     let planned_sensor = file.arm.sensor_in_flange.pose();
     if (planned_sensor.translation.vector - arm.setup.sensor_in_flange.translation.vector).norm()
         > 1e-6
     {
         eprintln!(
             "warning: the trajectory was planned with another sensor mounting; the estimate uses the cell's"
+        );
+    }
+    let mut setup = EstimationSetup::new(
+        arm.setup.model.clone(),
+        arm.setup.sensor_in_flange,
+        arm.setup.gravity_in_base,
+    );
+    let (samples, used) = match real {
+        None => {
+            setup.cutoff_hz = req.cutoff_hz.unwrap_or(SIM_CUTOFF_HZ);
+            match record_sim(req, &cell, side, &file)? {
+                Ok(s) => (s, None),
+                Err(code) => return Ok(code),
+            }
+        }
+        Some(real) => {
+            setup.cutoff_hz = req.cutoff_hz.unwrap_or(WALL_CUTOFF_HZ);
+            setup.correlation_window = Some(WALL_CORRELATION_WINDOW);
+            match record_wall(req, devices, &real, &arm, &file)? {
+                Ok((s, u)) => (s, Some(u)),
+                Err(code) => return Ok(code),
+            }
+        }
+    };
+    if let Some(path) = req.save_recording {
+        if let Err(e) = std::fs::write(path, recording_csv(&samples, used.as_deref())) {
+            eprintln!("error: writing {}: {e}", path.display());
+            return Ok(ExitCode::from(1));
+        }
+        out!("recording: {}", path.display());
+    }
+    match check {
+        Some((payload, bounds)) => {
+            check_payload(&samples, used.as_deref(), &setup, &payload, &bounds)
+        }
+        None => identify(req, &samples, used.as_deref(), &setup),
+    }
+}
+
+/// The recording on the simulated cell, or the exit code of a failure already reported.
+fn record_sim(
+    req: &RunRequest,
+    cell: &cell_assembly::CellFile,
+    side: Side,
+    file: &ExcitationFile,
+) -> anyhow::Result<Result<Vec<RecordedSample>, ExitCode>> {
+    let config = cell.sim.clone().unwrap_or_else(SimConfig::paper);
+    if file.sample_rate_hz != 1000.0 {
+        eprintln!(
+            "warning: the trajectory file asks for {} Hz; the simulated cell streams and records at its 1 kHz control rate",
+            file.sample_rate_hz
         );
     }
     let sim = SimCell::new(config, req.seed).map_err(|e| anyhow::anyhow!("sim: {e}"))?;
@@ -180,47 +243,152 @@ pub fn run_command(req: &RunRequest) -> anyhow::Result<ExitCode> {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: executing the trajectory: {e}");
-            return Ok(ExitCode::from(1));
+            return Ok(Err(ExitCode::from(1)));
         }
     };
     out!(
         "recorded {} samples; joint tracking error (commanded less measured) at most {:?} rad",
         rec.samples.len(),
-        rec.max_tracking_error
-            .iter()
-            .map(|e| (e * 1e4).round() / 1e4)
-            .collect::<Vec<_>>()
+        rounded(&rec.max_tracking_error)
     );
     if rec.contact_periods > 0 {
         eprintln!(
             "error: the tool touched something in {} periods: the recording is not free motion",
             rec.contact_periods
         );
-        return Ok(ExitCode::from(1));
+        return Ok(Err(ExitCode::from(1)));
     }
-    let setup = EstimationSetup::new(
-        arm.setup.model.clone(),
-        arm.setup.sensor_in_flange,
-        arm.setup.gravity_in_base,
+    Ok(Ok(rec.samples))
+}
+
+/// The recording as CSV, one line per sample of the uniform grid.
+fn recording_csv(samples: &[RecordedSample], used: Option<&[bool]>) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::with_capacity(160 * samples.len() + 100);
+    out.push_str("t,used,q1,q2,q3,q4,q5,q6,fx,fy,fz,tx,ty,tz\n");
+    for (i, s) in samples.iter().enumerate() {
+        let u = used.is_none_or(|u| u.get(i).copied().unwrap_or(false));
+        let _ = write!(out, "{:.6},{}", s.t, u8::from(u));
+        for v in s.q.iter().chain(s.wrench.to_vector6().iter()) {
+            let _ = write!(out, ",{v:.9e}");
+        }
+        out.push('\n');
+    }
+    out
+}
+
+fn rounded(v: &arm_kinematics::JointVector) -> Vec<f64> {
+    v.iter().map(|e| (e * 1e4).round() / 1e4).collect()
+}
+
+/// The samples of a wall-clock recording and which of them are used.
+type WallSamples = (Vec<RecordedSample>, Vec<bool>);
+
+/// The recording on the wall clock over the role's real-protocol devices (checked first; a
+/// real cell only with `--execute`), resampled.
+fn record_wall(
+    req: &RunRequest,
+    devices: &cell_assembly::ArmDevices,
+    real: &crate::identify_wall::RealDevices<'_>,
+    arm: &crate::identify::ArmSetup,
+    file: &ExcitationFile,
+) -> anyhow::Result<Result<WallSamples, ExitCode>> {
+    use crate::identify_wall as wall;
+    let tr = &file.trajectory;
+    let workspace = wall::workspace_of(devices);
+    let place = format!(
+        "RC8 at {}:{}, Net F/T at {}",
+        real.arm.address, real.arm.port, real.ft.address
     );
-    match check {
-        Some((payload, bounds)) => check_payload(&rec.samples, &setup, &payload, &bounds),
-        None => identify(req, &rec.samples, &setup),
+    out!(
+        "{}: arm `{}` over real protocols ({place}{}), {} ({} period(s) of {} s, streamed every {:.0} ms on the wall clock)",
+        req.cell.display(),
+        req.arm,
+        if real.loopback() {
+            ": loopback, an emulator"
+        } else {
+            ": a real cell"
+        },
+        req.trajectory.display(),
+        req.periods,
+        tr.period(),
+        real.arm.config().cycle.as_secs_f64() * 1e3
+    );
+    let c = wall::check_trajectory(
+        tr,
+        &wall::declared_limits(real),
+        &arm.setup.model,
+        &workspace,
+        req.arm,
+    );
+    wall::print_check(&c, "the arm's declared limits and the cell's servo rules");
+    if let Some(v) = &c.violation {
+        eprintln!("error: the trajectory breaks a limit, not executed: {v}");
+        return Ok(Err(ExitCode::from(1)));
     }
+    if !real.loopback() && !req.execute {
+        bail!(
+            "refused: {place} are not on loopback: this is a real cell, and `identify {}` would move devices.{}.arm through the whole trajectory ({:.1} s, the tool point up to {:.3} m/s; checked above). Keep the cell clear and add --execute to run it",
+            if req.check.is_some() { "check" } else { "run" },
+            req.arm,
+            f64::from(req.periods) * tr.period(),
+            c.max_tool_speed
+        );
+    }
+    let cutoff = req.cutoff_hz.unwrap_or(WALL_CUTOFF_HZ);
+    let rec = match wall::record_on_devices(req.arm, real, arm, &workspace, tr, req.periods, cutoff)
+    {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: executing the trajectory: {e}");
+            return Ok(Err(ExitCode::from(1)));
+        }
+    };
+    let st = &rec.resampled.stats;
+    out!(
+        "recorded {:.2} s: {} F/T readings (largest spacing {:.1} ms, {} stale), {} joint states (largest spacing {:.1} ms, {} stale), {} setpoints streamed ({} late); joint tracking error at most {:?} rad",
+        rec.wall_seconds,
+        st.wrenches,
+        st.max_wrench_spacing * 1e3,
+        rec.stale_readings,
+        st.joint_states,
+        st.max_joint_spacing * 1e3,
+        rec.stale_joints,
+        rec.streamed,
+        rec.late_sends,
+        rounded(&rec.max_tracking_error)
+    );
+    let n = rec.resampled.samples.len();
+    out!(
+        "resampled on the drivers' stamps to {} samples at 1 kHz (joints: natural cubic spline; wrench: linear); masked {} ({:.1} %) around {} F/T gaps, {} joint gaps and {} frozen runs",
+        n,
+        st.masked,
+        100.0 * st.masked as f64 / n.max(1) as f64,
+        st.wrench_gaps,
+        st.joint_gaps,
+        st.frozen_runs
+    );
+    Ok(Ok((rec.resampled.samples, rec.resampled.used)))
 }
 
 fn identify(
     req: &RunRequest,
     samples: &[RecordedSample],
+    used: Option<&[bool]>,
     setup: &EstimationSetup,
 ) -> anyhow::Result<ExitCode> {
-    let id = match estimate(samples, setup) {
+    let id = match estimate_masked(samples, used, setup) {
         Ok(id) => id,
         Err(e) => {
             eprintln!("error: the estimate: {e}");
             return Ok(ExitCode::from(1));
         }
     };
+    if let Some(w) = id.correlation_window {
+        out!(
+            "standard errors: Newey–West over {w} s (the residual is not white on the wall clock)"
+        );
+    }
     out!(
         "weighted least squares over {} samples: residual σ [{:.4}, {:.4}, {:.4}] N, [{:.2e}, {:.2e}, {:.2e}] N·m, s² = {:.3}; singular values (scaled) {:.3e} .. {:.3e}",
         id.samples,
@@ -310,11 +478,12 @@ fn identify(
 
 fn check_payload(
     samples: &[RecordedSample],
+    used: Option<&[bool]>,
     setup: &EstimationSetup,
     payload: &cell_assembly::PayloadConfig,
     bounds: &CheckBounds,
 ) -> anyhow::Result<ExitCode> {
-    let v = match validate(samples, setup, &payload.inertial_parameters()) {
+    let v = match validate_masked(samples, used, setup, &payload.inertial_parameters()) {
         Ok(v) => v,
         Err(e) => {
             eprintln!("error: the check: {e}");

@@ -17,6 +17,7 @@ mod emulate;
 mod emulate_sim;
 mod identify;
 mod identify_run;
+mod identify_wall;
 mod probe;
 mod workspace;
 
@@ -178,9 +179,14 @@ enum IdentifyCommand {
         /// tool against the table, the parts, itself and the other arm at rest), m (0..=0.2).
         #[arg(long, value_name = "M", default_value = "0.02", value_parser = parse_margin)]
         collision_margin: f64,
+        /// The series' base frequency, Hz (the paper's 0.1: one period is 10 s). A higher one
+        /// gives a shorter trajectory (a quick test), with less time to excite the parameters.
+        #[arg(long, value_name = "HZ", default_value = "0.1", value_parser = parse_base_frequency)]
+        base_frequency: f64,
     },
-    /// Execute a trajectory on the (simulated) cell, record the joints and the F/T sensor, and
-    /// estimate the end-effector's inertial parameters and the sensor's bias.
+    /// Execute a trajectory on the cell (simulated, emulated or real), record the joints and
+    /// the F/T sensor, and estimate the end-effector's inertial parameters and the sensor's
+    /// bias.
     #[command(after_help = RUN_HELP)]
     Run {
         /// The cell file (see trees/cells/).
@@ -200,6 +206,18 @@ enum IdentifyCommand {
         /// 1 kHz is 63,000 x 16).
         #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=5))]
         periods: u32,
+        /// Move a real cell's arm (one whose arm or sensor is not on loopback): without it such
+        /// a cell is refused after the trajectory is checked. Not needed for the emulated cell.
+        #[arg(long)]
+        execute: bool,
+        /// The zero-phase low-pass of the joint positions before they are differentiated, Hz
+        /// (default: 20 on a simulated cell, 5 on the wall clock).
+        #[arg(long, value_name = "HZ", value_parser = parse_cutoff)]
+        cutoff: Option<f64>,
+        /// Also write the recording the estimate uses (the uniform 1 kHz grid: t, used, the six
+        /// joints, the raw wrench) as CSV.
+        #[arg(long, value_name = "FILE.csv")]
+        save_recording: Option<PathBuf>,
     },
     /// Check a payload against a recording of another trajectory: the residual of the
     /// measured wrench less the payload's prediction.
@@ -222,6 +240,18 @@ enum IdentifyCommand {
         /// 1 kHz is 63,000 x 16).
         #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=5))]
         periods: u32,
+        /// Move a real cell's arm (one whose arm or sensor is not on loopback): without it such
+        /// a cell is refused after the trajectory is checked. Not needed for the emulated cell.
+        #[arg(long)]
+        execute: bool,
+        /// The zero-phase low-pass of the joint positions before they are differentiated, Hz
+        /// (default: 20 on a simulated cell, 5 on the wall clock).
+        #[arg(long, value_name = "HZ", value_parser = parse_cutoff)]
+        cutoff: Option<f64>,
+        /// Also write the recording the estimate uses (the uniform 1 kHz grid: t, used, the six
+        /// joints, the raw wrench) as CSV.
+        #[arg(long, value_name = "FILE.csv")]
+        save_recording: Option<PathBuf>,
         /// The largest acceptable force residual, RMS, N.
         #[arg(long, value_name = "N", default_value = "0.1", value_parser = parse_positive)]
         max_force_rms: f64,
@@ -250,22 +280,35 @@ fn parse_positive(s: &str) -> Result<f64, String> {
 }
 
 const RUN_HELP: &str =
-    "Only a simulated cell (every device `sim`; the file's sim section, else the paper's): the
-arm moves to q(0), then q(t) is streamed every 1 ms (Arm::servo_joints) over the periods, and
-the measured joints and the raw F/T reading are recorded every period, with 0.2 s at rest
-before and 0.3 s after. The estimate: joint velocities and accelerations by a zero-phase 2nd-order
-Butterworth (20 Hz) and central differences, the sensor's motion by Newton-Euler, then the
-10 inertial parameters and the 6 sensor biases by weighted least squares through the SVD
+    "On a simulated cell (every device `sim`; the file's sim section, else the paper's): the arm
+moves to q(0), then q(t) is streamed every 1 ms (Arm::servo_joints) over the periods, and the
+measured joints and the raw F/T reading are recorded every period, with 0.2 s at rest before
+and 0.3 s after.
+
+On a cell of real-protocol devices (the role's arm over b-CAP, its sensor over Net F/T):
+checked first against the arm's declared limits and the cell's servo rules (joint position,
+speed and acceleration limits, the tool point's declared linear speed, the workspace box);
+a cell not on loopback is real hardware and runs only with --execute (the emulated cell,
+`bt-cell emulate --sim`, is on loopback). Only the role's arm and sensor are connected; the
+arm moves to q(0), q(t) is streamed at the controller's cycle (8 ms) on the wall clock, every
+F/T reading and joint state is recorded with its driver's stamp, 0.5 s at rest before and
+after, and the recording is resampled on those stamps to 1 kHz (joints by a cubic spline),
+masking the stretches around lost or frozen readings. Ctrl-C stops the arm.
+
+The estimate: joint velocities and accelerations by a zero-phase 2nd-order Butterworth
+(--cutoff: 20 Hz on a simulated cell, 5 Hz on the wall clock) and central differences, the sensor's motion by Newton-Euler, then the 10
+inertial parameters and the 6 sensor biases by weighted least squares through the SVD
 (docs/force-control.md, \"Identification\"). The payload file's `payload:` section goes under
 devices.<role>: in a cell file.
 
 Exit codes:
   0  identified, the payload file written
   1  refused (a parameter the trajectory did not excite, named; a physically impossible
-     result), the trajectory could not be executed (a limit, the workspace, a contact), or a
-     file could not be written
+     result), the trajectory could not be executed (a limit, the workspace, a contact, a
+     device fault), or a file could not be written
   2  invalid input: the cell file or the trajectory file (located), the arm's role, an
-     option, or a cell with real devices (not supported yet)";
+     option, a cell whose devices cannot be identified on (mock), or a real cell without
+     --execute";
 
 const CHECK_HELP: &str =
     "The trajectory is executed and recorded as by `identify run` (use another trajectory than
@@ -277,7 +320,7 @@ Exit codes:
   0  the residual is within the bounds
   1  it is not (the payload is wrong), or the trajectory could not be executed
   2  invalid input: the cell, trajectory or payload file (located), the arm's role, an option,
-     or a cell with real devices (not supported yet)";
+     a cell whose devices cannot be identified on (mock), or a real cell without --execute";
 
 const IDENTIFY_HELP: &str =
     "The trajectory: per joint five harmonics of 0.1 Hz, from rest to rest (docs/force-control.md,
@@ -300,6 +343,20 @@ fn parse_tool_speed(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 && v <= 5.0 => Ok(v),
         _ => Err(format!("must be a speed in (0, 5] m/s, got `{s}`")),
+    }
+}
+
+fn parse_base_frequency(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 1.0 => Ok(v),
+        _ => Err(format!("must be a frequency in (0, 1] Hz, got `{s}`")),
+    }
+}
+
+fn parse_cutoff(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && (1.0..=100.0).contains(&v) => Ok(v),
+        _ => Err(format!("must be a frequency in [1, 100] Hz, got `{s}`")),
     }
 }
 
@@ -377,6 +434,7 @@ fn main() -> ExitCode {
                     max_tool_speed,
                     sample_rate,
                     collision_margin,
+                    base_frequency,
                 },
         } => identify::plan_command(&identify::PlanRequest {
             cell,
@@ -387,6 +445,7 @@ fn main() -> ExitCode {
             max_tool_speed: *max_tool_speed,
             sample_rate_hz: *sample_rate,
             collision_margin: *collision_margin,
+            base_frequency_hz: *base_frequency,
         }),
         Command::Identify {
             command:
@@ -397,6 +456,9 @@ fn main() -> ExitCode {
                     output,
                     seed,
                     periods,
+                    execute,
+                    cutoff,
+                    save_recording,
                 },
         } => identify_run::run_command(&identify_run::RunRequest {
             cell,
@@ -406,6 +468,9 @@ fn main() -> ExitCode {
             periods: *periods,
             output: output.as_deref(),
             check: None,
+            execute: *execute,
+            cutoff_hz: *cutoff,
+            save_recording: save_recording.as_deref(),
         }),
         Command::Identify {
             command:
@@ -418,6 +483,9 @@ fn main() -> ExitCode {
                     periods,
                     max_force_rms,
                     max_torque_rms,
+                    execute,
+                    cutoff,
+                    save_recording,
                 },
         } => identify_run::run_command(&identify_run::RunRequest {
             cell,
@@ -426,6 +494,9 @@ fn main() -> ExitCode {
             seed: *seed,
             periods: *periods,
             output: None,
+            execute: *execute,
+            cutoff_hz: *cutoff,
+            save_recording: save_recording.as_deref(),
             check: Some(identify_run::CheckBounds {
                 payload,
                 max_force_rms: *max_force_rms,
