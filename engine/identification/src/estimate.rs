@@ -58,6 +58,10 @@ pub struct EstimationSetup {
     pub cutoff_hz: f64,
     /// Refusal thresholds.
     pub thresholds: Thresholds,
+    /// [`validate`]: low-pass the residual at this frequency (zero phase) before its RMS, Hz.
+    /// `None` on the simulated cell; on the wall clock the servo's ripple at its cycle is in
+    /// the residual whatever the payload, and a wrong payload shows in the excitation's band.
+    pub residual_cutoff_hz: Option<f64>,
     /// `None`: the residuals are white (the simulated cell's noise at its control rate);
     /// `Some(L)`: the covariance is Newey–West's over residual correlations up to `L` s apart
     /// (see the module's doc).
@@ -91,6 +95,7 @@ impl EstimationSetup {
             cutoff_hz: 20.0,
             thresholds: Thresholds::DEFAULT,
             correlation_window: None,
+            residual_cutoff_hz: None,
         }
     }
 }
@@ -632,22 +637,65 @@ pub fn validate_masked(
     setup: &EstimationSetup,
     payload: &InertialParameters,
 ) -> Result<Validation, EstimateError> {
-    let (b, y) = stack(rec, used, setup)?;
+    // With a residual low-pass every sample is a row (the filter needs the whole sequence);
+    // the statistics are over the used ones.
+    let rows = if setup.residual_cutoff_hz.is_some() {
+        None
+    } else {
+        used
+    };
+    let (b, y) = stack(rec, rows, setup)?;
+    if let Some(u) = used {
+        if u.len() != rec.len() {
+            return Err(EstimateError::MaskLength {
+                mask: u.len(),
+                samples: rec.len(),
+            });
+        }
+        let count = u.iter().filter(|x| **x).count();
+        if count < 100 {
+            return Err(EstimateError::TooFewSamples(count));
+        }
+    }
     let phi = payload.to_vector();
     let n = y.len() / 6;
     let mut r = vec![SVector::<f64, 6>::zeros(); n];
-    let mut mean = SVector::<f64, 6>::zeros();
     for (i, ri) in r.iter_mut().enumerate() {
         for k in 0..6 {
             let row = 6 * i + k;
             let predicted: f64 = (0..INERTIAL_PARAMETERS).map(|c| b[(row, c)] * phi[c]).sum();
             ri[k] = y[row] - predicted;
         }
+    }
+    let keep: Vec<bool> = match (rows, used) {
+        (None, Some(u)) => u.to_vec(),
+        _ => vec![true; n],
+    };
+    if let Some(fc) = setup.residual_cutoff_hz {
+        let dt = rec[1].t - rec[0].t;
+        let filter = Butterworth2::low_pass(fc, 1.0 / dt).ok_or(EstimateError::Cutoff {
+            cutoff: fc,
+            nyquist: 0.5 / dt,
+        })?;
+        let mut column = vec![0.0; n];
+        for k in 0..6 {
+            for (c, ri) in column.iter_mut().zip(&r) {
+                *c = ri[k];
+            }
+            filter.filtfilt(&mut column);
+            for (ri, c) in r.iter_mut().zip(&column) {
+                ri[k] = *c;
+            }
+        }
+    }
+    let kept = keep.iter().filter(|k| **k).count().max(1);
+    let mut mean = SVector::<f64, 6>::zeros();
+    for (ri, _) in r.iter().zip(&keep).filter(|(_, k)| **k) {
         mean += *ri;
     }
-    mean /= n as f64;
+    mean /= kept as f64;
     let (mut fs, mut ts, mut fm, mut tm) = (0.0, 0.0, 0.0f64, 0.0f64);
-    for ri in &r {
+    for (ri, _) in r.iter().zip(&keep).filter(|(_, k)| **k) {
         let d = ri - mean;
         let f = d.fixed_rows::<3>(0).norm();
         let t = d.fixed_rows::<3>(3).norm();
@@ -658,11 +706,11 @@ pub fn validate_masked(
     }
     Ok(Validation {
         bias: Wrench::from_vector6(&mean),
-        force_rms: (fs / n as f64).sqrt(),
-        torque_rms: (ts / n as f64).sqrt(),
+        force_rms: (fs / kept as f64).sqrt(),
+        torque_rms: (ts / kept as f64).sqrt(),
         force_max: fm,
         torque_max: tm,
-        samples: n,
+        samples: kept,
     })
 }
 
@@ -823,6 +871,27 @@ mod tests {
         let mut s = setup();
         s.correlation_window = Some(0.0);
         assert!(matches!(estimate(&rec, &s), Err(EstimateError::Window(_))));
+        // The check: the ripple is in the residual whatever the payload, unless it is
+        // low-passed; a 10 % mass error is in the excitation's band either way.
+        let mut s = setup();
+        let raw = validate(&rippled, &s, &p).unwrap();
+        s.residual_cutoff_hz = Some(5.0);
+        let low = validate(&rippled, &s, &p).unwrap();
+        let heavy = InertialParameters {
+            mass: 1.1 * p.mass,
+            ..p
+        };
+        let wrong = validate(&rippled, &s, &heavy).unwrap();
+        assert!(
+            raw.force_rms > 0.5 && low.force_rms < 0.02,
+            "{raw:?} {low:?}"
+        );
+        assert!(wrong.force_rms > 20.0 * low.force_rms, "{wrong:?}");
+        let mut u = vec![true; rippled.len()];
+        u[..5000].iter_mut().for_each(|x| *x = false);
+        let half = validate_masked(&rippled, Some(&u), &s, &p).unwrap();
+        assert_eq!(half.samples, rippled.len() - 5000);
+        assert!(half.force_rms < 0.02, "{half:?}");
     }
 
     #[test]

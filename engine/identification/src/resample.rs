@@ -26,7 +26,12 @@
 //! - `frozen_run` or more consecutive F/T readings with bit-identical wrenches (the source
 //!   stopped updating: a stalled box, or the emulated cell's simulation held up, whose joint
 //!   states froze with it and jumped after), masked with `guard` around. A real sensor's
-//!   noise makes three identical readings in a row vanishingly rare.
+//!   noise makes three identical readings in a row vanishingly rare;
+//! - a short run of bit-identical joint states in the middle of a motion (2 to
+//!   `max_frozen_joints` of them, the states before and after different): the controller's
+//!   reply repeated a stale position and the next one jumped (a stall of the controller, or
+//!   of the emulated cell's simulation), masked with `guard` around. A longer run is the arm at
+//!   rest, not a stall.
 
 use crate::estimate::RecordedSample;
 use arm_kinematics::{DOF, JointVector};
@@ -61,6 +66,8 @@ pub struct ResampleSettings {
     pub guard: f64,
     /// Masked on each side of an F/T gap, s.
     pub wrench_guard: f64,
+    /// The longest run of identical joint states that is a stall, not a rest.
+    pub max_frozen_joints: usize,
 }
 
 impl ResampleSettings {
@@ -75,6 +82,7 @@ impl ResampleSettings {
             frozen_run: 3,
             guard,
             wrench_guard: 1e-3,
+            max_frozen_joints: 25,
         }
     }
 }
@@ -99,10 +107,11 @@ pub struct ResampleStats {
     /// Largest spacing of consecutive joint states and F/T readings, s.
     pub max_joint_spacing: f64,
     pub max_wrench_spacing: f64,
-    /// Untrusted stretches found: F/T gaps, joint gaps, frozen runs.
+    /// Untrusted stretches found: F/T gaps, joint gaps, frozen F/T runs, frozen joint runs.
     pub wrench_gaps: usize,
     pub joint_gaps: usize,
     pub frozen_runs: usize,
+    pub frozen_joint_runs: usize,
     /// Grid instants masked.
     pub masked: usize,
 }
@@ -200,6 +209,24 @@ pub fn resample(
             // Frozen from the first repeat to the first fresh reading.
             let after = wrenches.get(k).map_or(wrenches[k - 1].t, |w| w.t);
             bad.push((wrenches[i].t - s.guard, after + s.guard));
+        }
+        i = k;
+    }
+
+    let mut i = 1;
+    while i + 1 < joints.len() {
+        let mut k = i + 1;
+        while k < joints.len() && joints[k].q == joints[i].q {
+            k += 1;
+        }
+        let run = k - i;
+        if run >= 2
+            && run <= s.max_frozen_joints
+            && k < joints.len()
+            && joints[i - 1].q != joints[i].q
+        {
+            stats.frozen_joint_runs += 1;
+            bad.push((joints[i].t - s.guard, joints[k].t + s.guard));
         }
         i = k;
     }
@@ -396,27 +423,52 @@ mod tests {
         for k in frozen + 1..frozen + 10 {
             w[k].wrench = w[frozen].wrench;
         }
+        // Three joint states repeated from 2.6 s (a 24 ms stall of the controller).
+        let stall = j.iter().position(|r| r.t > 2.6).unwrap();
+        for k in stall + 1..stall + 3 {
+            j[k].q = j[stall].q;
+        }
         let s = ResampleSettings::new(0.008, 0.1);
         let r = resample(&j, &w, &s).unwrap();
         assert_eq!(
-            (r.stats.wrench_gaps, r.stats.joint_gaps, r.stats.frozen_runs),
-            (1, 1, 1)
+            (
+                r.stats.wrench_gaps,
+                r.stats.joint_gaps,
+                r.stats.frozen_runs,
+                r.stats.frozen_joint_runs
+            ),
+            (1, 1, 1, 1)
         );
         let used_at = |t: f64| {
             let k = ((t - r.start) / 1e-3).round() as usize;
             r.used[k]
         };
-        for t in [0.45, 0.52, 0.6, 1.002, 1.008, 1.95, 2.02, 2.14] {
+        for t in [
+            0.45, 0.52, 0.6, 1.002, 1.008, 1.95, 2.02, 2.14, 2.55, 2.62, 2.7,
+        ] {
             assert!(!used_at(t), "{t} should be masked");
         }
-        for t in [0.3, 0.65, 0.75, 0.95, 0.995, 1.015, 1.1, 1.85, 2.2, 2.8] {
+        for t in [
+            0.3, 0.65, 0.75, 0.95, 0.995, 1.015, 1.1, 1.85, 2.2, 2.8, 2.9,
+        ] {
             assert!(used_at(t), "{t} should be used");
         }
         assert!(
-            r.stats.masked > 450 && r.stats.masked < 550,
+            r.stats.masked > 650 && r.stats.masked < 800,
             "{:?}",
             r.stats
         );
+    }
+
+    #[test]
+    fn an_arm_at_rest_is_not_a_stall() {
+        // At rest for 0.5 s (62 identical states), then moving.
+        let (mut j, w) = recording(2.0);
+        for s in j.iter_mut().filter(|s| s.t < 0.5) {
+            s.q = joints_at(0.0);
+        }
+        let r = resample(&j, &w, &ResampleSettings::new(0.008, 0.1)).unwrap();
+        assert_eq!(r.stats.frozen_joint_runs, 0, "{:?}", r.stats);
     }
 
     #[test]
