@@ -188,6 +188,7 @@ pub fn run_command(req: &RunRequest) -> anyhow::Result<ExitCode> {
         Some(real) => {
             setup.cutoff_hz = req.cutoff_hz.unwrap_or(WALL_CUTOFF_HZ);
             setup.correlation_window = Some(WALL_CORRELATION_WINDOW);
+            setup.residual_cutoff_hz = Some(setup.cutoff_hz);
             match record_wall(req, devices, &real, &arm, &file)? {
                 Ok((s, u)) => (s, Some(u)),
                 Err(code) => return Ok(code),
@@ -360,13 +361,14 @@ fn record_wall(
     );
     let n = rec.resampled.samples.len();
     out!(
-        "resampled on the drivers' stamps to {} samples at 1 kHz (joints: natural cubic spline; wrench: linear); masked {} ({:.1} %) around {} F/T gaps, {} joint gaps and {} frozen runs",
+        "resampled on the drivers' stamps to {} samples at 1 kHz (joints: natural cubic spline; wrench: linear); masked {} ({:.1} %) around {} F/T gaps, {} joint gaps, {} frozen F/T runs and {} stalled joint runs",
         n,
         st.masked,
         100.0 * st.masked as f64 / n.max(1) as f64,
         st.wrench_gaps,
         st.joint_gaps,
-        st.frozen_runs
+        st.frozen_runs,
+        st.frozen_joint_runs
     );
     Ok(Ok((rec.resampled.samples, rec.resampled.used)))
 }
@@ -490,6 +492,11 @@ fn check_payload(
             return Ok(ExitCode::from(1));
         }
     };
+    if let Some(fc) = setup.residual_cutoff_hz {
+        out!(
+            "the residual low-passed at {fc} Hz first (on the wall clock the servo's ripple at its cycle is in it whatever the payload)"
+        );
+    }
     out!(
         "{}: measured less predicted wrench after the best constant bias, over {} samples: force RMS {:.4} N (max {:.4}), torque RMS {:.5} N·m (max {:.5}); bounds {} N, {} N·m",
         bounds.payload.display(),

@@ -1,7 +1,7 @@
 //! `bt-cell identify run|check` end to end on the simulated cell (issue 14 §3): the paper's
 //! gripper stack identified within the issue's bounds, a trajectory that does not excite a
 //! parameter refused naming it, a payload with its mass 10 % off caught on a second trajectory,
-//! and a cell with real devices refused.
+//! and a real cell's trajectory checked before anything connects.
 
 use payload_identification::{ExcitationFile, FourierTrajectory, JointSeries};
 use std::path::{Path, PathBuf};
@@ -202,12 +202,17 @@ fn a_trajectory_that_does_not_excite_a_parameter_is_refused_naming_it() {
 }
 
 #[test]
-fn a_cell_with_real_devices_is_not_run() {
+fn a_real_cell_checks_the_trajectory_before_anything_else() {
+    // The 1 m/s plan is faster than the RC8 declares (0.25 m/s at the tool point): refused
+    // before connecting (tests/identify_emulated.rs runs a cell with real devices).
     let dir = temp("real");
     let planned = plan(&dir, "1");
     let cell = repo("trees/cells/paper_real.yaml");
     let (code, _, stderr) = bt_cell(&["identify", "run", s(&cell), "--arm", "left", s(&planned)]);
-    assert_eq!(code, Some(2), "{stderr}");
-    assert!(stderr.contains("only on a simulated cell"), "{stderr}");
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("not executed") && stderr.contains("declared linear speed"),
+        "{stderr}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
