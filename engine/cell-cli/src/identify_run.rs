@@ -53,8 +53,8 @@ pub const SIM_CUTOFF_HZ: f64 = 20.0;
 /// On the wall clock: the joint states come at the controller's 125 Hz with their stamps'
 /// jitter, which a second derivative turns into noise in the regressor and so shrinks the
 /// inertia (errors in the variables); 5 Hz leaves the excitation's 0.5 Hz top harmonic whole
-/// (gain 1 − 4·10⁻⁴ squared) and cut the inertia's error from ~22 % at 20 Hz to ~1 % on the
-/// emulated cell (docs/force-control.md, "Identification on the wall clock").
+/// (gain 1 − 4·10⁻⁴ squared) and took the inertia's error from 21–24 % at 20 Hz to a few % on
+/// the emulated cell (docs/force-control.md, "Identification on the wall clock").
 pub const WALL_CUTOFF_HZ: f64 = 5.0;
 /// On the wall clock the residual is not white (the servo's ripple at its cycle, the stamps'
 /// jitter), so the standard errors are Newey–West's over residual correlations up to this far

@@ -187,14 +187,22 @@ fn a_trajectory_that_does_not_excite_a_parameter_is_refused_naming_it() {
         );
         // Turning about the vertical alone leaves gravity fixed in the sensor and spins the
         // tool about one axis: the inertia is not seen whole. Holding still shows no inertia
-        // at all, and the mass only through the servo's last settling (0.2 s at rest).
+        // at all, and the mass at most through the servo's last settling (0.2 s at rest):
+        // named as too weakly excited, or with the unexcited ones, depending on the plan's
+        // q(0) (the move there ends differently).
         let want: &[&str] = if keep.is_empty() {
-            &["excited m too weakly", "Ixx", "Iyz"]
+            &["Ixx", "Iyz"]
         } else {
             &["Ixx"]
         };
         for w in want {
             assert!(stderr.contains(w), "{name}: no `{w}` in {stderr}");
+        }
+        if keep.is_empty() {
+            assert!(
+                stderr.contains("excited m too weakly") || stderr.contains("did not excite m, "),
+                "{name}: the mass is not named in {stderr}"
+            );
         }
         assert!(!out.exists(), "{name}: a refused result was written");
     }
