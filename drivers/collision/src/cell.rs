@@ -220,6 +220,17 @@ struct Side<'a> {
     shapes: &'a [Placed],
     posed: &'a [(GPose, GVec)],
     motion: Motion,
+    /// Which of the task's own contacts to skip; read on the first side of a pair.
+    task_contacts: TaskContacts,
+}
+
+/// The contacts an assembly task makes on purpose, skipped by [`Scope::Guard`] (both) and
+/// [`Scope::ToolsMeet`] (tool against tool).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum TaskContacts {
+    None,
+    ToolTool,
+    Both,
 }
 
 /// A bound on how far an arm's bodies move during a joint step of `step` (|Δq| per joint):
@@ -549,6 +560,16 @@ impl CellCollisionModel {
                 if env && sa.body == 0 && sb.what == Where::Table {
                     continue;
                 }
+                // Scope::Guard: the task's own contacts (tool or held part against the table,
+                // or against another arm's tool or held part) are not collisions.
+                if !same
+                    && a.task_contacts != TaskContacts::None
+                    && sa.what.is_end_effector()
+                    && (sb.what.is_end_effector()
+                        || (sb.what == Where::Table && a.task_contacts == TaskContacts::Both))
+                {
+                    continue;
+                }
                 if visit(i, j) {
                     return;
                 }
@@ -699,24 +720,31 @@ impl CellCollisionModel {
             shapes: &a.shapes,
             posed: &p,
             motion: a.motion(step),
+            task_contacts: match scope {
+                Scope::Guard => TaskContacts::Both,
+                Scope::ToolsMeet => TaskContacts::ToolTool,
+                _ => TaskContacts::None,
+            },
         };
-        if matches!(scope, Scope::All | Scope::SelfOnly)
+        let all = matches!(scope, Scope::All | Scope::Guard | Scope::ToolsMeet);
+        if (all || scope == Scope::SelfOnly)
             && let Some(c) = self.first_contact(&side, &side, true, false)
         {
             return Ok(Some(c));
         }
-        if matches!(scope, Scope::All | Scope::EnvironmentOnly) {
+        if all || scope == Scope::EnvironmentOnly {
             let fixed = self.fixed_posed();
             let env = Side {
                 shapes: &self.fixed,
                 posed: &fixed,
                 motion: Motion::NONE,
+                task_contacts: TaskContacts::None,
             };
             if let Some(c) = self.first_contact(&side, &env, false, true) {
                 return Ok(Some(c));
             }
         }
-        if matches!(scope, Scope::All | Scope::OthersOnly) {
+        if all || scope == Scope::OthersOnly {
             for (other, qo, so) in others {
                 if *other == arm {
                     continue;
@@ -732,6 +760,7 @@ impl CellCollisionModel {
                     shapes: &b.shapes,
                     posed: &pb,
                     motion: b.motion(so),
+                    task_contacts: TaskContacts::None,
                 };
                 if let Some(c) = self.first_contact(&side, &other_side, false, false) {
                     return Ok(Some(c));
@@ -770,6 +799,7 @@ impl CellCollisionModel {
             shapes: &a.shapes,
             posed: &p,
             motion: Motion::NONE,
+            task_contacts: TaskContacts::None,
         };
         Ok(self.nearest(&side, &side, true, false))
     }
@@ -787,11 +817,13 @@ impl CellCollisionModel {
                 shapes: &a.shapes,
                 posed: &p,
                 motion: Motion::NONE,
+                task_contacts: TaskContacts::None,
             },
             &Side {
                 shapes: &self.fixed,
                 posed: &fixed,
                 motion: Motion::NONE,
+                task_contacts: TaskContacts::None,
             },
             false,
             true,
@@ -836,6 +868,7 @@ impl CellCollisionModel {
             shapes: &a.shapes,
             posed: &p,
             motion: Motion::NONE,
+            task_contacts: TaskContacts::None,
         };
         let mut best = self.nearest_within(&side, &side, true, false, within);
         let cap = |best: &Proximity| best.distance.min(within);
@@ -843,6 +876,7 @@ impl CellCollisionModel {
             shapes: &self.fixed,
             posed: fixed,
             motion: Motion::NONE,
+            task_contacts: TaskContacts::None,
         };
         let e = self.nearest_within(&side, &env, false, true, cap(&best));
         if e.distance < best.distance {
@@ -854,6 +888,7 @@ impl CellCollisionModel {
                 shapes: &b.shapes,
                 posed: pb,
                 motion: Motion::NONE,
+                task_contacts: TaskContacts::None,
             };
             let o = self.nearest_within(&side, &other_side, false, false, cap(&best));
             if o.distance < best.distance {
@@ -878,11 +913,13 @@ impl CellCollisionModel {
                 shapes: &a.shapes,
                 posed: &pa,
                 motion: Motion::NONE,
+                task_contacts: TaskContacts::None,
             },
             &Side {
                 shapes: &b.shapes,
                 posed: &pb,
                 motion: Motion::NONE,
+                task_contacts: TaskContacts::None,
             },
             false,
             false,
