@@ -11,12 +11,13 @@
 //!   through the arm's base, the Gamma's noise).
 //!
 //! The collision model (`arm-collision`, [`collision_constraint`]): both arms (the VS060's
-//! URDF links, the tool from the simulator's tool stack with a 2F-85's outline, fingers at
-//! the simulator's initial opening), the table (the `sim` section's top and extent, 5 cm
-//! thick), the scene's parts as obstacles (the stick, and the pin as its bounding box), and
-//! the other arm standing at its rest (the simulator's home configuration). For a cell
-//! without a `sim` section (real devices) all of it is the paper's cell, with the bases the
-//! file gives.
+//! URDF links, or the file's `collision.arms.<role>` URDF when it has the VS060's kinematics;
+//! the tool from the simulator's tool stack with a 2F-85's outline, fingers at the
+//! simulator's initial opening), the table (the file's `collision.table`, else the `sim`
+//! section's top and extent, 5 cm thick), the scene's parts as obstacles (the stick, and the
+//! pin as its bounding box) and the file's `collision.obstacles`, and the other arm standing at
+//! its rest (the simulator's home configuration). For a cell without a `sim` section (real
+//! devices) the scene and the rest are the paper's, with the bases the file gives.
 
 use anyhow::bail;
 use arm_collision::{
@@ -410,10 +411,36 @@ pub(crate) fn collision_constraint(
     ];
     let tool = ToolGeometry::from_stack(&sim.tool, GripperGeometry::robotiq_2f85())
         .map_err(|e| format!("the tool stack (sim.tool): {e}"))?;
+    let section = cell.collision.clone().unwrap_or_default();
+    let dir = cell
+        .path
+        .as_deref()
+        .and_then(|p| Path::new(p).parent())
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    let vs060 = ArmCollisionModel::vs060();
     let mut model = CellCollisionModel::new();
-    for (name, b) in [("left", bases[0]), ("right", bases[1])] {
+    for ((name, b), urdf) in [("left", bases[0]), ("right", bases[1])]
+        .into_iter()
+        .zip([&section.arms.left, &section.arms.right])
+    {
+        let links = match urdf {
+            None => vs060.clone(),
+            Some(file) => {
+                let arm = cell_assembly::guard::arm_from_urdf(&dir, file)
+                    .map_err(|e| format!("collision.arms.{name}: {e}"))?;
+                // The trajectory's joints are the VS060's: another arm's links would be placed
+                // by other joints.
+                if !cell_assembly::guard::same_kinematics(arm.kinematics(), vs060.kinematics()) {
+                    return Err(format!(
+                        "collision.arms.{name}: {file} does not have the VS060's kinematics, which the excitation is planned for"
+                    ));
+                }
+                arm
+            }
+        };
         model
-            .add_arm(name, b, ArmCollisionModel::vs060(), &sim.tool, tool.clone())
+            .add_arm(name, b, links, &sim.tool, tool.clone())
             .map_err(|e| format!("arm {name}: {e}"))?;
     }
     let opening = sim
@@ -427,13 +454,18 @@ pub(crate) fn collision_constraint(
     }
     let [x0, x1, y0, y1] = sim.table.extent;
     let top = sim.table.top_z;
+    let table = match &section.table {
+        Some(t) => FixedObject::aabb(&t.name, t.min, t.max),
+        None => FixedObject::aabb("table", [x0, y0, top - 0.05], [x1, y1, top]),
+    };
     model
-        .set_table(FixedObject::aabb(
-            "table",
-            [x0, y0, top - 0.05],
-            [x1, y1, top],
-        ))
-        .map_err(|e| format!("the table (sim.table): {e}"))?;
+        .set_table(table)
+        .map_err(|e| format!("the table (collision.table or sim.table): {e}"))?;
+    for o in &section.obstacles {
+        model
+            .add_obstacle(FixedObject::aabb(&o.name, o.min, o.max))
+            .map_err(|e| format!("collision.obstacles `{}`: {e}", o.name))?;
+    }
     model
         .add_obstacle(FixedObject {
             name: "stick".into(),

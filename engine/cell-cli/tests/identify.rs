@@ -114,3 +114,44 @@ fn a_bad_arm_or_cell_file_is_exit_2_with_the_reason() {
     assert!(!dir.join("excitation_left.json").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_cell_files_collision_section_is_part_of_the_model() {
+    let dir = temp("collision");
+    let traj = dir.join("t.json");
+    // The cluttered cell's wall (collision.obstacles) is kept clear like the table.
+    let out = Command::new(BIN)
+        .args(["identify", "plan"])
+        .arg(repo("trees/cells/cluttered.yaml"))
+        .args(["--arm", "left", "--seed", "3", "-o"])
+        .arg(&traj)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}");
+    assert!(
+        stdout.contains("collision clearance: at least 0.0"),
+        "{stdout}"
+    );
+    // An arm URDF the file names but that is not there: a located error, exit 2.
+    let cell = dir.join("urdf.yaml");
+    std::fs::write(
+        &cell,
+        "name: x\ndevices:\n  left: {arm: sim, gripper: sim, ft: sim}\n  right: {arm: sim, gripper: sim, ft: sim}\n  tracker: sim\ncollision:\n  arms: {left: missing.urdf}\n",
+    )
+    .unwrap();
+    let out = Command::new(BIN)
+        .args(["identify", "plan"])
+        .arg(&cell)
+        .args(["--arm", "left", "-o"])
+        .arg(&traj)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("collision.arms.left") && stderr.contains("missing.urdf"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
