@@ -110,6 +110,18 @@ impl CellArm {
         self.held.as_ref()
     }
 
+    /// A bound on how far any point of this arm's links, tool and held part moves, in the
+    /// world and relative to any other of its bodies, while each joint `k` travels at most
+    /// `travel[k]` (its total variation, rad): per body, the sum over the joints that move it
+    /// of the travel times the largest distance from that joint's axis to the body, and the
+    /// largest over the bodies. So along such a motion the distance of any pair the cell checks
+    /// for this arm (against itself, the fixed objects or an arm at rest) changes by at most
+    /// this much.
+    pub fn motion_bound(&self, travel: &JointVector) -> f64 {
+        let m = self.motion(travel);
+        (0..BODIES).map(|b| m.body(b)).fold(0.0, f64::max)
+    }
+
     /// The tool point's pose in the world at `q`.
     pub fn tool_pose_world(&self, q: &JointVector) -> Pose {
         self.base * self.kinematics.tool_pose(q)
@@ -267,6 +279,26 @@ fn pair_within(
         .unwrap_or(true)
 }
 
+/// The distance of two shapes if it is below `cap` (a finite cap lets parry stop early).
+fn pair_distance_below(
+    a: &Placed,
+    pa: &(GPose, GVec),
+    b: &Placed,
+    pb: &(GPose, GVec),
+    cap: f64,
+) -> Option<f64> {
+    if !cap.is_finite() {
+        return Some(pair_distance(a, pa, b, pb));
+    }
+    match query::closest_points(&pa.0, &*a.shape, &pb.0, &*b.shape, cap) {
+        Ok(query::ClosestPoints::Intersecting) => Some(0.0),
+        Ok(query::ClosestPoints::WithinMargin(p, q)) => Some((p - q).length()),
+        Ok(query::ClosestPoints::Disjoint) => None,
+        // Unsupported pairs do not occur here (see `pair_within`); the safe answer is "touching".
+        Err(_) => Some(0.0),
+    }
+}
+
 fn pair_distance(a: &Placed, pa: &(GPose, GVec), b: &Placed, pb: &(GPose, GVec)) -> f64 {
     query::distance(&pa.0, &*a.shape, &pb.0, &*b.shape)
         .map(|r| r.distance)
@@ -363,6 +395,40 @@ impl CellCollisionModel {
             .push(Self::fixed_shape(Where::Obstacle(index), &obstacle)?);
         self.obstacles.push(obstacle);
         Ok(index)
+    }
+
+    /// A shape of the cell in words, for reports: `left link J3`, `left tool gripper body`,
+    /// `right held part`, `table`, `obstacle stick`.
+    pub fn describe(&self, what: Where) -> String {
+        let arm = |i: usize| {
+            self.arms
+                .get(i)
+                .map_or_else(|| format!("arm {i}"), |a| a.name.clone())
+        };
+        match what {
+            Where::Link { arm: i, body } => {
+                let link = self
+                    .arms
+                    .get(i)
+                    .and_then(|a| a.links.body_names().get(body).cloned())
+                    .unwrap_or_else(|| format!("body {body}"));
+                format!("{} link {link}", arm(i))
+            }
+            Where::Tool { arm: i, part } => {
+                let part = match part {
+                    crate::ToolPart::Sensor => "F/T sensor".to_string(),
+                    crate::ToolPart::GripperBody => "gripper body".to_string(),
+                    crate::ToolPart::Finger(k) => format!("finger {k}"),
+                };
+                format!("{} tool {part}", arm(i))
+            }
+            Where::Held { arm: i } => format!("{} held part", arm(i)),
+            Where::Table => "table".to_string(),
+            Where::Obstacle(k) => self.obstacles.get(k).map_or_else(
+                || format!("obstacle {k}"),
+                |o| format!("obstacle {}", o.name),
+            ),
+        }
     }
 
     /// The obstacles, in the order added.
@@ -542,27 +608,45 @@ impl CellCollisionModel {
     }
 
     fn nearest(&self, a: &Side<'_>, b: &Side<'_>, same: bool, env: bool) -> Proximity {
+        self.nearest_within(a, b, same, env, f64::INFINITY)
+    }
+
+    /// The nearest checked pair among those nearer than `within` (pairs whose bounding spheres
+    /// are `within` apart or more are never measured); `distance` infinite and no pair when
+    /// none is.
+    fn nearest_within(
+        &self,
+        a: &Side<'_>,
+        b: &Side<'_>,
+        same: bool,
+        env: bool,
+        within: f64,
+    ) -> Proximity {
         let mut best = Proximity {
-            distance: f64::INFINITY,
+            distance: within,
             between: None,
         };
         self.each_pair(a, b, same, env, |i, j| {
             let (sa, sb) = (&a.shapes[i], &b.shapes[j]);
             let bound = (a.posed[i].1 - b.posed[j].1).length() - sa.radius - sb.radius;
-            if bound < best.distance {
-                let d = pair_distance(sa, &a.posed[i], sb, &b.posed[j]);
-                if d < best.distance {
-                    best = Proximity {
-                        distance: d,
-                        between: Some(Contact {
-                            a: sa.what,
-                            b: sb.what,
-                        }),
-                    };
-                }
+            if bound < best.distance
+                && let Some(d) =
+                    pair_distance_below(sa, &a.posed[i], sb, &b.posed[j], best.distance)
+                && d < best.distance
+            {
+                best = Proximity {
+                    distance: d,
+                    between: Some(Contact {
+                        a: sa.what,
+                        b: sb.what,
+                    }),
+                };
             }
             best.distance == 0.0
         });
+        if best.between.is_none() {
+            best.distance = f64::INFINITY;
+        }
         best
     }
 
@@ -746,6 +830,74 @@ impl CellCollisionModel {
         ))
     }
 
+    /// The clearance of one arm at `q`: the smallest distance over every pair
+    /// [`Self::arm_collision`] checks (the arm against itself without adjacent bodies, against
+    /// the table and the obstacles, and against the other arms at the given configurations),
+    /// counting only pairs nearer than `within`. `distance` is infinite and `between` `None`
+    /// when no pair is nearer than `within`; `within = f64::INFINITY` makes it exact. A small
+    /// `within` is what makes it cheap: most pairs are dismissed by their bounding spheres
+    /// before parry measures anything. [`ArmClearance`] is the same query with the fixed
+    /// objects and the other arms placed once, for many queries.
+    pub fn arm_clearance(
+        &self,
+        arm: usize,
+        q: &JointVector,
+        others: &[(usize, JointVector)],
+        within: f64,
+    ) -> Result<Proximity, CellModelError> {
+        let fixed = self.fixed_posed();
+        let mut posed_others = Vec::with_capacity(others.len());
+        for (other, qo) in others {
+            if *other != arm {
+                posed_others.push((*other, self.posed(*other, qo)?.1));
+            }
+        }
+        self.clearance_with(arm, q, &fixed, &posed_others, within)
+    }
+
+    fn clearance_with(
+        &self,
+        arm: usize,
+        q: &JointVector,
+        fixed: &[PosedShape],
+        others: &[(usize, Vec<PosedShape>)],
+        within: f64,
+    ) -> Result<Proximity, CellModelError> {
+        let (a, p) = self.posed(arm, q)?;
+        let side = Side {
+            shapes: &a.shapes,
+            posed: &p,
+            motion: Motion::NONE,
+            task_contacts: TaskContacts::None,
+        };
+        let mut best = self.nearest_within(&side, &side, true, false, within);
+        let cap = |best: &Proximity| best.distance.min(within);
+        let env = Side {
+            shapes: &self.fixed,
+            posed: fixed,
+            motion: Motion::NONE,
+            task_contacts: TaskContacts::None,
+        };
+        let e = self.nearest_within(&side, &env, false, true, cap(&best));
+        if e.distance < best.distance {
+            best = e;
+        }
+        for (other, pb) in others {
+            let b = self.arm(*other)?;
+            let other_side = Side {
+                shapes: &b.shapes,
+                posed: pb,
+                motion: Motion::NONE,
+                task_contacts: TaskContacts::None,
+            };
+            let o = self.nearest_within(&side, &other_side, false, false, cap(&best));
+            if o.distance < best.distance {
+                best = o;
+            }
+        }
+        Ok(best)
+    }
+
     /// The smallest distance between two arms.
     pub fn arm_arm_distance(
         &self,
@@ -772,5 +924,74 @@ impl CellCollisionModel {
             false,
             false,
         ))
+    }
+}
+
+/// One arm's clearance in a cell whose other arms stand still
+/// ([`CellCollisionModel::arm_clearance`]), with the fixed objects and the other arms placed
+/// once: the query a planner runs many times.
+#[derive(Clone)]
+pub struct ArmClearance {
+    cell: CellCollisionModel,
+    arm: usize,
+    others: Vec<(usize, JointVector)>,
+    fixed: Vec<PosedShape>,
+    posed_others: Vec<(usize, Vec<PosedShape>)>,
+}
+
+impl std::fmt::Debug for ArmClearance {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ArmClearance")
+            .field("cell", &self.cell)
+            .field("arm", &self.arm)
+            .field("others", &self.others)
+            .finish_non_exhaustive()
+    }
+}
+
+impl ArmClearance {
+    /// `arm` of `cell`, the other arms standing at the given configurations (an entry for
+    /// `arm` itself is ignored). Errors: an arm that does not exist, a joint that is not finite.
+    pub fn new(
+        cell: CellCollisionModel,
+        arm: usize,
+        others: Vec<(usize, JointVector)>,
+    ) -> Result<Self, CellModelError> {
+        cell.arm(arm)?;
+        let fixed = cell.fixed_posed();
+        let mut posed_others = Vec::with_capacity(others.len());
+        for (other, qo) in &others {
+            if *other != arm {
+                posed_others.push((*other, cell.posed(*other, qo)?.1));
+            }
+        }
+        Ok(Self {
+            cell,
+            arm,
+            others,
+            fixed,
+            posed_others,
+        })
+    }
+
+    /// The cell.
+    pub fn cell(&self) -> &CellCollisionModel {
+        &self.cell
+    }
+
+    /// The arm whose clearance this is.
+    pub fn arm(&self) -> usize {
+        self.arm
+    }
+
+    /// The other arms and where they stand.
+    pub fn others(&self) -> &[(usize, JointVector)] {
+        &self.others
+    }
+
+    /// [`CellCollisionModel::arm_clearance`] of the arm at `q`.
+    pub fn clearance(&self, q: &JointVector, within: f64) -> Result<Proximity, CellModelError> {
+        self.cell
+            .clearance_with(self.arm, q, &self.fixed, &self.posed_others, within)
     }
 }

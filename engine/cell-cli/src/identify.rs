@@ -9,13 +9,26 @@
 //! - otherwise, and for what the file does not say: the paper's lab arm (VS060 with the lab's
 //!   limits, `ArmLimits::denso_vs060_lab()`, the sensor 24 mm along the flange z, the table top
 //!   through the arm's base, the Gamma's noise).
+//!
+//! The collision model (`arm-collision`, [`collision_constraint`]): both arms (the VS060's
+//! URDF links, or the file's `collision.arms.<role>` URDF when it has the VS060's kinematics;
+//! the tool from the simulator's tool stack with a 2F-85's outline, fingers at the
+//! simulator's initial opening), the table (the file's `collision.table`, else the `sim`
+//! section's top and extent, 5 cm thick), the scene's parts as obstacles (the stick, and the
+//! pin as its bounding box) and the file's `collision.obstacles`, and the other arm standing at
+//! its rest (the simulator's home configuration). For a cell without a `sim` section (real
+//! devices) the scene and the rest are the paper's, with the bases the file gives.
 
 use anyhow::bail;
+use arm_collision::{
+    ArmCollisionModel, CellCollisionModel, FixedObject, GripperGeometry, ToolGeometry,
+};
 use arm_kinematics::{ArmModel, Pose, ToolStack};
 use cell_assembly::{ArmBackend, ArmDevices, CellFile};
+use driver_api::Arm;
 use driver_api::ArmLimits;
-use driver_sim::SimConfig;
-use payload_identification::design::{self, DesignSetup, SensorNoise};
+use driver_sim::{Side, SimCell, SimConfig};
+use payload_identification::design::{self, CollisionConstraint, DesignSetup, SensorNoise};
 use payload_identification::{
     ArmDescription, ArmModelName, DesignSummary, ExcitationFile, JointLimitSet, PlannerSettings,
     PoseJson, nominal_payload, plan, sensor_on_flange_axis, svg,
@@ -34,6 +47,10 @@ pub struct PlanRequest<'a> {
     pub plot: Option<&'a Path>,
     pub max_tool_speed: Option<f64>,
     pub sample_rate_hz: f64,
+    /// The collision clearance, m.
+    pub collision_margin: f64,
+    /// The series' base frequency, Hz.
+    pub base_frequency_hz: f64,
 }
 
 /// The arm to plan for, from the cell file.
@@ -54,7 +71,17 @@ pub fn plan_command(req: &PlanRequest) -> anyhow::Result<ExitCode> {
     };
     let mut arm = arm_setup(&cell, req.arm, devices);
     arm.setup.max_tool_speed = req.max_tool_speed;
-    let settings = PlannerSettings::paper(req.seed);
+    let mut collision = match collision_constraint(&cell, req.arm) {
+        Ok(c) => c,
+        Err(e) => bail!("{}: the collision model: {e}", req.cell.display()),
+    };
+    collision.margin = req.collision_margin;
+    let (stride, certify) = (collision.stride, collision.certify_samples);
+    arm.setup.collision = Some(collision);
+    let settings = PlannerSettings {
+        base_frequency_hz: req.base_frequency_hz,
+        ..PlannerSettings::paper(req.seed)
+    };
     out!(
         "{}: arm `{}` ({}); the table top is z = {:.3} m in the world, {:.3} m along the vertical in the arm's base frame",
         req.cell.display(),
@@ -72,11 +99,20 @@ pub fn plan_command(req: &PlanRequest) -> anyhow::Result<ExitCode> {
         settings.restarts,
         settings.evaluations_per_restart
     );
+    out!(
+        "collisions: the arm's links and tool against the table, the scene's parts, itself (non-adjacent links) and the other arm at rest, {} m apart; measured at 1 in {} of the samples while optimising, certified on the final trajectory at {} samples per period",
+        req.collision_margin,
+        stride,
+        certify
+    );
     let started = Instant::now();
     let outcome = match plan(&arm.setup, &settings) {
         Ok(o) => o,
         Err(e) => {
             eprintln!("error: the planner: {e}");
+            if matches!(e, payload_identification::PlannerError::NotCertified { .. }) {
+                eprintln!("help: try another --seed, or a smaller --collision-margin");
+            }
             return Ok(ExitCode::from(1));
         }
     };
@@ -189,6 +225,27 @@ pub fn plan_command(req: &PlanRequest) -> anyhow::Result<ExitCode> {
             None => " (not bounded: --max-tool-speed)".into(),
         }
     );
+    if let Some(c) = &outcome.clearance {
+        out!(
+            "collision clearance: at least {:.4} m at the {} samples per period (exact distances), at least {:.4} m certified in between ({} intervals bisected); margin {} m; the closest pair: {} at t = {:.3} s",
+            c.min_sampled,
+            c.samples,
+            c.certified,
+            c.bisected_samples,
+            req.collision_margin,
+            c.between_text,
+            c.at
+        );
+    }
+    for f in &outcome.failed_certificates {
+        out!(
+            "  (a better restart failed the certificate: {:.4} m sampled, {:.4} m certified, {} at t = {:.3} s)",
+            f.min_sampled,
+            f.certified,
+            f.between_text,
+            f.at
+        );
+    }
 
     let file = ExcitationFile {
         trajectory: best.clone(),
@@ -329,4 +386,112 @@ fn sensor_from_tool(flange_to_tool: &Pose, devices: &ArmDevices) -> Pose {
         Some(t) => flange_to_tool * t.tcp_in_sensor.pose().inverse(),
         None => sensor_on_flange_axis(0.024),
     }
+}
+
+/// The cell's collision model for planning `role`'s trajectory (see the module's doc).
+pub(crate) fn collision_constraint(
+    cell: &CellFile,
+    role: &str,
+) -> Result<CollisionConstraint, String> {
+    let simulated = matches!(cell.devices.left.arm, ArmBackend::Sim);
+    let sim = match (&cell.sim, simulated) {
+        (Some(s), true) => s.clone(),
+        _ => SimConfig::paper(),
+    };
+    let base_of = |devices: &ArmDevices, arm: &driver_sim::ArmConfig| {
+        if simulated {
+            arm.base.pose()
+        } else {
+            base(devices, arm)
+        }
+    };
+    let bases = [
+        base_of(&cell.devices.left, &sim.left),
+        base_of(&cell.devices.right, &sim.right),
+    ];
+    let tool = ToolGeometry::from_stack(&sim.tool, GripperGeometry::robotiq_2f85())
+        .map_err(|e| format!("the tool stack (sim.tool): {e}"))?;
+    let section = cell.collision.clone().unwrap_or_default();
+    let dir = cell
+        .path
+        .as_deref()
+        .and_then(|p| Path::new(p).parent())
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    let vs060 = ArmCollisionModel::vs060();
+    let mut model = CellCollisionModel::new();
+    for ((name, b), urdf) in [("left", bases[0]), ("right", bases[1])]
+        .into_iter()
+        .zip([&section.arms.left, &section.arms.right])
+    {
+        let links = match urdf {
+            None => vs060.clone(),
+            Some(file) => {
+                let arm = cell_assembly::guard::arm_from_urdf(&dir, file)
+                    .map_err(|e| format!("collision.arms.{name}: {e}"))?;
+                // The trajectory's joints are the VS060's: another arm's links would be placed
+                // by other joints.
+                if !cell_assembly::guard::same_kinematics(arm.kinematics(), vs060.kinematics()) {
+                    return Err(format!(
+                        "collision.arms.{name}: {file} does not have the VS060's kinematics, which the excitation is planned for"
+                    ));
+                }
+                arm
+            }
+        };
+        model
+            .add_arm(name, b, links, &sim.tool, tool.clone())
+            .map_err(|e| format!("arm {name}: {e}"))?;
+    }
+    let opening = sim
+        .gripper
+        .initial_width
+        .clamp(0.0, GripperGeometry::robotiq_2f85().max_opening);
+    for i in 0..2 {
+        model
+            .set_finger_opening(i, opening)
+            .map_err(|e| format!("the fingers: {e}"))?;
+    }
+    let [x0, x1, y0, y1] = sim.table.extent;
+    let top = sim.table.top_z;
+    let table = match &section.table {
+        Some(t) => FixedObject::aabb(&t.name, t.min, t.max),
+        None => FixedObject::aabb("table", [x0, y0, top - 0.05], [x1, y1, top]),
+    };
+    model
+        .set_table(table)
+        .map_err(|e| format!("the table (collision.table or sim.table): {e}"))?;
+    for o in &section.obstacles {
+        model
+            .add_obstacle(FixedObject::aabb(&o.name, o.min, o.max))
+            .map_err(|e| format!("collision.obstacles `{}`: {e}", o.name))?;
+    }
+    model
+        .add_obstacle(FixedObject {
+            name: "stick".into(),
+            size: sim.stick.size,
+            pose: sim.stick.pose.pose(),
+        })
+        .map_err(|e| format!("the stick (sim.stick): {e}"))?;
+    // The pin's frame is at the centre of one end face, z along its axis into it.
+    let pin = &sim.pin;
+    model
+        .add_obstacle(FixedObject {
+            name: "pin".into(),
+            size: [2.0 * pin.radius, 2.0 * pin.radius, pin.length],
+            pose: pin.pose.pose() * Pose::translation(0.0, 0.0, 0.5 * pin.length),
+        })
+        .map_err(|e| format!("the pin (sim.pin): {e}"))?;
+    // The other arm's rest: where the simulator starts it (its home tool pose, solved).
+    let (arm, other, other_side) = match role {
+        "left" => (0, 1, Side::Right),
+        _ => (1, 0, Side::Left),
+    };
+    let rest = SimCell::new(sim, 0)
+        .map_err(|e| format!("the rest configuration: {e}"))?
+        .arm(other_side)
+        .joint_state()
+        .map_err(|e| format!("the rest configuration: {e}"))?
+        .positions;
+    CollisionConstraint::new(model, arm, vec![(other, rest)]).map_err(|e| e.to_string())
 }

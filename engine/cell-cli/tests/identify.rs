@@ -45,6 +45,9 @@ fn plan_writes_a_trajectory_that_loads_and_a_figure() {
         "<- weakest",
         "joint 6: q in",
         "rad/s²",
+        "collision clearance: at least ",
+        "certified in between",
+        "the closest pair: left ",
     ] {
         assert!(stdout.contains(want), "no `{want}` in:\n{stdout}");
     }
@@ -98,6 +101,57 @@ fn a_bad_arm_or_cell_file_is_exit_2_with_the_reason() {
         "0",
     ]);
     assert_eq!(code, Some(2));
+    let (code, err) = run(&[
+        "identify",
+        "plan",
+        cell,
+        "--arm",
+        "left",
+        "--collision-margin",
+        "-1",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
     assert!(!dir.join("excitation_left.json").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_cell_files_collision_section_is_part_of_the_model() {
+    let dir = temp("collision");
+    let traj = dir.join("t.json");
+    // The cluttered cell's wall (collision.obstacles) is kept clear like the table.
+    let out = Command::new(BIN)
+        .args(["identify", "plan"])
+        .arg(repo("trees/cells/cluttered.yaml"))
+        .args(["--arm", "left", "--seed", "3", "-o"])
+        .arg(&traj)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}");
+    assert!(
+        stdout.contains("collision clearance: at least 0.0"),
+        "{stdout}"
+    );
+    // An arm URDF the file names but that is not there: a located error, exit 2.
+    let cell = dir.join("urdf.yaml");
+    std::fs::write(
+        &cell,
+        "name: x\ndevices:\n  left: {arm: sim, gripper: sim, ft: sim}\n  right: {arm: sim, gripper: sim, ft: sim}\n  tracker: sim\ncollision:\n  arms: {left: missing.urdf}\n",
+    )
+    .unwrap();
+    let out = Command::new(BIN)
+        .args(["identify", "plan"])
+        .arg(&cell)
+        .args(["--arm", "left", "-o"])
+        .arg(&traj)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("collision.arms.left") && stderr.contains("missing.urdf"),
+        "{stderr}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,7 +1,7 @@
 //! `bt-cell identify run|check` end to end on the simulated cell (issue 14 §3): the paper's
 //! gripper stack identified within the issue's bounds, a trajectory that does not excite a
 //! parameter refused naming it, a payload with its mass 10 % off caught on a second trajectory,
-//! and a cell with real devices refused.
+//! and a real cell's trajectory checked before anything connects.
 
 use payload_identification::{ExcitationFile, FourierTrajectory, JointSeries};
 use std::path::{Path, PathBuf};
@@ -187,14 +187,22 @@ fn a_trajectory_that_does_not_excite_a_parameter_is_refused_naming_it() {
         );
         // Turning about the vertical alone leaves gravity fixed in the sensor and spins the
         // tool about one axis: the inertia is not seen whole. Holding still shows no inertia
-        // at all, and the mass only through the servo's last settling (0.2 s at rest).
+        // at all, and the mass at most through the servo's last settling (0.2 s at rest):
+        // named as too weakly excited, or with the unexcited ones, depending on the plan's
+        // q(0) (the move there ends differently).
         let want: &[&str] = if keep.is_empty() {
-            &["excited m too weakly", "Ixx", "Iyz"]
+            &["Ixx", "Iyz"]
         } else {
             &["Ixx"]
         };
         for w in want {
             assert!(stderr.contains(w), "{name}: no `{w}` in {stderr}");
+        }
+        if keep.is_empty() {
+            assert!(
+                stderr.contains("excited m too weakly") || stderr.contains("did not excite m, "),
+                "{name}: the mass is not named in {stderr}"
+            );
         }
         assert!(!out.exists(), "{name}: a refused result was written");
     }
@@ -202,12 +210,17 @@ fn a_trajectory_that_does_not_excite_a_parameter_is_refused_naming_it() {
 }
 
 #[test]
-fn a_cell_with_real_devices_is_not_run() {
+fn a_real_cell_checks_the_trajectory_before_anything_else() {
+    // The 1 m/s plan is faster than the RC8 declares (0.25 m/s at the tool point): refused
+    // before connecting (tests/identify_emulated.rs runs a cell with real devices).
     let dir = temp("real");
     let planned = plan(&dir, "1");
     let cell = repo("trees/cells/paper_real.yaml");
     let (code, _, stderr) = bt_cell(&["identify", "run", s(&cell), "--arm", "left", s(&planned)]);
-    assert_eq!(code, Some(2), "{stderr}");
-    assert!(stderr.contains("only on a simulated cell"), "{stderr}");
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("not executed") && stderr.contains("declared linear speed"),
+        "{stderr}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -259,6 +259,9 @@ pub fn same_kinematics(a: &arm_kinematics::ArmModel, b: &arm_kinematics::ArmMode
     })
 }
 
+/// A motion's scene: the model for who holds what, the arm's index, the other arms' states.
+type Scene<'a> = (&'a CellCollisionModel, usize, Vec<(usize, JointVector)>);
+
 /// The roles the model's arms serve, in model order.
 const ROLES: [&str; 2] = ["left", "right"];
 
@@ -363,10 +366,7 @@ impl CellGuard {
 
     /// The model for who holds what, the arm's index, and the other arms' states: where each
     /// stands and every state its running motion still passes through.
-    fn scene_for<'a>(
-        &'a self,
-        request: &MotionRequest,
-    ) -> Result<(&'a CellCollisionModel, usize, Vec<(usize, JointVector)>), String> {
+    fn scene_for<'a>(&'a self, request: &MotionRequest) -> Result<Scene<'a>, String> {
         let arm = Self::arm_index(&request.role)?;
         let mut bits = usize::from(request.holding) << arm;
         let mut others = Vec::new();

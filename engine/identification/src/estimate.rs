@@ -13,6 +13,15 @@
 //! through the SVD of `R = U Σ Vᵀ`: `x = D V Σ⁻¹ Uᵀ Qᵀ y`. The covariance is
 //! `s² (BᵀWB)⁻¹ = s² D V Σ⁻² Vᵀ D` with `s²` the weighted residual variance (≈ 1).
 //!
+//! **Residuals that are not white** ([`EstimationSetup::correlation_window`]): the covariance
+//! above assumes white residuals. On the wall clock they are not (the servo's ripple at its
+//! cycle, the stamps' jitter, model error at the motion's frequencies), and `s² (BᵀWB)⁻¹`
+//! misstates the scatter. With a window `L`, the covariance is Newey–West's instead:
+//! `D P S P D` with `P = V Σ⁻² Vᵀ` and `S` the long-run covariance of the per-sample scores
+//! `g_i = C_iᵀ W r_i` (`C = W B D`), summed in 10-sample blocks and their products weighted by
+//! Bartlett's `1 − l/(L_b + 1)` up to `L` apart (lags counted on the grid, so masked stretches
+//! stay gaps).
+//!
 //! **Refusals** ([`Identification::check`]): a direction whose singular value is below
 //! `singular_tolerance` of the largest was not excited, and the unknowns that make it up are
 //! named (their components in `V`'s column above 0.2); a parameter whose standard error is
@@ -49,6 +58,14 @@ pub struct EstimationSetup {
     pub cutoff_hz: f64,
     /// Refusal thresholds.
     pub thresholds: Thresholds,
+    /// [`validate`]: low-pass the residual at this frequency (zero phase) before its RMS, Hz.
+    /// `None` on the simulated cell; on the wall clock the servo's ripple at its cycle is in
+    /// the residual whatever the payload, and a wrong payload shows in the excitation's band.
+    pub residual_cutoff_hz: Option<f64>,
+    /// `None`: the residuals are white (the simulated cell's noise at its control rate);
+    /// `Some(L)`: the covariance is Newey–West's over residual correlations up to `L` s apart
+    /// (see the module's doc).
+    pub correlation_window: Option<f64>,
 }
 
 /// When a result is refused as not excited.
@@ -77,6 +94,8 @@ impl EstimationSetup {
             gravity_in_base,
             cutoff_hz: 20.0,
             thresholds: Thresholds::DEFAULT,
+            correlation_window: None,
+            residual_cutoff_hz: None,
         }
     }
 }
@@ -94,6 +113,10 @@ pub enum EstimateError {
     NotUniform { index: usize, step: f64, dt: f64 },
     #[error("the low-pass cut-off {cutoff} Hz must be in (0, {nyquist}) Hz at this sampling")]
     Cutoff { cutoff: f64, nyquist: f64 },
+    #[error("the mask has {mask} entries for {samples} samples")]
+    MaskLength { mask: usize, samples: usize },
+    #[error("the correlation window must be finite and positive, got {0} s")]
+    Window(f64),
 }
 
 /// Why an estimate is refused.
@@ -159,6 +182,8 @@ pub struct Identification {
     pub sigma: [f64; 6],
     /// The weighted residual variance `s²` (≈ 1 when the weights are right).
     pub weighted_variance: f64,
+    /// The window of a Newey–West covariance, s (`None`: white residuals).
+    pub correlation_window: Option<f64>,
     /// Singular values of the column-scaled weighted regressor over the largest, descending.
     pub singular_values: [f64; UNKNOWNS],
     /// The directions below the tolerance, if any, and the unknowns in their span.
@@ -167,14 +192,27 @@ pub struct Identification {
     pub thresholds: Thresholds,
 }
 
-/// The stacked problem of a recording: rows `[A_i | I₆]` and the wrenches.
+/// The stacked problem of a recording: rows `[A_i | I₆]` and the wrenches, for the samples
+/// `used` (all when `None`). Every sample is differentiated (the positions must stay uniform);
+/// only the used ones become rows.
 fn stack(
     rec: &[RecordedSample],
+    used: Option<&[bool]>,
     setup: &EstimationSetup,
 ) -> Result<(DMatrix<f64>, DVector<f64>), EstimateError> {
     let n = rec.len();
-    if n < 100 {
-        return Err(EstimateError::TooFewSamples(n));
+    if let Some(u) = used
+        && u.len() != n
+    {
+        return Err(EstimateError::MaskLength {
+            mask: u.len(),
+            samples: n,
+        });
+    }
+    let is_used = |i: usize| used.is_none_or(|u| u[i]);
+    let rows = (0..n).filter(|&i| is_used(i)).count();
+    if n < 100 || rows < 100 {
+        return Err(EstimateError::TooFewSamples(rows.min(n)));
     }
     for (index, s) in rec.iter().enumerate() {
         if !s.t.is_finite() {
@@ -208,17 +246,17 @@ fn stack(
         })?;
     let q: Vec<JointVector> = rec.iter().map(|s| s.q).collect();
     let (qf, qd, qdd) = differentiate(&q, dt, &filter);
-    let mut b = DMatrix::zeros(6 * n, UNKNOWNS);
-    let mut y = DVector::zeros(6 * n);
-    for i in 0..n {
+    let mut b = DMatrix::zeros(6 * rows, UNKNOWNS);
+    let mut y = DVector::zeros(6 * rows);
+    for (k, i) in (0..n).filter(|&i| is_used(i)).enumerate() {
         let a = regressor_at(setup, &qf[i], &qd[i], &qdd[i]);
         let w = rec[i].wrench.to_vector6();
         for r in 0..6 {
             for c in 0..INERTIAL_PARAMETERS {
-                b[(6 * i + r, c)] = a[(r, c)];
+                b[(6 * k + r, c)] = a[(r, c)];
             }
-            b[(6 * i + r, INERTIAL_PARAMETERS + r)] = 1.0;
-            y[6 * i + r] = w[r];
+            b[(6 * k + r, INERTIAL_PARAMETERS + r)] = 1.0;
+            y[6 * k + r] = w[r];
         }
     }
     Ok((b, y))
@@ -290,6 +328,44 @@ fn solve(b: &DMatrix<f64>, y: &DVector<f64>, weights: &[f64; 6], tolerance: f64)
     }
 }
 
+/// Samples per block of the long-run covariance's scores.
+const SCORE_BLOCK: usize = 10;
+
+/// `S`, the long-run covariance of the scores `g_k = C_kᵀ W r_k` (Newey–West, Bartlett
+/// weights, in blocks of [`SCORE_BLOCK`] grid samples; `index[k]` is row block `k`'s sample).
+fn long_run_scores(
+    b: &DMatrix<f64>,
+    solve: &Solve,
+    weights: &[f64; 6],
+    index: &[usize],
+    window: f64,
+    dt: f64,
+) -> SMatrix<f64, UNKNOWNS, UNKNOWNS> {
+    let blocks = index.last().map_or(0, |&i| i / SCORE_BLOCK + 1);
+    let mut g = vec![SVector::<f64, UNKNOWNS>::zeros(); blocks];
+    for (k, &i) in index.iter().enumerate() {
+        let sum = &mut g[i / SCORE_BLOCK];
+        for (r, w) in weights.iter().enumerate() {
+            let row = 6 * k + r;
+            let e = w * w * solve.residual[row];
+            for c in 0..UNKNOWNS {
+                sum[c] += b[(row, c)] * solve.d[c] * e;
+            }
+        }
+    }
+    let lags = (window / (dt * SCORE_BLOCK as f64)).ceil().max(1.0) as usize;
+    let mut s = SMatrix::<f64, UNKNOWNS, UNKNOWNS>::zeros();
+    for (a, ga) in g.iter().enumerate() {
+        s += ga * ga.transpose();
+        for l in 1..=lags.min(a) {
+            let w = 1.0 - l as f64 / (lags + 1) as f64;
+            let gb = &g[a - l];
+            s += (ga * gb.transpose() + gb * ga.transpose()) * w;
+        }
+    }
+    s
+}
+
 /// Per-axis RMS of stacked residuals (`6N`, axis `i % 6`).
 fn axis_rms(r: &DVector<f64>, dof_correction: f64) -> [f64; 6] {
     let n = (r.len() / 6) as f64;
@@ -304,7 +380,23 @@ pub fn estimate(
     rec: &[RecordedSample],
     setup: &EstimationSetup,
 ) -> Result<Identification, EstimateError> {
-    let (b, y) = stack(rec, setup)?;
+    estimate_masked(rec, None, setup)
+}
+
+/// [`estimate`] from the samples `used` only (all when `None`): a wall-clock recording masks
+/// the samples around its gaps ([`crate::resample`]). The positions of every sample are still
+/// differentiated, so the sampling stays uniform.
+pub fn estimate_masked(
+    rec: &[RecordedSample],
+    used: Option<&[bool]>,
+    setup: &EstimationSetup,
+) -> Result<Identification, EstimateError> {
+    if let Some(w) = setup.correlation_window
+        && !(w.is_finite() && w > 0.0)
+    {
+        return Err(EstimateError::Window(w));
+    }
+    let (b, y) = stack(rec, used, setup)?;
     let tol = setup.thresholds.singular_tolerance;
     let first = solve(&b, &y, &[1.0; 6], tol);
     // 16 unknowns over 6 axes: each axis's share of the degrees of freedom.
@@ -353,8 +445,20 @@ pub fn estimate(
         directions,
         smallest_singular_value: smallest,
     });
+    let cov_z = match setup.correlation_window {
+        None => cov_scaled * weighted_variance,
+        Some(window) => {
+            // Which grid sample each row block is, for the lags.
+            let index: Vec<usize> = (0..rec.len())
+                .filter(|&i| used.is_none_or(|u| u[i]))
+                .collect();
+            let dt = rec[1].t - rec[0].t;
+            let s = long_run_scores(&b, &second, &weights, &index, window, dt);
+            cov_scaled * s * cov_scaled
+        }
+    };
     let covariance = SMatrix::<f64, UNKNOWNS, UNKNOWNS>::from_fn(|i, j| {
-        cov_scaled[(i, j)] * second.d[i] * second.d[j] * weighted_variance
+        cov_z[(i, j)] * second.d[i] * second.d[j]
     });
     let std_errors = std::array::from_fn(|i| {
         if unexcited[i] {
@@ -374,9 +478,10 @@ pub fn estimate(
         covariance,
         sigma: axis_rms(&second.residual, UNKNOWNS as f64 / 6.0),
         weighted_variance,
+        correlation_window: setup.correlation_window,
         singular_values,
         not_excited,
-        samples: rec.len(),
+        samples: y.len() / 6,
         thresholds: setup.thresholds,
     })
 }
@@ -486,7 +591,10 @@ impl Identification {
             self.sigma[5],
             self.samples
         );
-        s += "# standard errors (φ = [m, m·c, I at the sensor origin], then the bias):\n";
+        s += &match self.correlation_window {
+            None => "# standard errors (white residuals; φ = [m, m·c, I at the sensor origin], then the bias):\n".to_string(),
+            Some(w) => format!("# standard errors (Newey–West over {w} s; φ = [m, m·c, I at the sensor origin], then the bias):\n"),
+        };
         for (k, name) in UNKNOWN_NAMES.iter().enumerate() {
             let v = if k < INERTIAL_PARAMETERS {
                 self.phi[k]
@@ -519,22 +627,75 @@ pub fn validate(
     setup: &EstimationSetup,
     payload: &InertialParameters,
 ) -> Result<Validation, EstimateError> {
-    let (b, y) = stack(rec, setup)?;
+    validate_masked(rec, None, setup, payload)
+}
+
+/// [`validate`] over the samples `used` only (all when `None`).
+pub fn validate_masked(
+    rec: &[RecordedSample],
+    used: Option<&[bool]>,
+    setup: &EstimationSetup,
+    payload: &InertialParameters,
+) -> Result<Validation, EstimateError> {
+    // With a residual low-pass every sample is a row (the filter needs the whole sequence);
+    // the statistics are over the used ones.
+    let rows = if setup.residual_cutoff_hz.is_some() {
+        None
+    } else {
+        used
+    };
+    let (b, y) = stack(rec, rows, setup)?;
+    if let Some(u) = used {
+        if u.len() != rec.len() {
+            return Err(EstimateError::MaskLength {
+                mask: u.len(),
+                samples: rec.len(),
+            });
+        }
+        let count = u.iter().filter(|x| **x).count();
+        if count < 100 {
+            return Err(EstimateError::TooFewSamples(count));
+        }
+    }
     let phi = payload.to_vector();
-    let n = rec.len();
+    let n = y.len() / 6;
     let mut r = vec![SVector::<f64, 6>::zeros(); n];
-    let mut mean = SVector::<f64, 6>::zeros();
     for (i, ri) in r.iter_mut().enumerate() {
         for k in 0..6 {
             let row = 6 * i + k;
             let predicted: f64 = (0..INERTIAL_PARAMETERS).map(|c| b[(row, c)] * phi[c]).sum();
             ri[k] = y[row] - predicted;
         }
+    }
+    let keep: Vec<bool> = match (rows, used) {
+        (None, Some(u)) => u.to_vec(),
+        _ => vec![true; n],
+    };
+    if let Some(fc) = setup.residual_cutoff_hz {
+        let dt = rec[1].t - rec[0].t;
+        let filter = Butterworth2::low_pass(fc, 1.0 / dt).ok_or(EstimateError::Cutoff {
+            cutoff: fc,
+            nyquist: 0.5 / dt,
+        })?;
+        let mut column = vec![0.0; n];
+        for k in 0..6 {
+            for (c, ri) in column.iter_mut().zip(&r) {
+                *c = ri[k];
+            }
+            filter.filtfilt(&mut column);
+            for (ri, c) in r.iter_mut().zip(&column) {
+                ri[k] = *c;
+            }
+        }
+    }
+    let kept = keep.iter().filter(|k| **k).count().max(1);
+    let mut mean = SVector::<f64, 6>::zeros();
+    for (ri, _) in r.iter().zip(&keep).filter(|(_, k)| **k) {
         mean += *ri;
     }
-    mean /= n as f64;
+    mean /= kept as f64;
     let (mut fs, mut ts, mut fm, mut tm) = (0.0, 0.0, 0.0f64, 0.0f64);
-    for ri in &r {
+    for (ri, _) in r.iter().zip(&keep).filter(|(_, k)| **k) {
         let d = ri - mean;
         let f = d.fixed_rows::<3>(0).norm();
         let t = d.fixed_rows::<3>(3).norm();
@@ -545,11 +706,11 @@ pub fn validate(
     }
     Ok(Validation {
         bias: Wrench::from_vector6(&mean),
-        force_rms: (fs / n as f64).sqrt(),
-        torque_rms: (ts / n as f64).sqrt(),
+        force_rms: (fs / kept as f64).sqrt(),
+        torque_rms: (ts / kept as f64).sqrt(),
         force_max: fm,
         torque_max: tm,
-        samples: n,
+        samples: kept,
     })
 }
 
@@ -667,6 +828,99 @@ mod tests {
             .and_then(|v| v.parse().ok())
             .expect("payload.mass");
         assert!((mass - q.mass).abs() < 1e-6, "{yaml}");
+    }
+
+    /// Noise at a high frequency (a servo's ripple) hardly moves a low-frequency fit: the white
+    /// covariance overstates the scatter, Newey–West's does not; with white noise the two agree.
+    #[test]
+    fn newey_west_tells_ripple_from_white_noise() {
+        let p = body();
+        let truth = p.to_vector();
+        let white = [0.01, 0.01, 0.02, 3e-4, 3e-4, 2e-4];
+        let with = |window: Option<f64>, rec: &[RecordedSample]| {
+            let mut s = setup();
+            s.correlation_window = window;
+            estimate(rec, &s).unwrap()
+        };
+        let rec = record(&p, white, 7);
+        let (w, nw) = (with(None, &rec), with(Some(0.5), &rec));
+        for (i, name) in UNKNOWN_NAMES.iter().enumerate() {
+            let ratio = nw.std_errors[i] / w.std_errors[i];
+            assert!((0.7..1.4).contains(&ratio), "{name}: {ratio}");
+        }
+        assert_eq!(w.phi, nw.phi);
+        // A 125 Hz ripple of 0.5 N on every force axis, 0.02 N·m on the torques.
+        let mut rippled = rec.clone();
+        for s in &mut rippled {
+            let r = (std::f64::consts::TAU * 125.0 * s.t).sin();
+            s.wrench.force += Vector3::repeat(0.5 * r);
+            s.wrench.torque += Vector3::repeat(0.02 * r);
+        }
+        let (w, nw) = (with(None, &rippled), with(Some(0.5), &rippled));
+        for i in 0..INERTIAL_PARAMETERS {
+            let err = (nw.phi[i] - truth[i]).abs();
+            assert!(
+                nw.std_errors[i] < 0.5 * w.std_errors[i],
+                "{}: {} vs {}",
+                UNKNOWN_NAMES[i],
+                nw.std_errors[i],
+                w.std_errors[i]
+            );
+            assert!(err < 5.0 * nw.std_errors[i], "{}: {err}", UNKNOWN_NAMES[i]);
+        }
+        let mut s = setup();
+        s.correlation_window = Some(0.0);
+        assert!(matches!(estimate(&rec, &s), Err(EstimateError::Window(_))));
+        // The check: the ripple is in the residual whatever the payload, unless it is
+        // low-passed; a 10 % mass error is in the excitation's band either way.
+        let mut s = setup();
+        let raw = validate(&rippled, &s, &p).unwrap();
+        s.residual_cutoff_hz = Some(5.0);
+        let low = validate(&rippled, &s, &p).unwrap();
+        let heavy = InertialParameters {
+            mass: 1.1 * p.mass,
+            ..p
+        };
+        let wrong = validate(&rippled, &s, &heavy).unwrap();
+        assert!(
+            raw.force_rms > 0.5 && low.force_rms < 0.02,
+            "{raw:?} {low:?}"
+        );
+        assert!(wrong.force_rms > 20.0 * low.force_rms, "{wrong:?}");
+        let mut u = vec![true; rippled.len()];
+        u[..5000].iter_mut().for_each(|x| *x = false);
+        let half = validate_masked(&rippled, Some(&u), &s, &p).unwrap();
+        assert_eq!(half.samples, rippled.len() - 5000);
+        assert!(half.force_rms < 0.02, "{half:?}");
+    }
+
+    #[test]
+    fn masked_rows_are_left_out_and_a_corrupted_stretch_with_them() {
+        let p = body();
+        let sigma = [0.01, 0.01, 0.02, 3e-4, 3e-4, 2e-4];
+        let mut rec = record(&p, sigma, 4);
+        // 1 s of the wrench garbled: masked, it does not count.
+        for s in &mut rec[4000..5000] {
+            s.wrench.force.z += 25.0;
+        }
+        let used: Vec<bool> = (0..rec.len()).map(|i| !(4000..5000).contains(&i)).collect();
+        let id = estimate_masked(&rec, Some(&used), &setup()).unwrap();
+        assert_eq!(id.samples, 9000);
+        let q = id.check().expect("stands");
+        assert!((q.mass - 1.2).abs() < 2e-3, "{}", q.mass);
+        let v = validate_masked(&rec, Some(&used), &setup(), &p).unwrap();
+        assert!(v.force_rms < 0.05 && v.samples == 9000, "{v:?}");
+        // Unmasked, the garbled second spoils it.
+        assert!(validate(&rec, &setup(), &p).unwrap().force_rms > 5.0);
+        assert!(matches!(
+            estimate_masked(&rec, Some(&used[1..]), &setup()),
+            Err(EstimateError::MaskLength { .. })
+        ));
+        let none = vec![false; rec.len()];
+        assert!(matches!(
+            estimate_masked(&rec, Some(&none), &setup()),
+            Err(EstimateError::TooFewSamples(0))
+        ));
     }
 
     #[test]

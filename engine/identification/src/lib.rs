@@ -6,10 +6,14 @@
 //! - [`excitation`]: the paper's per-joint Fourier series, rest to rest.
 //! - [`file`]: its JSON file, `bt-excitation-v1`.
 //! - [`design`]: the d-optimality criterion (16 unknowns: 10 inertial parameters and the
-//!   sensor's 6 biases), the constraints, the condition number and the predicted errors.
+//!   sensor's 6 biases), the constraints (with the cell's collision model, `arm-collision`, and
+//!   the certificate of the final trajectory's clearance), the condition number and the
+//!   predicted errors.
 //! - [`differentiate`], [`estimate`]: a recording of the excitation to the ten parameters and
 //!   the bias (weighted least squares through the SVD, standard errors, refusals), and a
 //!   payload's check against a second recording.
+//! - [`resample`]: a wall-clock recording (joint states and F/T readings, each stamped by its
+//!   driver) onto the uniform grid the estimate needs, with its untrusted stretches masked.
 //! - [`optimize`]: the planner, a seeded (1+1) evolution strategy with restarts.
 //! - [`svg`]: the paper's Fig. 4, the joint trajectories over one period.
 
@@ -20,15 +24,17 @@ pub mod excitation;
 pub mod file;
 pub mod motion;
 pub mod optimize;
+pub mod resample;
 pub mod svg;
 
 pub use design::{
-    DesignReport, DesignSetup, Evaluation, FloorPlane, Information, ParameterError, SensorNoise,
-    UNKNOWN_NAMES, UNKNOWNS, Usage, nominal_payload,
+    ClearanceReport, CollisionConstraint, DesignReport, DesignSetup, Evaluation, FloorPlane,
+    Information, ParameterError, SensorNoise, UNKNOWN_NAMES, UNKNOWNS, Usage, certify_clearance,
+    nominal_payload,
 };
 pub use estimate::{
     EstimateError, EstimationSetup, Identification, NotExcited, RecordedSample, Refusal,
-    Thresholds, Validation, estimate, validate,
+    Thresholds, Validation, estimate, estimate_masked, validate, validate_masked,
 };
 pub use excitation::{
     DEFAULT_BASE_FREQUENCY_HZ, DEFAULT_HARMONICS, FourierTrajectory, JointSample, JointSeries,
