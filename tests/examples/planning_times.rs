@@ -103,6 +103,9 @@ impl MotionGuard for Timed {
     }
 }
 
+/// Per move: plan times (ms), straight-line check times (ms), planned trajectory durations (s).
+type MoveTimes = (Vec<f64>, Vec<f64>, Vec<f64>);
+
 fn percentile(v: &mut [f64], p: f64) -> f64 {
     v.sort_by(f64::total_cmp);
     v[((v.len() - 1) as f64 * p).round() as usize]
@@ -127,7 +130,7 @@ fn main() -> Result<(), String> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let file = CellFile::load(&root.join(&cell)).map_err(|e| e.to_string())?;
     // move name -> (plan ms, check ms, trajectory s)
-    let mut moves: BTreeMap<String, (Vec<f64>, Vec<f64>, Vec<f64>)> = BTreeMap::new();
+    let mut moves: BTreeMap<String, MoveTimes> = BTreeMap::new();
     let mut task_times = Vec::new();
     let mut move_times = Vec::new();
     let mut failures = 0;
@@ -195,12 +198,12 @@ fn main() -> Result<(), String> {
         // Each Approach start logs its move's target: the node that asked for each call.
         let mut nodes: BTreeMap<String, String> = BTreeMap::new();
         for line in rec.events.iter().map(event_line) {
-            if let (Some(at), Some(path)) = (line.find(" to ("), line.split_whitespace().nth(1)) {
-                if line.contains("moving arm `") {
-                    let target = line[at + 4..].trim().to_string();
-                    let node = path.trim_end_matches(':').rsplit('/').next().unwrap_or("?");
-                    nodes.insert(target, node.to_string());
-                }
+            if let (Some(at), Some(path)) = (line.find(" to ("), line.split_whitespace().nth(1))
+                && line.contains("moving arm `")
+            {
+                let target = line[at + 4..].trim().to_string();
+                let node = path.trim_end_matches(':').rsplit('/').next().unwrap_or("?");
+                nodes.insert(target, node.to_string());
             }
         }
         let calls = std::mem::take(&mut *timed.calls.lock().unwrap_or_else(|p| p.into_inner()));
