@@ -186,16 +186,29 @@ impl CellArm {
 
     /// Every shape's world pose and bounding-sphere centre at `q`.
     fn posed(&self, q: &JointVector) -> Vec<(GPose, GVec)> {
+        let mut out = Vec::with_capacity(self.shapes.len());
+        self.posed_into(q, &mut out);
+        out
+    }
+
+    /// [`Self::posed`] into a reused buffer (no allocation once it has grown).
+    fn posed_into(&self, q: &JointVector, out: &mut Vec<(GPose, GVec)>) {
         let base = GPose::from(self.base);
         let bodies = self.links.body_poses(q).map(|p| base * GPose::from(p));
-        self.shapes
-            .iter()
-            .map(|s| {
-                let pose = bodies[s.body] * s.local;
-                (pose, pose.transform_point(s.centre))
-            })
-            .collect()
+        out.clear();
+        out.extend(self.shapes.iter().map(|s| {
+            let pose = bodies[s.body] * s.local;
+            (pose, pose.transform_point(s.centre))
+        }));
     }
+}
+
+/// Reused buffers for [`CellCollisionModel::cell_contact`]: once they have grown to the cell's
+/// size, a query allocates nothing (the host's force loop runs it).
+#[derive(Clone, Debug, Default)]
+pub struct QueryScratch {
+    arms: Vec<Vec<PosedShape>>,
+    fixed: Vec<PosedShape>,
 }
 
 /// The collision model of a cell.
@@ -763,6 +776,78 @@ impl CellCollisionModel {
                     task_contacts: TaskContacts::None,
                 };
                 if let Some(c) = self.first_contact(&side, &other_side, false, false) {
+                    return Ok(Some(c));
+                }
+            }
+        }
+        Ok(None)
+    }
+
+    /// The whole cell at one joint vector per arm, the pairs of `scope` (`All`, `Guard` or
+    /// `ToolsMeet`; the others are taken as `All`): the first contact, if any. Allocates
+    /// nothing once `scratch` has grown (an error message aside).
+    pub fn cell_contact(
+        &self,
+        qs: &[JointVector],
+        scope: Scope,
+        scratch: &mut QueryScratch,
+    ) -> Result<Option<Contact>, CellModelError> {
+        if qs.len() != self.arms.len() {
+            return Err(CellModelError::WrongArmCount {
+                given: qs.len(),
+                arms: self.arms.len(),
+            });
+        }
+        if scratch.arms.len() < self.arms.len() {
+            scratch.arms.resize_with(self.arms.len(), Vec::new);
+        }
+        for (i, q) in qs.iter().enumerate() {
+            if !q.iter().all(|v| v.is_finite()) {
+                return Err(CellModelError::NonFiniteJoints {
+                    arm: i,
+                    q: std::array::from_fn(|k| q[k]),
+                });
+            }
+            self.arms[i].posed_into(q, &mut scratch.arms[i]);
+        }
+        scratch.fixed.clear();
+        scratch.fixed.extend(
+            self.fixed
+                .iter()
+                .map(|s| (s.local, s.local.transform_point(s.centre))),
+        );
+        let task_contacts = match scope {
+            Scope::Guard => TaskContacts::Both,
+            Scope::ToolsMeet => TaskContacts::ToolTool,
+            _ => TaskContacts::None,
+        };
+        let env = Side {
+            shapes: &self.fixed,
+            posed: &scratch.fixed,
+            motion: Motion::NONE,
+            task_contacts: TaskContacts::None,
+        };
+        for i in 0..self.arms.len() {
+            let side = Side {
+                shapes: &self.arms[i].shapes,
+                posed: &scratch.arms[i],
+                motion: Motion::NONE,
+                task_contacts,
+            };
+            if let Some(c) = self.first_contact(&side, &side, true, false) {
+                return Ok(Some(c));
+            }
+            if let Some(c) = self.first_contact(&side, &env, false, true) {
+                return Ok(Some(c));
+            }
+            for j in i + 1..self.arms.len() {
+                let other = Side {
+                    shapes: &self.arms[j].shapes,
+                    posed: &scratch.arms[j],
+                    motion: Motion::NONE,
+                    task_contacts: TaskContacts::None,
+                };
+                if let Some(c) = self.first_contact(&side, &other, false, false) {
                     return Ok(Some(c));
                 }
             }

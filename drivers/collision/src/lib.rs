@@ -33,7 +33,9 @@ mod parts;
 mod tool;
 
 pub use arm::{ArmCollisionModel, BODIES, BodyPair, BodyShape, CollisionModelError, SelfDistance};
-pub use cell::{ARM_BASE_DISTANCE, ArmClearance, CellArm, CellCollisionModel, PAPER_HOME_TOOL};
+pub use cell::{
+    ARM_BASE_DISTANCE, ArmClearance, CellArm, CellCollisionModel, PAPER_HOME_TOOL, QueryScratch,
+};
 pub use parts::{
     CellModelError, Contact, FixedObject, HeldPart, PartShape, Proximity, Scope, Where,
 };

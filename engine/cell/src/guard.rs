@@ -272,6 +272,8 @@ pub struct CellGuard {
     resolution: f64,
     planner: PlannerConfig,
     dt: f64,
+    /// The live check's buffers (the force loop's thread is the only one that takes it).
+    scratch: std::sync::Mutex<arm_collision::QueryScratch>,
 }
 
 impl std::fmt::Debug for CellGuard {
@@ -354,6 +356,7 @@ impl CellGuard {
             resolution: config.resolution,
             planner: config.planner,
             dt,
+            scratch: std::sync::Mutex::new(arm_collision::QueryScratch::default()),
         })
     }
 
@@ -607,6 +610,34 @@ fn thin(states: &[JointVector]) -> Arc<[JointVector]> {
 }
 
 impl MotionGuard for CellGuard {
+    fn watch(&self, arms: &[(&str, JointVector, bool)]) -> Option<String> {
+        let mut qs = [JointVector::zeros(); 2];
+        let mut bits = 0usize;
+        let mut seen = 0;
+        for (role, q, holding) in arms {
+            let Some(k) = ROLES.iter().position(|r| r == role) else {
+                continue;
+            };
+            qs[k] = *q;
+            bits |= usize::from(*holding) << k;
+            seen |= 1 << k;
+        }
+        if seen != 0b11 {
+            return None; // the model has both arms; a cell without one is not watched
+        }
+        let model = &self.models[bits];
+        let mut scratch = self.scratch.lock().unwrap_or_else(|p| p.into_inner());
+        match model.cell_contact(&qs, Scope::Guard, &mut scratch) {
+            Ok(None) => None,
+            Ok(Some(c)) => Some(format!(
+                "{} touches {}",
+                name_of(model, c.a),
+                name_of(model, c.b)
+            )),
+            Err(e) => Some(format!("the collision model refused the arms' state: {e}")),
+        }
+    }
+
     fn check(&self, request: &MotionRequest) -> Result<Arc<[JointVector]>, String> {
         let (model, arm, others) = self.scene_for(request)?;
         let scene = ArmScene::new(model, arm, others)

@@ -289,3 +289,42 @@ fn a_planned_move_stops_on_arm_stop_and_a_new_move_replaces_it() {
         CommandStatus::Cancelled
     );
 }
+
+#[test]
+fn the_live_check_stops_an_arm_driven_into_the_wall_behind_the_hosts_back() {
+    let built = CellFile::parse(CLUTTERED, "test.yaml")
+        .expect("cell file")
+        .build(1)
+        .expect("cell");
+    let (shared, mut world) = (built.shared, built.world);
+    let sim = built.sim.expect("simulated");
+    lock_cell(&shared)
+        .arm_move_cartesian("left", &down_at("left", 0.40, 0.52, 0.06), &profile())
+        .expect("free");
+    run_for(&shared, &mut world, 3000);
+    // Straight through the wall, commanded on the simulated arm itself: the host never saw
+    // this command (as a real arm moved by something else), only its joints.
+    use driver_api::Arm;
+    sim.arm(driver_sim::Side::Left)
+        .move_cartesian(&down_at("left", 0.35, 0.05, 0.06), &profile())
+        .expect("the simulator takes it");
+    let mut ms = 0;
+    while lock_cell(&shared).protective_stops().is_empty() {
+        run_for(&shared, &mut world, 1);
+        ms += 1;
+        assert!(ms < 5000, "never stopped");
+    }
+    let stops = lock_cell(&shared).protective_stops();
+    assert!(
+        stops
+            .iter()
+            .any(|(_, why)| why.contains("collision") && why.contains("`wall`")),
+        "{stops:?}"
+    );
+    // Both arms stopped, and the left one refuses motion until the stop is cleared.
+    assert!(
+        lock_cell(&shared)
+            .arm_move_cartesian("left", &down_at("left", 0.40, 0.52, 0.10), &profile())
+            .is_err()
+    );
+}

@@ -292,6 +292,7 @@ impl Cell {
             self.step_trajectory(k, now);
             self.control_arm(k, now, reading);
         }
+        self.watch_collisions();
         self.watchdog.steps += 1;
     }
 

@@ -93,6 +93,13 @@ pub trait MotionGuard: Send + Sync {
     fn check(&self, request: &MotionRequest) -> Result<Arc<[JointVector]>, String>;
     /// A collision-free trajectory to `request`'s target, or why there is none.
     fn plan(&self, request: &MotionRequest) -> Result<PlannedMotion, String>;
+    /// The arms where they are now (role, joints, holding an object): which shapes touch, if
+    /// any do. The force loop asks this every few periods, so it must not allocate unless it
+    /// finds a contact.
+    fn watch(&self, arms: &[(&str, JointVector, bool)]) -> Option<String> {
+        let _ = arms;
+        None
+    }
 }
 
 /// How a move chooses between the straight line and a planned path.
@@ -155,6 +162,9 @@ const STILL: f64 = 1e-3;
 const SETTLED: f64 = 1e-4;
 /// How long a finished trajectory waits for the arm to settle on its last setpoint.
 const SETTLE: Duration = Duration::from_millis(500);
+/// The live collision check runs every this many control periods (10 ms at 1 kHz: 2.5 mm
+/// of tool travel at the VS060's 0.25 m/s).
+const WATCH_EVERY: u64 = 10;
 /// Host-run trajectories' command ids carry this bit, so they never clash with a driver's.
 const HOST_COMMAND: u64 = 1 << 62;
 
@@ -389,6 +399,34 @@ impl Cell {
             m.last = Some((t.id, status));
             m.path = None;
             self.motion_epoch += 1;
+        }
+    }
+
+    /// The live check, every [`WATCH_EVERY`] control periods: every arm where it is now
+    /// (joints as its driver reports them) against the collision model, whatever moves it
+    /// (a force task's servo stream included). A contact latches a protective stop on every
+    /// arm, with the shapes that touch.
+    pub(crate) fn watch_collisions(&mut self) {
+        if self.guard.is_none() || !self.watchdog.steps.is_multiple_of(WATCH_EVERY) {
+            return;
+        }
+        let mut buf = [("", JointVector::zeros(), false); 4];
+        let n = self.arms.len().min(buf.len());
+        for k in 0..n {
+            let Ok(state) = self.arms[k].arm.joint_state() else {
+                return; // the arm watchdog handles a failed read
+            };
+            let holding = self.arms[k]
+                .gripper
+                .and_then(|g| self.grippers[g].1.state().ok())
+                .is_some_and(|g| g.object == driver_api::ObjectDetection::ContactWhileClosing);
+            buf[k] = (self.arms[k].role.as_str(), state.positions, holding);
+        }
+        let Some(guard) = self.guard.as_ref() else {
+            return;
+        };
+        if let Some(why) = guard.watch(&buf[..n]) {
+            self.latch_all(&format!("collision: {why}"));
         }
     }
 
