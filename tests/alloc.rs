@@ -150,6 +150,7 @@ impl bt_core::EventSink for Steady {
 /// started, finished or logged, no device command issued) and the 1 kHz force-loop steps
 /// after it allocate nothing.
 /// The simulator's own step (the world) is not counted: on a real cell it is the hardware.
+/// The cell's collision model is installed, so the force steps include its live check.
 #[test]
 fn the_pin_insertions_steady_ticks_and_force_steps_do_not_allocate() {
     use bt_host::{SafetyLimits, SharedCell, World, lock_cell};
@@ -160,6 +161,19 @@ fn the_pin_insertions_steady_ticks_and_force_steps_do_not_allocate() {
         max_force: 30.0,
         max_torque: 2.0,
     });
+    // The collision model, as `bt-run` installs it: its live check runs in the force steps.
+    let bases = [
+        cell.arm_base_pose("left").expect("left"),
+        cell.arm_base_pose("right").expect("right"),
+    ];
+    let guard = cell_assembly::guard::CellGuard::new(
+        &cell_assembly::guard::CollisionConfig::default(),
+        bases,
+        &arm_kinematics::ToolStack::lab_default(),
+        0.001,
+    )
+    .expect("the paper cell's collision model");
+    cell.set_guard(Arc::new(guard));
     let shared: SharedCell = Arc::new(Mutex::new(cell));
     let registry = workspace_tests::standard_registry(&shared);
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../trees/pin_insertion.yaml");

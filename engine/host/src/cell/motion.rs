@@ -208,8 +208,30 @@ impl Cell {
         self.guard.clone()
     }
 
+    /// The arm's joints; a read that fails on a fault or a broken link latches the role's
+    /// protective stop at once (as a failed motion does in `arm_status`), since the move it
+    /// was read for will not be made and the watchdog's next look may come after the run.
     fn joints(&mut self, role: &str) -> SafetyResult<JointVector> {
-        Ok(self.arm_joint_state(role)?.positions)
+        match self.arm_joint_state(role) {
+            Ok(s) => Ok(s.positions),
+            Err(e) => {
+                if let SafetyError::Device {
+                    source:
+                        source @ (DeviceError::Fault(_)
+                        | DeviceError::Protocol(_)
+                        | DeviceError::NotConnected
+                        | DeviceError::Timeout { .. }),
+                    ..
+                } = &e
+                    && let Some(k) = self.arms.iter().position(|a| a.role == role)
+                    && self.arms[k].overload.is_none()
+                {
+                    let why = format!("arm `{role}`: joint state failed: {source}");
+                    self.latch(k, why);
+                }
+                Err(e)
+            }
+        }
     }
 
     /// Whether `role`'s gripper has closed on an object (no gripper, or a failed read: no).
