@@ -411,7 +411,7 @@ impl CellCollisionModel {
     }
 
     /// A shape of the cell in words, for reports: `left link J3`, `left tool gripper body`,
-    /// `right held part`, `table`, `obstacle stick`.
+    /// ``right held part `stick` ``, `table`, ``obstacle `wall` ``.
     pub fn describe(&self, what: Where) -> String {
         let arm = |i: usize| {
             self.arms
@@ -435,11 +435,14 @@ impl CellCollisionModel {
                 };
                 format!("{} tool {part}", arm(i))
             }
-            Where::Held { arm: i } => format!("{} held part", arm(i)),
+            Where::Held { arm: i } => match self.arms.get(i).and_then(|a| a.held.as_ref()) {
+                Some(h) => format!("{} held part `{}`", arm(i), h.name),
+                None => format!("{} held part", arm(i)),
+            },
             Where::Table => "table".to_string(),
             Where::Obstacle(k) => self.obstacles.get(k).map_or_else(
                 || format!("obstacle {k}"),
-                |o| format!("obstacle {}", o.name),
+                |o| format!("obstacle `{}`", o.name),
             ),
         }
     }

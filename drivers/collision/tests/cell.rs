@@ -382,7 +382,7 @@ fn shapes_are_described_in_words() {
         "left tool gripper body"
     );
     assert_eq!(w(Where::Table), "table");
-    assert_eq!(w(Where::Obstacle(0)), "obstacle stick");
+    assert_eq!(w(Where::Obstacle(0)), "obstacle `stick`");
     assert_eq!(w(Where::Obstacle(4)), "obstacle 4");
     assert_eq!(w(Where::Held { arm: 7 }), "arm 7 held part");
 }

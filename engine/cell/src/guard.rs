@@ -507,7 +507,7 @@ impl CellGuard {
     /// Which shapes touch at `q`, by name.
     fn explain(&self, model: &CellCollisionModel, scene: &ArmScene<'_>, q: &JointVector) -> String {
         match scene.contact(q) {
-            Ok(Some(c)) => format!("{} touches {}", name_of(model, c.a), name_of(model, c.b)),
+            Ok(Some(c)) => format!("{} touches {}", model.describe(c.a), model.describe(c.b)),
             Ok(None) => "free".into(),
             Err(e) => e.to_string(),
         }
@@ -547,30 +547,6 @@ impl Validity for NearEnds<'_> {
 
     fn explain(&self, q: &JointVector) -> String {
         self.strict.explain(q)
-    }
-}
-
-/// A shape of the cell in words: "link 3 of `left`", "finger 0 of `left`", "`wall`".
-fn name_of(model: &CellCollisionModel, w: arm_collision::Where) -> String {
-    use arm_collision::Where;
-    let arm = |i: usize| ROLES.get(i).copied().unwrap_or("?");
-    match w {
-        Where::Link { arm: a, body } => format!("link {body} of `{}`", arm(a)),
-        Where::Tool { arm: a, part } => format!("the tool of `{}` ({part:?})", arm(a)),
-        Where::Held { arm: a } => format!(
-            "the part `{}` holds ({})",
-            arm(a),
-            model
-                .arm(a)
-                .ok()
-                .and_then(|x| x.held())
-                .map_or("?".into(), |h| h.name.clone())
-        ),
-        Where::Table => "the table".into(),
-        Where::Obstacle(i) => model
-            .obstacles()
-            .get(i)
-            .map_or_else(|| format!("obstacle {i}"), |o| format!("`{}`", o.name)),
     }
 }
 
@@ -631,8 +607,8 @@ impl MotionGuard for CellGuard {
             Ok(None) => None,
             Ok(Some(c)) => Some(format!(
                 "{} touches {}",
-                name_of(model, c.a),
-                name_of(model, c.b)
+                model.describe(c.a),
+                model.describe(c.b)
             )),
             Err(e) => Some(format!("the collision model refused the arms' state: {e}")),
         }

@@ -163,7 +163,7 @@ fn a_move_onto_the_other_arms_running_motion_is_refused() {
     let e = lock_cell(&shared)
         .arm_move_cartesian("left", &left_to, &profile())
         .expect_err("the arms would meet");
-    assert!(e.to_string().contains("`right`"), "{e}");
+    assert!(e.to_string().contains("right "), "{e}");
     // Once the right arm is back home, it is free again.
     run_for(&shared, &mut world, 5000);
     let home = down_at("right", 0.35, -0.521, 0.30);
