@@ -434,15 +434,15 @@ impl Cell {
         }
         let mut buf = [("", JointVector::zeros(), false); 4];
         let n = self.arms.len().min(buf.len());
-        for k in 0..n {
-            let Ok(state) = self.arms[k].arm.joint_state() else {
+        for (slot, entry) in self.arms.iter().zip(buf.iter_mut()) {
+            let Ok(state) = slot.arm.joint_state() else {
                 return; // the arm watchdog handles a failed read
             };
-            let holding = self.arms[k]
+            let holding = slot
                 .gripper
                 .and_then(|g| self.grippers[g].1.state().ok())
                 .is_some_and(|g| g.object == driver_api::ObjectDetection::ContactWhileClosing);
-            buf[k] = (self.arms[k].role.as_str(), state.positions, holding);
+            *entry = (slot.role.as_str(), state.positions, holding);
         }
         let Some(guard) = self.guard.as_ref() else {
             return;
