@@ -331,6 +331,9 @@ function render() {
     drawTimeline();
     drawPlots();
     drawTables();
+    // Said only once the end has been drawn, so a reader of the page (the browser test) never
+    // sees "ended" beside a stale picture.
+    if (ended) document.body.dataset.ended = "true";
   }
   requestAnimationFrame(render);
 }
@@ -381,7 +384,6 @@ async function main() {
     es.close();
     ended = true;
     dirty = true;
-    document.body.dataset.ended = "true";
     startScrub();
   });
   requestAnimationFrame(render);
