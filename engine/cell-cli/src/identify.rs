@@ -354,8 +354,20 @@ pub(crate) fn arm_setup(cell: &CellFile, role: &str, devices: &ArmDevices) -> Ar
         JointLimitSet::Lab => ArmLimits::denso_vs060_lab(),
         JointLimitSet::Urdf => ArmLimits::denso_vs060(),
     };
+    // The box the host (and a simulated arm) holds the tool point in, in the base frame.
+    let workspace = match &devices.arm {
+        ArmBackend::Sim => {
+            let sim = cell.sim.as_ref().unwrap_or(&paper);
+            driver_sim::box_in_frame(&base, sim.workspace.min, sim.workspace.max)
+        }
+        _ => {
+            let w = crate::identify_wall::workspace_of(devices);
+            (w.min, w.max)
+        }
+    };
     let setup = DesignSetup {
         noise,
+        workspace: Some(workspace),
         ..DesignSetup::new(model, &arm_limits, sensor).placed(&base, table_top_z)
     };
     ArmSetup {

@@ -329,7 +329,8 @@ Exit codes:
 const IDENTIFY_HELP: &str =
     "The trajectory: per joint five harmonics of 0.1 Hz, from rest to rest (docs/force-control.md,
 \"Excitation trajectories\"). Constraints: joint limits less 0.05 rad, the arm's speed and
-acceleration limits, flange and tool point 5 cm above the table plane, and the cell's
+acceleration limits, flange and tool point 5 cm above the table plane, the tool point inside
+the workspace box the host enforces (devices.<role>.workspace, or the simulator's), and the cell's
 collision model (the arm's links and tool against the table, the parts, itself and the other
 arm at rest) kept --collision-margin apart: measured at every 3rd of the 150 samples while
 optimising, certified on the result at 600 samples per period and in between. Printed: log

@@ -327,6 +327,9 @@ pub struct DesignSetup {
     pub samples: usize,
     /// The cell's collision model, if the design keeps clear of it.
     pub collision: Option<CollisionConstraint>,
+    /// The box (arm base frame, m) the tool point must stay in: the cell's workspace box,
+    /// which the host and the arm enforce on every setpoint.
+    pub workspace: Option<(Vector3<f64>, Vector3<f64>)>,
 }
 
 impl DesignSetup {
@@ -355,6 +358,7 @@ impl DesignSetup {
             max_tool_speed: None,
             samples: 150,
             collision: None,
+            workspace: None,
         }
     }
 
@@ -413,6 +417,9 @@ pub struct Usage {
     /// constraints unless `max_tool_speed` is set).
     pub max_sensor_speed: f64,
     pub max_tool_speed: f64,
+    /// The tool point's extent over the period, arm base frame, m.
+    pub min_tool: Vector3<f64>,
+    pub max_tool: Vector3<f64>,
 }
 
 /// Constraint excess and the information matrix in one pass (the planner's inner loop).
@@ -514,6 +521,16 @@ fn excess(
         let speed = tool_speed(&frames, qd);
         e += (speed / (guard.rate_fraction * v) - 1.0).max(0.0);
     }
+    if let Some((lo, hi)) = &setup.workspace {
+        // Per 10 cm outside. The walls are met sideways at speed, not approached from above
+        // as the table is: 15 mm more inset than the heights' guard while planning.
+        let inset = guard.height + if guard.height > 0.0 { 0.015 } else { 0.0 };
+        for i in 0..3 {
+            e += ((lo[i] + inset - tool[i]).max(0.0)
+                + (tool[i] - (hi[i] - inset)).max(0.0))
+                / 0.1;
+        }
+    }
     e
 }
 
@@ -533,6 +550,8 @@ pub fn usage(setup: &DesignSetup, tr: &FourierTrajectory, samples: usize) -> Usa
         min_tool_height: f64::INFINITY,
         max_sensor_speed: 0.0,
         max_tool_speed: 0.0,
+        min_tool: Vector3::repeat(f64::INFINITY),
+        max_tool: Vector3::repeat(f64::NEG_INFINITY),
     };
     for t in setup.times(tr, samples) {
         let s = tr.sample(t);
@@ -548,6 +567,8 @@ pub fn usage(setup: &DesignSetup, tr: &FourierTrajectory, samples: usize) -> Usa
             .min_tool_height
             .min(setup.floor.height_of(&frames.tool.translation.vector));
         u.max_tool_speed = u.max_tool_speed.max(tool_speed(&frames, &s.qd));
+        u.min_tool = u.min_tool.inf(&frames.tool.translation.vector);
+        u.max_tool = u.max_tool.sup(&frames.tool.translation.vector);
         let v = crate::motion::sensor_velocity(&setup.model, &s.q, &s.qd, &setup.sensor_in_flange);
         u.max_sensor_speed = u.max_sensor_speed.max(v.norm());
     }
@@ -602,6 +623,16 @@ impl Usage {
                 "the tool point moves at {:.4} m/s > {v:.4}",
                 self.max_tool_speed
             ));
+        }
+        if let Some((lo, hi)) = &setup.workspace {
+            for (i, axis) in ["x", "y", "z"].iter().enumerate() {
+                if self.min_tool[i] < lo[i] || self.max_tool[i] > hi[i] {
+                    return Some(format!(
+                        "the tool point spans {axis} [{:.4}, {:.4}] m, outside the workspace box [{:.4}, {:.4}]",
+                        self.min_tool[i], self.max_tool[i], lo[i], hi[i]
+                    ));
+                }
+            }
         }
         None
     }

@@ -67,6 +67,29 @@ fn a_tool_speed_bound_is_kept_too() {
 }
 
 #[test]
+fn a_workspace_box_is_kept_too() {
+    // Unbounded, the tool point sweeps more than this box; bounded, it stays inside it.
+    let unbounded = {
+        let setup = setup(60);
+        let out = plan(&setup, &settings(4)).expect("a feasible plan");
+        design::usage(&setup, &out.best, 4 * setup.samples)
+    };
+    let mut setup = setup(60);
+    let centre = 0.5 * (unbounded.min_tool + unbounded.max_tool);
+    let half = 0.35 * (unbounded.max_tool - unbounded.min_tool);
+    setup.workspace = Some((centre - half, centre + half));
+    let out = plan(&setup, &settings(4)).expect("a feasible plan in the box");
+    let fine = design::usage(&setup, &out.best, 4 * setup.samples);
+    assert_eq!(fine.first_violation(&setup), None, "{fine:?}");
+    for i in 0..3 {
+        assert!(fine.min_tool[i] >= centre[i] - half[i] && fine.max_tool[i] <= centre[i] + half[i]);
+    }
+    // The unbounded plan breaks it, and the violation names the box.
+    let broken = unbounded.first_violation(&setup).expect("outside the box");
+    assert!(broken.contains("workspace box"), "{broken}");
+}
+
+#[test]
 fn the_plan_is_deterministic_per_seed() {
     let setup = setup(40);
     let small = |seed| PlannerSettings {
