@@ -526,9 +526,7 @@ fn excess(
         // as the table is: 15 mm more inset than the heights' guard while planning.
         let inset = guard.height + if guard.height > 0.0 { 0.015 } else { 0.0 };
         for i in 0..3 {
-            e += ((lo[i] + inset - tool[i]).max(0.0)
-                + (tool[i] - (hi[i] - inset)).max(0.0))
-                / 0.1;
+            e += ((lo[i] + inset - tool[i]).max(0.0) + (tool[i] - (hi[i] - inset)).max(0.0)) / 0.1;
         }
     }
     e
