@@ -237,6 +237,18 @@ struct Side<'a> {
     task_contacts: TaskContacts,
 }
 
+impl<'a> Side<'a> {
+    /// Shapes standing still, every pair counted.
+    fn still(shapes: &'a [Placed], posed: &'a [PosedShape]) -> Self {
+        Side {
+            shapes,
+            posed,
+            motion: Motion::NONE,
+            task_contacts: TaskContacts::None,
+        }
+    }
+}
+
 /// The contacts an assembly task makes on purpose, skipped by [`Scope::Guard`] (both) and
 /// [`Scope::ToolsMeet`] (tool against tool).
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -750,12 +762,7 @@ impl CellCollisionModel {
         }
         if all || scope == Scope::EnvironmentOnly {
             let fixed = self.fixed_posed();
-            let env = Side {
-                shapes: &self.fixed,
-                posed: &fixed,
-                motion: Motion::NONE,
-                task_contacts: TaskContacts::None,
-            };
+            let env = Side::still(&self.fixed, &fixed);
             if let Some(c) = self.first_contact(&side, &env, false, true) {
                 return Ok(Some(c));
             }
@@ -824,12 +831,7 @@ impl CellCollisionModel {
             Scope::ToolsMeet => TaskContacts::ToolTool,
             _ => TaskContacts::None,
         };
-        let env = Side {
-            shapes: &self.fixed,
-            posed: &scratch.fixed,
-            motion: Motion::NONE,
-            task_contacts: TaskContacts::None,
-        };
+        let env = Side::still(&self.fixed, &scratch.fixed);
         for i in 0..self.arms.len() {
             let side = Side {
                 shapes: &self.arms[i].shapes,
@@ -844,12 +846,7 @@ impl CellCollisionModel {
                 return Ok(Some(c));
             }
             for j in i + 1..self.arms.len() {
-                let other = Side {
-                    shapes: &self.arms[j].shapes,
-                    posed: &scratch.arms[j],
-                    motion: Motion::NONE,
-                    task_contacts: TaskContacts::None,
-                };
+                let other = Side::still(&self.arms[j].shapes, &scratch.arms[j]);
                 if let Some(c) = self.first_contact(&side, &other, false, false) {
                     return Ok(Some(c));
                 }
@@ -883,12 +880,7 @@ impl CellCollisionModel {
     /// The smallest distance within one arm over the checked pairs.
     pub fn self_distance(&self, arm: usize, q: &JointVector) -> Result<Proximity, CellModelError> {
         let (a, p) = self.posed(arm, q)?;
-        let side = Side {
-            shapes: &a.shapes,
-            posed: &p,
-            motion: Motion::NONE,
-            task_contacts: TaskContacts::None,
-        };
+        let side = Side::still(&a.shapes, &p);
         Ok(self.nearest(&side, &side, true, false))
     }
 
@@ -901,18 +893,8 @@ impl CellCollisionModel {
         let (a, p) = self.posed(arm, q)?;
         let fixed = self.fixed_posed();
         Ok(self.nearest(
-            &Side {
-                shapes: &a.shapes,
-                posed: &p,
-                motion: Motion::NONE,
-                task_contacts: TaskContacts::None,
-            },
-            &Side {
-                shapes: &self.fixed,
-                posed: &fixed,
-                motion: Motion::NONE,
-                task_contacts: TaskContacts::None,
-            },
+            &Side::still(&a.shapes, &p),
+            &Side::still(&self.fixed, &fixed),
             false,
             true,
         ))
@@ -952,32 +934,17 @@ impl CellCollisionModel {
         within: f64,
     ) -> Result<Proximity, CellModelError> {
         let (a, p) = self.posed(arm, q)?;
-        let side = Side {
-            shapes: &a.shapes,
-            posed: &p,
-            motion: Motion::NONE,
-            task_contacts: TaskContacts::None,
-        };
+        let side = Side::still(&a.shapes, &p);
         let mut best = self.nearest_within(&side, &side, true, false, within);
         let cap = |best: &Proximity| best.distance.min(within);
-        let env = Side {
-            shapes: &self.fixed,
-            posed: fixed,
-            motion: Motion::NONE,
-            task_contacts: TaskContacts::None,
-        };
+        let env = Side::still(&self.fixed, fixed);
         let e = self.nearest_within(&side, &env, false, true, cap(&best));
         if e.distance < best.distance {
             best = e;
         }
         for (other, pb) in others {
             let b = self.arm(*other)?;
-            let other_side = Side {
-                shapes: &b.shapes,
-                posed: pb,
-                motion: Motion::NONE,
-                task_contacts: TaskContacts::None,
-            };
+            let other_side = Side::still(&b.shapes, pb);
             let o = self.nearest_within(&side, &other_side, false, false, cap(&best));
             if o.distance < best.distance {
                 best = o;
@@ -997,18 +964,8 @@ impl CellCollisionModel {
         let (a, pa) = self.posed(arm_a, qa)?;
         let (b, pb) = self.posed(arm_b, qb)?;
         Ok(self.nearest(
-            &Side {
-                shapes: &a.shapes,
-                posed: &pa,
-                motion: Motion::NONE,
-                task_contacts: TaskContacts::None,
-            },
-            &Side {
-                shapes: &b.shapes,
-                posed: &pb,
-                motion: Motion::NONE,
-                task_contacts: TaskContacts::None,
-            },
+            &Side::still(&a.shapes, &pa),
+            &Side::still(&b.shapes, &pb),
             false,
             false,
         ))

@@ -504,6 +504,33 @@ impl ArmModel {
     }
 }
 
+impl ArmModel {
+    /// At most `steps` undamped Newton steps from `seed` towards `target`, as a servo takes
+    /// them: the solution when they converge (1e-8 m and rad) within the joint limits, else
+    /// `None` (a singular Jacobian, a step over 0.2 rad, no convergence, out of limits). The
+    /// state a continuous motion ends in, where a full solve may jump to another branch.
+    pub fn newton_steps(
+        &self,
+        target: &Pose,
+        seed: &JointVector,
+        steps: usize,
+    ) -> Option<JointVector> {
+        let mut q = *seed;
+        for _ in 0..steps {
+            let e = pose_error(target, &self.tool_pose(&q));
+            if e.fixed_rows::<3>(0).norm() < 1e-8 && e.fixed_rows::<3>(3).norm() < 1e-8 {
+                return self.check_position(&q).is_ok().then_some(q);
+            }
+            let dq = self.jacobian(&q).lu().solve(&e)?;
+            if dq.amax() > 0.2 {
+                return None;
+            }
+            q += dq;
+        }
+        None
+    }
+}
+
 /// Every closed-form solution of one tool pose: up to 8 joint vectors, each exact to the IK's
 /// default tolerances, without the joint limits applied (each joint in (−π, π] or wherever its
 /// polishing solve left it; shift by 2π as the caller's limits allow).

@@ -1,7 +1,7 @@
 //! One simulated arm: command validation, trajectory generation, joint limits, servo lag.
 
 use crate::config::{ArmConfig, SimConfig};
-use arm_kinematics::{ArmModel, IkError, IkParams, JointLimits, Vs060Limits, pose_error};
+use arm_kinematics::{ArmModel, IkError, IkParams, JointLimits, Vs060Limits};
 use driver_api::{
     ArmLimits, CartesianProfile, CommandId, CommandStatus, DeviceError, JointProfile, JointVector,
     Pose,
@@ -436,22 +436,8 @@ fn ik_near_model(
     target: &Pose,
     seed: &JointVector,
 ) -> Result<JointVector, DeviceError> {
-    let mut q = *seed;
-    for _ in 0..4 {
-        let e = pose_error(target, &model.tool_pose(&q));
-        if e.fixed_rows::<3>(0).norm() < 1e-8 && e.fixed_rows::<3>(3).norm() < 1e-8 {
-            if model.check_position(&q).is_ok() {
-                return Ok(q);
-            }
-            break;
-        }
-        let Some(dq) = model.jacobian(&q).lu().solve(&e) else {
-            break;
-        };
-        if dq.amax() > 0.2 {
-            break;
-        }
-        q += dq;
+    if let Some(q) = model.newton_steps(target, seed, 4) {
+        return Ok(q);
     }
     match model.inverse_kinematics(target, seed, ik) {
         Ok(s) => Ok(s.q),

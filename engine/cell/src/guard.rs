@@ -427,7 +427,9 @@ impl CellGuard {
             let next = (u + du).min(1.0);
             let last = states[states.len() - 1];
             let target_pose = pose_at(next);
-            let q = newton(kin, &target_pose, &last)
+            // Newton steps first, as the arm's servo solves it (the simulator's `ik_near`).
+            let q = kin
+                .newton_steps(&target_pose, &last, 6)
                 .map(Ok)
                 .unwrap_or_else(|| {
                     kin.inverse_kinematics(&target_pose, &last, &params)
@@ -548,28 +550,6 @@ impl Validity for NearEnds<'_> {
     fn explain(&self, q: &JointVector) -> String {
         self.strict.explain(q)
     }
-}
-
-/// A few undamped Newton steps from `seed`, as the arm's servo takes them (the simulator's
-/// `ik_near`): the state the arm will be in, when they converge within the joint limits.
-fn newton(
-    kin: &arm_kinematics::ArmModel,
-    target: &Pose,
-    seed: &JointVector,
-) -> Option<JointVector> {
-    let mut q = *seed;
-    for _ in 0..6 {
-        let e = arm_kinematics::pose_error(target, &kin.tool_pose(&q));
-        if e.fixed_rows::<3>(0).norm() < 1e-8 && e.fixed_rows::<3>(3).norm() < 1e-8 {
-            return kin.check_position(&q).is_ok().then_some(q);
-        }
-        let dq = kin.jacobian(&q).lu().solve(&e)?;
-        if dq.amax() > 0.2 {
-            return None;
-        }
-        q += dq;
-    }
-    None
 }
 
 /// At most this many states of a path are kept for other arms' checks.

@@ -508,10 +508,8 @@ impl Cell {
         // cannot be trusted to hold still: the role's protective stop latches now, as the
         // watchdog would at its next look (which a run that ends on the failure may not get).
         // A refusal (limits) is the command's failure only.
-        use driver_api::DeviceError as D;
-        if let driver_api::CommandStatus::Failed(
-            e @ (D::Fault(_) | D::Protocol(_) | D::NotConnected | D::Timeout { .. }),
-        ) = &status
+        if let driver_api::CommandStatus::Failed(e) = &status
+            && SafetyError::breaks_the_arm(e)
             && let Some(k) = self.arms.iter().position(|a| a.role == role)
         {
             self.latch(k, format!("arm `{role}`: motion failed: {e}"));

@@ -215,14 +215,8 @@ impl Cell {
         match self.arm_joint_state(role) {
             Ok(s) => Ok(s.positions),
             Err(e) => {
-                if let SafetyError::Device {
-                    source:
-                        source @ (DeviceError::Fault(_)
-                        | DeviceError::Protocol(_)
-                        | DeviceError::NotConnected
-                        | DeviceError::Timeout { .. }),
-                    ..
-                } = &e
+                if let SafetyError::Device { source, .. } = &e
+                    && SafetyError::breaks_the_arm(source)
                     && let Some(k) = self.arms.iter().position(|a| a.role == role)
                     && self.arms[k].overload.is_none()
                 {
@@ -234,10 +228,20 @@ impl Cell {
         }
     }
 
-    /// Whether `role`'s gripper has closed on an object (no gripper, or a failed read: no).
-    fn holding(&mut self, role: &str) -> bool {
-        self.gripper_state(role)
-            .is_ok_and(|g| g.object == driver_api::ObjectDetection::ContactWhileClosing)
+    /// Whether arm `k`'s gripper has closed on an object (no gripper, or a failed read: no).
+    fn holding(&self, k: usize) -> bool {
+        self.arms[k]
+            .gripper
+            .and_then(|g| self.grippers[g].1.state().ok())
+            .is_some_and(|g| g.object == driver_api::ObjectDetection::ContactWhileClosing)
+    }
+
+    /// [`Self::holding`] by role.
+    fn holding_role(&self, role: &str) -> bool {
+        self.arms
+            .iter()
+            .position(|a| a.role == role)
+            .is_some_and(|k| self.holding(k))
     }
 
     /// The input of a check of `role`'s motion to `target`, or `None` when the cell has no
@@ -264,7 +268,7 @@ impl Cell {
         for other in roles {
             let q = self.joints(&other)?;
             let path = self.running_path(&other);
-            let holding = self.holding(&other);
+            let holding = self.holding_role(&other);
             others.push(OtherArm {
                 role: other,
                 q,
@@ -277,7 +281,7 @@ impl Cell {
             request: MotionRequest {
                 role: role.into(),
                 from,
-                holding: self.holding(role),
+                holding: self.holding_role(role),
                 target,
                 tool_speed,
                 others,
@@ -434,15 +438,11 @@ impl Cell {
         }
         let mut buf = [("", JointVector::zeros(), false); 4];
         let n = self.arms.len().min(buf.len());
-        for (slot, entry) in self.arms.iter().zip(buf.iter_mut()) {
+        for (k, (slot, entry)) in self.arms.iter().zip(buf.iter_mut()).enumerate() {
             let Ok(state) = slot.arm.joint_state() else {
                 return; // the arm watchdog handles a failed read
             };
-            let holding = slot
-                .gripper
-                .and_then(|g| self.grippers[g].1.state().ok())
-                .is_some_and(|g| g.object == driver_api::ObjectDetection::ContactWhileClosing);
-            *entry = (slot.role.as_str(), state.positions, holding);
+            *entry = (slot.role.as_str(), state.positions, self.holding(k));
         }
         let Some(guard) = self.guard.as_ref() else {
             return;

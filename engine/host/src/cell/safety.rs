@@ -89,6 +89,19 @@ impl SafetyError {
         }
     }
 
+    /// An arm error that means the arm cannot be trusted to hold still (a fault or a broken
+    /// link: slave mode ended, no reply), as opposed to a refusal of one command: the role's
+    /// protective stop latches on it at once.
+    pub(crate) fn breaks_the_arm(e: &DeviceError) -> bool {
+        matches!(
+            e,
+            DeviceError::Fault(_)
+                | DeviceError::Protocol(_)
+                | DeviceError::NotConnected
+                | DeviceError::Timeout { .. }
+        )
+    }
+
     pub(crate) fn device(device: impl Into<String>, source: DeviceError) -> Self {
         SafetyError::Device {
             device: device.into(),
